@@ -1,0 +1,16 @@
+"""Base class of every config model: unknown keys are errors, values are validated on assignment."""
+
+from __future__ import annotations
+
+from pydantic import BaseModel, ConfigDict
+
+__all__ = ["StrictModel"]
+
+
+class StrictModel(BaseModel):
+    """A pydantic model that forbids unknown keys and is immutable once built.
+
+    Every stage's config derives from it; defaults are written in the model and nowhere else.
+    """
+
+    model_config = ConfigDict(extra="forbid", frozen=True, validate_default=True)

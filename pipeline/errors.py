@@ -6,12 +6,12 @@ Messages say what was wrong, where (file, key, frame, limb) and what to do about
 from __future__ import annotations
 
 __all__ = [
+    "ArtefactError",
     "ClimbTimeError",
     "ConfigError",
-    "InputError",
-    "ArtefactError",
-    "StageNotAvailableError",
     "EstimationError",
+    "InputError",
+    "StageNotAvailableError",
 ]
 
 

@@ -7,9 +7,9 @@ from pipeline.cache._stage import StageRun, StageSpec
 from pipeline.cache._store import ArtefactStore, VerifyResult
 
 __all__ = [
+    "MANIFEST_NAME",
     "Artefact",
     "ArtefactStore",
-    "MANIFEST_NAME",
     "Manifest",
     "StageRun",
     "StageSpec",

@@ -10,7 +10,7 @@ from pydantic import BaseModel, ConfigDict, ValidationError
 
 from pipeline.errors import ArtefactError
 
-__all__ = ["Manifest", "MANIFEST_NAME", "read_manifest"]
+__all__ = ["MANIFEST_NAME", "Manifest", "read_manifest"]
 
 MANIFEST_NAME = "manifest.json"
 

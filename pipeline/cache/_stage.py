@@ -9,7 +9,7 @@ from typing import Any
 
 from pipeline.cache._artefact import Artefact
 
-__all__ = ["StageSpec", "StageRun"]
+__all__ = ["StageRun", "StageSpec"]
 
 # A stage kernel: its config sections (positional, in ``sections`` order), its upstream artefacts
 # by input name, and the empty folder it writes its files into.

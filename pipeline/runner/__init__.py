@@ -1,0 +1,23 @@
+"""Planning and executing pipeline stages on a run folder, with cached artefacts."""
+
+from pipeline.runner._execute import StageOutcome, execute, library_versions
+from pipeline.runner._pipeline import plan_run, run_stages, run_status, upstream_of
+from pipeline.runner._plan import StagePlan, StageState, plan_stages, stage_state
+from pipeline.runner._run_folder import RunFolder, create_run_folder, open_run_folder
+
+__all__ = [
+    "RunFolder",
+    "StageOutcome",
+    "StagePlan",
+    "StageState",
+    "create_run_folder",
+    "execute",
+    "library_versions",
+    "open_run_folder",
+    "plan_run",
+    "plan_stages",
+    "run_stages",
+    "run_status",
+    "stage_state",
+    "upstream_of",
+]

@@ -1,0 +1,46 @@
+"""The ``climbtime`` command: a thin typer app wiring commands to the stages' functions."""
+
+from __future__ import annotations
+
+import sys
+
+import typer
+import yaml
+
+from pipeline.cli import _pipeline_cmds
+from pipeline.cli._console import console
+from pipeline.errors import ClimbTimeError
+
+__all__ = ["app", "main"]
+
+app = typer.Typer(
+    name="climbtime", help="Climbing movement from video to physics.", no_args_is_help=True,
+    pretty_exceptions_enable=False, add_completion=False,
+)
+config_app = typer.Typer(help="Inspect configs.", no_args_is_help=True)
+app.add_typer(config_app, name="config")
+
+for _command in (_pipeline_cmds.run, _pipeline_cmds.stage, _pipeline_cmds.status, _pipeline_cmds.demo):
+    app.command()(_command)
+
+
+@config_app.command("show")
+def config_show(
+    config: str | None = typer.Option(None, help="Run config YAML to resolve (defaults if omitted)."),
+) -> None:
+    """Print the effective config (every default resolved) as YAML."""
+    from pathlib import Path
+
+    from pipeline.config import load_pipeline_config
+
+    resolved = load_pipeline_config(Path(config) if config else None)
+    typer.echo(yaml.safe_dump(resolved.model_dump(mode="json"), sort_keys=False))
+
+
+def main() -> None:
+    """Console entry point: ClimbTime errors become a message and exit code 2."""
+    try:
+        app()
+    except ClimbTimeError as exc:
+        console.print(f"[bold red]error:[/] {exc}")
+        sys.exit(2)

@@ -1,0 +1,88 @@
+"""CLI commands that drive the pipeline: run, stage, status, demo. They only parse and delegate."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+from rich.table import Table
+
+from pipeline.cli._console import console
+from pipeline.config import load_pipeline_config
+from pipeline.runner import (
+    StageOutcome,
+    create_run_folder,
+    open_run_folder,
+    run_stages,
+    run_status,
+    upstream_of,
+)
+from pipeline.stages import stage_named
+
+__all__ = ["DEMO_DIR", "demo", "run", "stage", "status"]
+
+DEMO_DIR = Path(__file__).resolve().parents[2] / "fixtures" / "demo"
+
+
+def _report(outcome: StageOutcome) -> None:
+    if outcome.action == "cached":
+        console.print(f"  [green]cached[/]    {outcome.name:<11} {outcome.key}")
+    else:
+        console.print(f"  [yellow]computed[/]  {outcome.name:<11} {outcome.key}  ({outcome.wall_time_s:.2f} s)")
+
+
+def run(
+    video: Annotated[Path, typer.Argument(help="The climbing clip.")],
+    out: Annotated[Path, typer.Option("--out", help="Run folder (created if needed).")],
+    wall: Annotated[Optional[Path], typer.Option(help="wall.yaml: the wall and its references.")] = None,
+    climber: Annotated[Optional[Path], typer.Option(help="climber.yaml: mass, height.")] = None,
+    config: Annotated[Optional[Path], typer.Option(help="Run config YAML (any stage sections).")] = None,
+    force: Annotated[Optional[list[str]], typer.Option(help="Recompute this stage (repeatable).")] = None,
+) -> None:
+    """Run every stage on VIDEO into the run folder OUT, reusing what is cached."""
+    cfg = load_pipeline_config(config, wall=wall, climber=climber)
+    folder = create_run_folder(out, cfg, {"clip": video})
+    _check_force(force)
+    console.print(f"run folder {out}")
+    run_stages(folder, force=frozenset(force or ()), on_stage=_report)
+
+
+def stage(
+    name: Annotated[str, typer.Argument(help="Stage to run (its missing inputs run first).")],
+    run_dir: Annotated[Path, typer.Option("--run", help="An existing run folder.")],
+    force: Annotated[bool, typer.Option(help="Recompute this stage even if cached.")] = False,
+) -> None:
+    """Run one stage (and whatever it needs) on an existing run folder."""
+    stage_named(name)
+    folder = open_run_folder(run_dir)
+    run_stages(folder, only=upstream_of(name), force=frozenset([name] if force else []), on_stage=_report)
+
+
+def status(run_dir: Annotated[Path, typer.Argument(help="A run folder.")]) -> None:
+    """Each stage: cached / stale / missing / unavailable, with its cache key."""
+    folder = open_run_folder(run_dir)
+    table = Table("stage", "state", "key", "linked", title=str(run_dir))
+    colours = {"cached": "green", "stale": "yellow", "missing": "red", "unavailable": "dim"}
+    for plan, state in run_status(folder):
+        linked = folder.store.linked_key(plan.spec.name) or "-"
+        table.add_row(plan.spec.name, f"[{colours[state]}]{state}[/]", plan.key, linked)
+    console.print(table)
+
+
+def demo(
+    out: Annotated[Path, typer.Option("--out", help="Run folder for the demo.")] = Path("runs/demo"),
+) -> None:
+    """Run every stage that exists on the bundled example clip."""
+    cfg = load_pipeline_config(DEMO_DIR / "run.yaml", wall=DEMO_DIR / "wall.yaml", climber=DEMO_DIR / "climber.yaml")
+    folder = create_run_folder(out, cfg, {"clip": DEMO_DIR / "clip.mp4"})
+    console.print(f"demo run folder {out}")
+    _, blocked = run_stages(folder, skip_unavailable=True, on_stage=_report)
+    for plan in blocked:
+        console.print(f"  [dim]not built[/] {plan.spec.name:<11} (issue {plan.spec.issue or 'upstream'})")
+    console.print(f"outputs: {out}/<stage>/")
+
+
+def _check_force(force: list[str] | None) -> None:
+    for name in force or ():
+        stage_named(name)

@@ -1,0 +1,61 @@
+"""Planning a run: every stage's cache key, computed up front from its inputs' keys and config.
+
+Keys depend only on (stage, code version, input keys, config sections), never on output bytes, so
+the whole chain of keys is known before anything runs.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Literal
+
+from pydantic import BaseModel
+
+from pipeline.cache import ArtefactStore, StageSpec, stage_key
+
+__all__ = ["SOURCE_PREFIX", "StagePlan", "StageState", "plan_stages", "stage_state"]
+
+SOURCE_PREFIX = "source:"
+StageState = Literal["cached", "stale", "missing", "unavailable"]
+
+
+@dataclass(frozen=True)
+class StagePlan:
+    """A stage with its resolved cache key and the keys of its inputs (by input name)."""
+
+    spec: StageSpec
+    key: str
+    input_keys: dict[str, str]
+    config: dict[str, dict]
+    runnable: bool  # the stage and every stage it depends on have been built
+
+
+def plan_stages(
+    stages: Sequence[StageSpec], sections: Mapping[str, BaseModel], source_keys: Mapping[str, str]
+) -> list[StagePlan]:
+    """Resolve every stage's key in order (stages are listed after their inputs)."""
+    keys: dict[str, str] = {f"{SOURCE_PREFIX}{k}": v for k, v in source_keys.items()}
+    runnable: dict[str, bool] = {k: True for k in keys}
+    plans = []
+    for spec in stages:
+        inputs = {_input_name(i): keys[i] for i in spec.inputs}
+        config = {s: sections[s].model_dump(mode="json") for s in spec.sections}
+        key = stage_key(spec.name, spec.version, inputs, config)
+        ok = spec.available and all(runnable[i] for i in spec.inputs)
+        keys[spec.name], runnable[spec.name] = key, ok
+        plans.append(StagePlan(spec=spec, key=key, input_keys=inputs, config=config, runnable=ok))
+    return plans
+
+
+def stage_state(store: ArtefactStore, plan: StagePlan) -> StageState:
+    """cached: the expected artefact verifies; stale: an older one is linked; else missing."""
+    if not plan.spec.available:
+        return "unavailable"
+    if store.verify(plan.spec.name, plan.key):
+        return "cached"
+    return "stale" if store.linked_key(plan.spec.name) is not None else "missing"
+
+
+def _input_name(name: str) -> str:
+    return name.removeprefix(SOURCE_PREFIX)

@@ -1,0 +1,36 @@
+"""Every pipeline stage, declared once: name, inputs, config sections, code version, kernel.
+
+Bump a stage's ``version`` whenever its output for the same inputs and config changes; that
+invalidates its cached artefacts and those of every stage after it.
+"""
+
+from __future__ import annotations
+
+from pipeline.cache import StageSpec
+from pipeline.video import run_stage as _video
+
+__all__ = ["STAGES", "stage_named"]
+
+STAGES: tuple[StageSpec, ...] = (
+    StageSpec("video", inputs=("source:clip",), sections=("video",), version="1", run=_video),
+    StageSpec("wall", inputs=("video",), sections=("wall", "climber"), version="0", issue="#6"),
+    StageSpec("pose2d", inputs=("video",), sections=("pose2d",), version="0", issue="#7"),
+    StageSpec("contacts", inputs=("video", "wall", "pose2d"), sections=("contacts",), version="0", issue="#7"),
+    StageSpec("keyposes", inputs=("contacts",), sections=("keyposes", "climber"), version="0", issue="#4"),
+    StageSpec("trajectory", inputs=("keyposes",), sections=("trajectory", "climber"), version="0", issue="#4"),
+    StageSpec("dynamics", inputs=("trajectory", "contacts"), sections=("dynamics", "climber"), version="0", issue="#3"),
+    StageSpec("timing", inputs=("trajectory",), sections=("timing", "dynamics", "climber"), version="0", issue="#4"),
+    StageSpec(
+        "report", inputs=("video", "contacts", "dynamics", "timing"), sections=("report",), version="0", issue="#8"
+    ),
+)
+
+
+def stage_named(name: str, stages: tuple[StageSpec, ...] = STAGES) -> StageSpec:
+    """The stage called ``name``; an unknown name is a ConfigError listing the valid ones."""
+    from pipeline.errors import ConfigError
+
+    for spec in stages:
+        if spec.name == name:
+            return spec
+    raise ConfigError(f"unknown stage {name!r}; valid stages: {', '.join(s.name for s in stages)}")

@@ -1,0 +1,74 @@
+"""Config loading: defaults in one place, and errors that name the file, the key and the fix."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from pipeline.body._config import ClimberConfig
+from pipeline.config import PipelineConfig, load_pipeline_config, load_yaml
+from pipeline.errors import ConfigError
+
+
+def test_defaults_resolve_every_section():
+    config = load_pipeline_config(None)
+    assert config == PipelineConfig()
+    assert set(type(config).model_fields) >= {"video", "wall", "climber", "dynamics", "timing", "report"}
+
+
+def test_unknown_key_names_file_and_key(tmp_path: Path):
+    path = tmp_path / "run.yaml"
+    path.write_text("climber:\n  mass_kg: 70\n  weight: 70\n")
+    with pytest.raises(ConfigError, match=r"(?s)run\.yaml.*climber\.weight: unknown key"):
+        load_pipeline_config(path)
+
+
+def test_wrong_type_names_key_and_value(tmp_path: Path):
+    path = tmp_path / "climber.yaml"
+    path.write_text("mass_kg: heavy\n")
+    with pytest.raises(ConfigError, match=r"(?s)climber\.yaml.*mass_kg: .*number.*'heavy'"):
+        load_yaml(path, ClimberConfig)
+
+
+def test_out_of_range_value_is_rejected(tmp_path: Path):
+    path = tmp_path / "climber.yaml"
+    path.write_text("height_m: 7\n")
+    with pytest.raises(ConfigError, match="height_m"):
+        load_yaml(path, ClimberConfig)
+
+
+def test_missing_file_is_named(tmp_path: Path):
+    with pytest.raises(ConfigError, match=r"nope\.yaml: config file not found"):
+        load_pipeline_config(tmp_path / "nope.yaml")
+
+
+def test_not_a_mapping_and_bad_yaml(tmp_path: Path):
+    (tmp_path / "list.yaml").write_text("- 1\n- 2\n")
+    (tmp_path / "bad.yaml").write_text("a: [1, 2\n")
+    with pytest.raises(ConfigError, match="expected a mapping"):
+        load_pipeline_config(tmp_path / "list.yaml")
+    with pytest.raises(ConfigError, match="not valid YAML"):
+        load_pipeline_config(tmp_path / "bad.yaml")
+
+
+def test_climber_file_overrides_run_config(tmp_path: Path):
+    (tmp_path / "run.yaml").write_text("climber:\n  mass_kg: 60\n")
+    (tmp_path / "climber.yaml").write_text("mass_kg: 72.5\n")
+    config = load_pipeline_config(tmp_path / "run.yaml", climber=tmp_path / "climber.yaml")
+    assert config.climber.mass_kg == 72.5
+
+
+def test_configs_are_immutable():
+    config = PipelineConfig()
+    with pytest.raises(Exception, match="frozen"):
+        config.climber.mass_kg = 1.0  # type: ignore[misc]
+
+
+CONFIGS = Path(__file__).parents[2] / "configs"
+
+
+def test_shipped_examples_validate():
+    run = load_pipeline_config(CONFIGS / "run.example.yaml")
+    climber = load_yaml(CONFIGS / "climber.example.yaml", ClimberConfig)
+    assert run.climber == climber

@@ -1,0 +1,55 @@
+"""A three-stage toy pipeline over real config sections, for testing the framework itself.
+
+a: reads the clip, config ``video``  ->  b: config ``climber``  ->  c: config ``report``.
+Setting CLIMBTIME_TEST_HANG_IN=b makes stage b write half its output and then hang, so a test
+can SIGKILL it mid-stage.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import time
+from pathlib import Path
+
+from pipeline.cache import StageSpec
+
+CALLS_FILE = "CLIMBTIME_TEST_CALLS"
+
+
+def _log_call(name: str) -> None:
+    calls = os.environ.get(CALLS_FILE)
+    if calls:
+        with open(calls, "a") as handle:
+            handle.write(name + "\n")
+
+
+def _a(video, *, inputs, out: Path) -> None:
+    _log_call("a")
+    digest = hashlib.sha256(inputs["clip"].path.read_bytes()).hexdigest()
+    (out / "a.json").write_text(json.dumps({"digest": digest, "rotate": video.apply_rotation}))
+
+
+def _b(climber, *, inputs, out: Path) -> None:
+    _log_call("b")
+    upstream = json.loads(inputs["a"].file("a.json").read_text())
+    payload = json.dumps({"from_a": upstream["digest"][:8], "mass": climber.mass_kg})
+    if os.environ.get("CLIMBTIME_TEST_HANG_IN") == "b":
+        (out / "b.json").write_text(payload[: len(payload) // 2])
+        Path(os.environ["CLIMBTIME_TEST_STARTED"]).write_text("started")
+        time.sleep(120)
+    (out / "b.json").write_text(payload)
+
+
+def _c(report, *, inputs, out: Path) -> None:
+    _log_call("c")
+    b = json.loads(inputs["b"].file("b.json").read_text())
+    (out / "c.txt").write_text(f"mass={b['mass']} a={b['from_a']}\n")
+
+
+FAKE_STAGES = (
+    StageSpec("a", inputs=("source:clip",), sections=("video",), version="1", run=_a),
+    StageSpec("b", inputs=("a",), sections=("climber",), version="1", run=_b),
+    StageSpec("c", inputs=("b",), sections=("report",), version="1", run=_c),
+)

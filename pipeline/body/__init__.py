@@ -1,0 +1,39 @@
+"""The climber's body model (thesis §3.3.1, §4.3.1): 18 rigid bodies on pinocchio, de Leva 1996.
+
+See ``pipeline/body/README.md`` for the joint order, frame names and the q layout.
+"""
+
+from pipeline.body._config import ClimberConfig, SegmentLengths
+from pipeline.body._kinematics import (
+    body_data,
+    check_q,
+    com,
+    contact_points,
+    default_pose,
+    forward_kinematics,
+    pose_from_rotations,
+)
+from pipeline.body._limits import LIMIT_CONES, LimitCone, LimitReport, check_limits, cone_margins
+from pipeline.body._model import HINGE_RANGES, LIMBS, BodyModel, build_body_model, with_contact_points
+
+__all__ = [
+    "HINGE_RANGES",
+    "LIMBS",
+    "LIMIT_CONES",
+    "BodyModel",
+    "ClimberConfig",
+    "LimitCone",
+    "LimitReport",
+    "SegmentLengths",
+    "body_data",
+    "build_body_model",
+    "check_limits",
+    "check_q",
+    "com",
+    "cone_margins",
+    "contact_points",
+    "default_pose",
+    "forward_kinematics",
+    "pose_from_rotations",
+    "with_contact_points",
+]

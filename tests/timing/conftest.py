@@ -1,0 +1,108 @@
+"""A small Euclidean stand-in for the physics core, to test the timing machinery on its own.
+
+q(s) in R^8 (6 root + 2 joints), h = M a + g with constant M, 4 contacts (feet with 4-facet
+pyramids, hands bilateral), QPs solved with quadprog. Not a body model: tests only.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import quadprog
+
+from pipeline.timing._cost import availability, contact_weights
+from pipeline.timing._problem import FrameTerms
+from pipeline.timing._tables import PathTables
+
+NV, NC = 8, 4
+
+
+def _pyramid(mu: float = 0.8) -> np.ndarray:
+    rows = np.array([[1, -mu, 0], [-1, -mu, 0], [0, -mu, 1], [0, -mu, -1]], float)
+    return rows / np.linalg.norm(rows, axis=1, keepdims=True)
+
+
+class ToyPhysics:
+    """Toy path: contact 3 (LH) leaves hold A, flies and lands on hold B between s = 0.3 and 0.7."""
+
+    n_root = 6
+
+    def __init__(self, seed: int = 0, n_fine: int = 401) -> None:
+        rng = np.random.default_rng(seed)
+        A = rng.normal(size=(NV, NV))
+        self.M = A @ A.T / NV + np.eye(NV) * 2.0
+        self.gvec = rng.normal(size=NV) * 50.0
+        self.q_a, self.q_b = rng.normal(size=NV), rng.normal(size=NV)
+        self.J0, self.J1 = rng.normal(size=(3 * NC, NV)), 0.2 * rng.normal(size=(3 * NC, NV))
+        self.holds = np.array([[0.2, 0.3, 0.0], [-0.2, 0.3, 0.0], [0.3, 1.8, 0.0], [-0.3, 1.8, 0.0], [-0.3, 2.4, 0.0]])
+        self.w_tau = np.full(NV - 6, 10.0)
+        s = np.linspace(0.0, 1.0, n_fine)
+        self.tables = PathTables(s, self._m(s), self._c(s), np.tile(self.gvec, (s.size, 1)), self._J(s), self._p(s))
+
+    def _q(self, s):
+        u = 3 * s**2 - 2 * s**3
+        return self.q_a + np.outer(u, self.q_b - self.q_a) + 0.1 * np.sin(3 * s)[:, None]
+
+    def _dq(self, s, order):
+        e = 1e-4
+        if order == 1:
+            return (self._q(s + e) - self._q(s - e)) / (2 * e)
+        return (self._q(s + e) - 2 * self._q(s) + self._q(s - e)) / e**2
+
+    def _m(self, s):
+        return self._dq(s, 1) @ self.M.T
+
+    def _c(self, s):
+        return self._dq(s, 2) @ self.M.T
+
+    def _J(self, s):  # noqa: N802
+        return self.J0[None] + s[:, None, None] * self.J1[None]
+
+    def _p(self, s):
+        p = np.tile(self.holds[:4], (s.size, 1, 1))
+        u = np.clip((s - 0.3) / 0.4, 0.0, 1.0)
+        p[:, 3] = (1 - u)[:, None] * self.holds[3] + u[:, None] * self.holds[4]
+        p[:, 3, 2] += 0.3 * np.sin(np.pi * u)
+        return p
+
+    def cones(self, p: np.ndarray) -> np.ndarray:
+        G = np.zeros((p.shape[0], 8, 3 * NC))
+        G[:, :4, 0:3] = _pyramid()
+        G[:, 4:, 3:6] = _pyramid()
+        return G
+
+    def solve(self, h, J, w_f, G):
+        """Per-frame QP with quadprog: forces (N, 12) and active facets (N, 8)."""
+        f = np.zeros((h.shape[0], 3 * NC))
+        for k in range(h.shape[0]):
+            Jr, Jt = J[k][:, :6], J[k][:, 6:]
+            H = Jt @ (self.w_tau[:, None] * Jt.T) + np.diag(w_f[k])
+            a = Jt @ (self.w_tau * h[k, 6:])
+            C = np.hstack([Jr, -G[k].T])
+            b = np.concatenate([h[k, :6], np.zeros(G.shape[1])])
+            f[k] = quadprog.solve_qp(H, a, C, b, 6)[0]
+        return f, np.einsum("nmf,nf->nm", G, f) > -1e-7
+
+    def active_sets(self, h, J, w_f, G):
+        return self.solve(h, J, w_f, G)[1]
+
+    def frames(self, s: np.ndarray, dt: float) -> FrameTerms:
+        q = self._q(s)
+        v = np.vstack([np.zeros((1, NV)), np.diff(q, axis=0) / dt])
+        a = np.vstack([np.diff(v, axis=0) / dt, np.zeros((1, NV))])
+        h = a @ self.M.T + self.gvec
+        p = self._p(s)
+        pv = np.concatenate([np.zeros((1, NC, 3)), np.diff(p, axis=0) / dt])
+        d = np.linalg.norm(p[:, :, None] - self.holds[None, None], axis=-1).min(-1)
+        alpha = availability(d, np.linalg.norm(pv, axis=-1))
+        w_f = np.repeat(contact_weights(alpha), 3, axis=1)
+        J = self._J(s)
+        f, _ = self.solve(h, J, w_f, self.cones(p))
+        tau = h[:, 6:] - np.einsum("nfv,nf->nv", J[:, :, 6:], f)
+        return FrameTerms(tau, f, alpha)
+
+
+@pytest.fixture
+def toy_physics():
+    """Factory of toy paths: ``toy_physics(seed=0)``."""
+    return ToyPhysics

@@ -2,10 +2,22 @@
 
 from __future__ import annotations
 
+from pydantic import Field
+
 from pipeline.config._base import StrictModel
 
 __all__ = ["ReportConfig"]
 
 
 class ReportConfig(StrictModel):
-    """Settings of the ``report`` stage (none yet: the stage has not been built)."""
+    """What the coach's report flags and shows."""
+
+    latency_threshold_s: float = Field(
+        0.5, ge=0.0, description="A contact set held still longer than this is a contact-establishment latency."
+    )
+    hesitation_threshold_s: float = Field(
+        0.5, ge=0.0, description="Observed minus optimal move time, beyond the latency, that flags a hesitation."
+    )
+    overlay_video: bool = Field(True, description="Render the overlay video (the slowest part of the report).")
+    overlay_max_width: int = Field(960, ge=160, description="Width of each half of the overlay video, px.")
+    plot_dpi: int = Field(110, ge=50, le=300, description="Resolution of the PNG plots.")

@@ -1,0 +1,50 @@
+"""Polyhedral friction cones as facet-normal rows (thesis §3.3.2, eq. 3.7 / 4.14)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from pipeline.errors import InputError
+
+__all__ = ["cone_facets", "foot_normal"]
+
+
+def foot_normal(tilt_deg: float = 30.0) -> np.ndarray:
+    """Unit foot-contact normal: vertical (+y) tilted ``tilt_deg`` towards the wall normal (+z)."""
+    t = np.deg2rad(tilt_deg)
+    return np.array([0.0, np.cos(t), np.sin(t)])
+
+
+def cone_facets(normal: np.ndarray, mu: float, n_facets: int = 8) -> np.ndarray:
+    """Outward unit normals of the facets of a pyramid inscribed in a Coulomb cone.
+
+    A force f (N) is inside the cone iff ``cone_facets(...) @ f <= 0``; each row's value is the
+    force's distance outside that facet (N), so ``max(0, max(F f))`` is the cone violation.
+
+    Parameters
+    ----------
+    normal : ndarray, shape (..., 3)
+        Contact normal (pointing from the hold into the limb, i.e. the direction of a push).
+    mu : float
+        Friction coefficient (> 0).
+    n_facets : int
+        3 to 8 facets.
+
+    Returns
+    -------
+    ndarray, shape (..., n_facets, 3)
+    """
+    if not 3 <= n_facets <= 8:
+        raise InputError(f"friction cone: n_facets must be 3..8, got {n_facets}")
+    if not mu > 0.0:
+        raise InputError(f"friction cone: mu must be > 0, got {mu}")
+    n = np.asarray(normal, dtype=float)
+    n = n / np.linalg.norm(n, axis=-1, keepdims=True)
+    helper = np.where(np.abs(n[..., :1]) < 0.9, [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
+    t1 = np.cross(n, helper)
+    t1 /= np.linalg.norm(t1, axis=-1, keepdims=True)
+    t2 = np.cross(n, t1)
+    phi = 2.0 * np.pi * (np.arange(n_facets) + 0.5) / n_facets
+    d = np.cos(phi)[:, None] * t1[..., None, :] + np.sin(phi)[:, None] * t2[..., None, :]
+    rows = d - mu * np.cos(np.pi / n_facets) * n[..., None, :]
+    return rows / np.linalg.norm(rows, axis=-1, keepdims=True)

@@ -1,0 +1,110 @@
+"""The two BlazePose ONNX models shipped in ``models/`` and how one frame goes through each."""
+
+from __future__ import annotations
+
+import hashlib
+from dataclasses import dataclass
+from pathlib import Path
+
+import cv2
+import numpy as np
+import onnxruntime as ort
+
+from pipeline.errors import ArtefactError
+from pipeline.pose2d._detect import DETECTOR_SIDE, Detection, decode_detections, ssd_anchors, weighted_nms
+from pipeline.pose2d._geometry import Roi, image_from_letterbox, image_from_roi, tensor_to_image, warp_to_tensor
+
+__all__ = [
+    "LANDMARK_SIDE",
+    "MODEL_DIR",
+    "MODEL_FILES",
+    "LandmarkResult",
+    "PoseModels",
+    "detect_people",
+    "estimate_landmarks",
+    "load_models",
+    "model_hashes",
+]
+
+MODEL_DIR = Path(__file__).parent / "models"
+MODEL_FILES = {"detector": "pose_detection.onnx", "landmarks": "pose_landmark_full.onnx"}
+LANDMARK_SIDE = 256
+_N_OUT = 39  # 33 landmarks, 2 auxiliary ROI points (hip centre, size point), 4 unused
+
+
+@dataclass(frozen=True)
+class PoseModels:
+    """onnxruntime sessions of the detector and landmark models, plus the detector's anchors."""
+
+    detector: ort.InferenceSession
+    landmarks: ort.InferenceSession
+    anchors: np.ndarray
+
+
+@dataclass(frozen=True)
+class LandmarkResult:
+    """Landmark model output for one ROI, mapped to image pixels.
+
+    Attributes
+    ----------
+    xy : (33, 2) landmark pixels.
+    visibility : (33,) probability that the landmark is in view and not occluded.
+    presence : (33,) probability that the landmark is inside the frame.
+    aux_xy : (2, 2) hip centre and size/rotation point, for the next frame's ROI.
+    score : pose-presence score in [0, 1] for the whole ROI.
+    """
+
+    xy: np.ndarray
+    visibility: np.ndarray
+    presence: np.ndarray
+    aux_xy: np.ndarray
+    score: float
+
+
+def load_models(threads: int = 2, model_dir: Path = MODEL_DIR) -> PoseModels:
+    """Open both models on the CPU with ``threads`` intra-op threads each (no download, ever)."""
+    opts = ort.SessionOptions()
+    opts.intra_op_num_threads, opts.inter_op_num_threads = threads, 1
+    opts.execution_mode = ort.ExecutionMode.ORT_SEQUENTIAL
+    sessions = {}
+    for role, name in MODEL_FILES.items():
+        path = model_dir / name
+        if not path.is_file():
+            raise ArtefactError(
+                f"pose model {path} is missing; restore it from git or run scripts/convert_pose_model.sh"
+            )
+        sessions[role] = ort.InferenceSession(str(path), opts, providers=["CPUExecutionProvider"])
+    return PoseModels(sessions["detector"], sessions["landmarks"], ssd_anchors())
+
+
+def model_hashes(model_dir: Path = MODEL_DIR) -> dict[str, str]:
+    """sha256 of each shipped model file, by file name."""
+    return {n: hashlib.sha256((model_dir / n).read_bytes()).hexdigest() for n in MODEL_FILES.values()}
+
+
+def _rgb_tensor(crop_bgr: np.ndarray, lo: float, hi: float) -> np.ndarray:
+    rgb = cv2.cvtColor(crop_bgr, cv2.COLOR_BGR2RGB).astype(np.float32)
+    return (rgb * ((hi - lo) / 255.0) + lo)[None]
+
+
+def detect_people(models: PoseModels, image: np.ndarray, *, min_score: float, nms_iou: float) -> list[Detection]:
+    """Person candidates in a BGR image (H, W, 3), best first, box and keypoints in image pixels."""
+    h, w = image.shape[:2]
+    M = image_from_letterbox(w, h, DETECTOR_SIDE)
+    x = _rgb_tensor(warp_to_tensor(image, M, DETECTOR_SIDE), -1.0, 1.0)
+    boxes, scores = models.detector.run(["Identity", "Identity_1"], {"input_1": x})
+    found = decode_detections(boxes[0], scores[0], models.anchors, min_score=min_score)
+    found = weighted_nms(found, iou=nms_iou)
+    to_px = lambda p: tensor_to_image(M, p * DETECTOR_SIDE)  # noqa: E731
+    return [Detection(d.score, to_px(d.box.reshape(2, 2)).ravel(), to_px(d.keypoints)) for d in found]
+
+
+def estimate_landmarks(models: PoseModels, image: np.ndarray, roi: Roi) -> LandmarkResult:
+    """Run the landmark model on the ROI crop of a BGR image; landmarks come back in image pixels."""
+    M = image_from_roi(roi, LANDMARK_SIDE)
+    x = _rgb_tensor(warp_to_tensor(image, M, LANDMARK_SIDE, border=cv2.BORDER_REPLICATE), 0.0, 1.0)
+    lm, flag = models.landmarks.run(["Identity", "Identity_1"], {"input_1": x})
+    raw = lm.reshape(_N_OUT, 5)
+    xy = tensor_to_image(M, raw[:, :2])
+    sig = lambda v: 1.0 / (1.0 + np.exp(-v))  # noqa: E731
+    return LandmarkResult(xy[:33], sig(raw[:33, 3]), sig(raw[:33, 4]), xy[33:35], float(flag.reshape(-1)[0]))

@@ -1,0 +1,48 @@
+"""Limb end points from landmarks, and the stage's config validation."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from pydantic import ValidationError
+
+from pipeline.pose2d import LANDMARK_NAMES, LIMB_LANDMARKS, Pose2dConfig, limb_points
+
+
+def test_limb_landmarks_are_the_documented_ones():
+    names = [tuple(LANDMARK_NAMES[i] for i in pair) for pair in LIMB_LANDMARKS]
+    assert names == [
+        ("right_heel", "right_foot_index"),
+        ("left_heel", "left_foot_index"),
+        ("right_index", "right_pinky"),
+        ("left_index", "left_pinky"),
+    ]
+
+
+def test_limb_points_mean_position_min_confidence():
+    rng = np.random.default_rng(1)
+    lm = rng.uniform(0, 1, size=(5, 33, 3))
+    limbs = limb_points(lm)
+    assert limbs.shape == (5, 4, 3)
+    np.testing.assert_allclose(limbs[:, 0, :2], (lm[:, 30, :2] + lm[:, 32, :2]) / 2)
+    np.testing.assert_allclose(limbs[:, 3, 2], np.minimum(lm[:, 19, 2], lm[:, 17, 2]))
+
+
+def test_limb_points_keep_missing_frames_missing():
+    lm = np.full((2, 33, 3), np.nan)
+    assert np.isnan(limb_points(lm)[..., :2]).all()
+
+
+def test_limb_points_reject_wrong_shape():
+    with pytest.raises(ValueError, match=r"\(\.\.\., 33, 3\)"):
+        limb_points(np.zeros((17, 3)))
+
+
+def test_config_defaults_and_errors():
+    cfg = Pose2dConfig()
+    assert cfg.threads == 2 and cfg.climber_box is None
+    assert Pose2dConfig(climber_box=(1, 2, 3, 4)).climber_box == (1.0, 2.0, 3.0, 4.0)
+    with pytest.raises(ValidationError, match="x1 > x0"):
+        Pose2dConfig(climber_box=(5, 2, 3, 4))
+    with pytest.raises(ValidationError, match="extra"):
+        Pose2dConfig(threshold=0.3)

@@ -1,0 +1,70 @@
+"""The shipped ONNX models: they load, find nobody in an empty image, and find the climber in real footage."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pipeline.errors import ArtefactError
+from pipeline.pose2d import (
+    MODEL_FILES,
+    Pose2dConfig,
+    Roi,
+    TrackState,
+    detect_people,
+    estimate_landmarks,
+    limb_points,
+    load_models,
+    track_step,
+)
+from pipeline.video import iter_frames, probe_video
+
+CLIP = Path("../shared/data/clips/moonboard_bluebird.mp4")
+
+
+@pytest.fixture(scope="module")
+def models():
+    return load_models(threads=2)
+
+
+def test_model_files_are_small_and_present():
+    from pipeline.pose2d import MODEL_DIR
+
+    for name in MODEL_FILES.values():
+        assert 1e6 < (MODEL_DIR / name).stat().st_size < 10e6
+
+
+def test_missing_model_is_a_clear_error(tmp_path):
+    with pytest.raises(ArtefactError, match="convert_pose_model"):
+        load_models(model_dir=tmp_path)
+
+
+def test_blank_image_has_nobody(models):
+    image = np.full((480, 640, 3), 128, np.uint8)
+    assert detect_people(models, image, min_score=0.5, nms_iou=0.3) == []
+    res = estimate_landmarks(models, image, Roi(320.0, 240.0, 400.0, 0.0))
+    assert res.xy.shape == (33, 2) and res.visibility.shape == (33,) and res.aux_xy.shape == (2, 2)
+    assert res.score < Pose2dConfig().presence_min
+
+
+@pytest.mark.skipif(not CLIP.is_file(), reason="real clips in ../shared/data are absent")
+def test_real_clip_climber_found_with_plausible_limbs(models):
+    info = probe_video(CLIP)
+    cfg, state, poses = Pose2dConfig(), TrackState(), []
+    for _, t, image in iter_frames(info, start=120, stop=126):
+        poses.append(track_step(models, image, t, state, cfg))
+    assert all(p.detected for p in poses)
+    assert poses[0].redetected and not poses[-1].redetected  # detector once, then ROI tracking
+    lm = np.array([p.landmarks for p in poses])
+    limbs = limb_points(lm)
+    assert np.all((limbs[..., 0] >= 0) & (limbs[..., 0] < info.width))
+    assert np.all((limbs[..., 1] >= 0) & (limbs[..., 1] < info.height))
+    feet_y, hands_y = limbs[:, :2, 1].mean(), limbs[:, 2:, 1].mean()
+    assert feet_y > hands_y + 100  # an upright climber: feet well below hands (y down), 640 px frame
+    nose, hips = lm[:, 0, :2], lm[:, 23:25, :2].mean(1)
+    assert np.all(nose[:, 1] < hips[:, 1])
+    assert np.median(lm[..., 2]) > 0.5
+    # consecutive frames move little (tracking, not jumping between people)
+    assert np.max(np.abs(np.diff(lm[:, 23:25, :2], axis=0))) < 30

@@ -1,0 +1,25 @@
+"""The ``contacts`` stage: which hold each hand and foot is on, from when to when (thesis §2.3.2)."""
+
+from pipeline.contacts._config import ContactsConfig
+from pipeline.contacts._detect import ContactsResult, detect_contacts
+from pipeline.contacts._holds import merge_holds
+from pipeline.contacts._sets import ContactSetRow, contact_sets
+from pipeline.contacts._stage import LIMBS, Contacts, load_contacts, map_limbs, run_stage
+from pipeline.contacts._stillness import Interval, limb_intervals, smooth_path
+
+__all__ = [
+    "LIMBS",
+    "ContactSetRow",
+    "Contacts",
+    "ContactsConfig",
+    "ContactsResult",
+    "Interval",
+    "contact_sets",
+    "detect_contacts",
+    "limb_intervals",
+    "load_contacts",
+    "map_limbs",
+    "merge_holds",
+    "run_stage",
+    "smooth_path",
+]

@@ -1,0 +1,96 @@
+"""The ``contacts`` stage: pose2d limb points, mapped onto the wall, into holds and contact sets.
+
+Files written:
+
+- ``holds.csv`` — ``id, x, y, z, observations`` (wall frame, m; ids "1", "2", … from the lowest);
+- ``contact_sets.csv`` — ``index, t_start, t_end, RF, LF, RH, LH`` (hold id; empty = no contact);
+- ``intervals.csv`` — ``limb, hold, t_start, t_end, first_frame, last_frame``: every contact;
+- ``contacts.npz`` — ``t`` (N,) s, ``limb_xyz`` (N, 4, 3) raw mapped points, ``path`` (N, 4, 3)
+  smoothed, ``hold_per_frame`` (N, 4) int (−1 none), ``holds`` (H, 3) m;
+- ``contacts.json`` — summary; ``approximate`` is true when the wall mapping was the
+  fronto-parallel fallback (positions then carry its scale error).
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from pipeline.cache import Artefact
+from pipeline.contacts._config import ContactsConfig
+from pipeline.contacts._detect import ContactsResult, detect_contacts
+from pipeline.errors import EstimationError
+from pipeline.pose2d import load_pose2d
+from pipeline.wall import WallModel, load_wall
+
+__all__ = ["LIMBS", "Contacts", "load_contacts", "map_limbs", "run_stage"]
+
+LIMBS = ("RF", "LF", "RH", "LH")
+
+
+def map_limbs(wall: WallModel, limbs_px: np.ndarray) -> np.ndarray:
+    """Limb pixels (N, 4, ≥2) of every frame mapped onto the wall: (N, 4, 3) m, NaN if unmapped."""
+    return np.stack([wall.map_points(k, limbs_px[k, :, :2]).xyz for k in range(len(limbs_px))])
+
+
+def run_stage(config: ContactsConfig, *, inputs: Mapping[str, Artefact], out: Path) -> None:
+    """Detect contacts and write the files listed in the module docstring into ``out``."""
+    pose, wall = load_pose2d(inputs["pose2d"]), load_wall(inputs["wall"])
+    xyz = map_limbs(wall, pose.limbs)
+    result = detect_contacts(pose.t, xyz, pose.limbs[:, :, 2], config)
+    if not result.sets:
+        raise EstimationError(
+            "contacts: no contact set found (no limb was still on the wall long enough); check the "
+            "pose2d detection rate in pose2d.json, or lower contacts.min_dwell_s / raise contacts.speed_on_mps"
+        )
+    _write(out, result, xyz, approximate=wall.approximate)
+
+
+def _write(out: Path, r: ContactsResult, xyz: np.ndarray, *, approximate: bool) -> None:
+    with open(out / "holds.csv", "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["id", "x", "y", "z", "observations"])
+        for h, (p, n) in enumerate(zip(r.holds, r.observations, strict=True)):
+            w.writerow([str(h + 1), *(f"{v:.4f}" for v in p), int(n)])
+    with open(out / "contact_sets.csv", "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["index", "t_start", "t_end", *LIMBS])
+        for i, s in enumerate(r.sets):
+            w.writerow([i, f"{s.t_start:.4f}", f"{s.t_end:.4f}", *("" if h < 0 else str(h + 1) for h in s.holds)])
+    with open(out / "intervals.csv", "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["limb", "hold", "t_start", "t_end", "first_frame", "last_frame"])
+        for iv, h in zip(r.intervals, r.interval_holds, strict=True):
+            w.writerow([LIMBS[iv.limb], str(h + 1), f"{iv.t_start:.4f}", f"{iv.t_end:.4f}", iv.first, iv.last])
+    np.savez(out / "contacts.npz", t=r.t, limb_xyz=xyz, path=r.path, hold_per_frame=r.hold_per_frame, holds=r.holds)
+    summary = {"format": "climbtime.contacts/1", "sets": len(r.sets), "holds": len(r.holds),
+               "contacts": len(r.intervals), "approximate": approximate}
+    (out / "contacts.json").write_text(json.dumps(summary, indent=1) + "\n")
+
+
+@dataclass(frozen=True)
+class Contacts:
+    """The contacts artefact: its tables' paths and per-frame arrays (see module docstring)."""
+
+    contact_sets_csv: Path
+    holds_csv: Path
+    intervals_csv: Path
+    t: np.ndarray
+    path: np.ndarray
+    hold_per_frame: np.ndarray
+    holds: np.ndarray
+    approximate: bool
+
+
+def load_contacts(artefact: Artefact) -> Contacts:
+    """Load the ``contacts`` artefact."""
+    meta = json.loads(artefact.file("contacts.json").read_text())
+    with np.load(artefact.file("contacts.npz"), allow_pickle=False) as z:
+        arrays = {k: z[k] for k in ("t", "path", "hold_per_frame", "holds")}
+    return Contacts(artefact.file("contact_sets.csv"), artefact.file("holds.csv"), artefact.file("intervals.csv"),
+                    approximate=bool(meta["approximate"]), **arrays)

@@ -1,0 +1,99 @@
+"""Per-limb contact intervals from a limb point's path on the wall: still, with hysteresis."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from itertools import pairwise
+
+import numpy as np
+from scipy.ndimage import median_filter
+
+__all__ = ["Interval", "limb_intervals", "smooth_path"]
+
+
+@dataclass(frozen=True)
+class Interval:
+    """One contact of one limb: frames ``first..last`` inclusive, times in s, mean position (3,) m."""
+
+    limb: int
+    first: int
+    last: int
+    t_start: float
+    t_end: float
+    position: np.ndarray
+
+
+def smooth_path(t: np.ndarray, xyz: np.ndarray, valid: np.ndarray, window_s: float, max_gap_s: float) -> np.ndarray:
+    """Fill gaps up to ``max_gap_s`` by linear interpolation, then a moving median; (N, 3), NaN elsewhere."""
+    out = np.full_like(xyz, np.nan)
+    if valid.sum() < 2:
+        return out
+    idx = np.flatnonzero(valid)
+    for a in range(3):
+        out[:, a] = np.interp(t, t[idx], xyz[idx, a])
+    gap_ok = _bridgeable(t, valid, max_gap_s)
+    out[~gap_ok] = np.nan
+    dt = float(np.median(np.diff(t))) if len(t) > 1 else 1.0
+    size = max(1, round(window_s / dt) | 1)
+    if size > 1:
+        filled = np.where(np.isnan(out), 0.0, out)
+        out = np.where(np.isnan(out), np.nan, median_filter(filled, size=(size, 1), mode="nearest"))
+    return out
+
+
+def _bridgeable(t: np.ndarray, valid: np.ndarray, max_gap_s: float) -> np.ndarray:
+    ok = valid.copy()
+    idx = np.flatnonzero(valid)
+    for a, b in pairwise(idx):
+        if b - a > 1 and t[b] - t[a] <= max_gap_s:
+            ok[a:b] = True
+    return ok
+
+
+def limb_intervals(
+    limb: int, t: np.ndarray, path: np.ndarray, *, speed_on: float, speed_off: float, radius: float, min_dwell: float
+) -> list[Interval]:
+    """Contact intervals of one limb from its smoothed wall path (N, 3) (NaN = unknown)."""
+    speed = _speed(t, path)
+    intervals, k, floor, n = [], 0, 0, len(t)
+    while k < n:
+        if not (speed[k] < speed_on):
+            k += 1
+            continue
+        last = _extend(t, path, speed, k, speed_off, radius)
+        interval = _refine(limb, t, path, k, last, radius, floor)
+        if interval.t_end - interval.t_start >= min_dwell:
+            intervals.append(interval)
+            floor = interval.last + 1
+        k = max(last, interval.last) + 1
+    return intervals
+
+
+def _speed(t: np.ndarray, path: np.ndarray) -> np.ndarray:
+    v = np.gradient(path, t, axis=0) if len(t) > 1 else np.zeros_like(path)
+    return np.linalg.norm(v, axis=1)  # NaN where the path is unknown
+
+
+def _extend(t, path, speed, start, speed_off, radius) -> int:
+    anchor, last = path[start], start
+    for j in range(start + 1, len(t)):
+        if not (speed[j] <= speed_off) or np.linalg.norm(path[j] - anchor) > radius:
+            break
+        last = j
+        anchor = np.nanmean(path[start : j + 1], axis=0)
+    return last
+
+
+def _refine(limb, t, path, first, last, radius, floor) -> Interval:
+    # The still phase's mean marks the hold; walk out from it while the point stays within the
+    # phase's own jitter (3 RMS), so start and end are not delayed by the speed thresholds.
+    core = path[first : last + 1]
+    centre = np.nanmean(core, axis=0)
+    jitter = float(np.sqrt(np.nanmean(np.sum((core - centre) ** 2, axis=1))))
+    near = np.linalg.norm(path - centre, axis=1) <= float(np.clip(3.0 * jitter, 0.008, radius / 2))
+    while first > floor and near[first - 1]:
+        first -= 1
+    while last + 1 < len(t) and near[last + 1]:
+        last += 1
+    centre = np.nanmean(path[first : last + 1], axis=0)
+    return Interval(limb, first, last, float(t[first]), float(t[last]), centre)

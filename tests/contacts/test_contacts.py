@@ -1,0 +1,110 @@
+"""Contacts from limb paths with known truth: intervals, merged holds, ordered sets, times."""
+
+from __future__ import annotations
+
+from itertools import pairwise
+
+import numpy as np
+import pytest
+
+from pipeline.contacts import ContactsConfig, contact_sets, detect_contacts, merge_holds
+from pipeline.contacts._stillness import Interval
+
+FPS = 30.0
+HOLDS = {"f1": (0.2, 0.3), "f2": (0.6, 0.3), "h1": (0.1, 1.9), "h2": (0.7, 1.9), "h3": (0.3, 2.3), "f3": (0.3, 0.7)}
+# Truth: per limb, (hold, t_start, t_end) with moves in between (RF, LF, RH, LH).
+TRUTH = {
+    0: [("f1", 0.0, 3.0), ("f3", 3.6, 6.0)],
+    1: [("f2", 0.0, 6.0)],
+    2: [("h1", 0.0, 1.0), ("h3", 1.6, 6.0)],
+    3: [("h2", 0.0, 6.0)],
+}
+
+
+def _paths(seed: int = 0, noise_m: float = 0.004) -> tuple[np.ndarray, np.ndarray]:
+    t = np.arange(0, 6.0 + 1e-9, 1 / FPS)
+    xyz = np.zeros((len(t), 4, 3))
+    for limb, segs in TRUTH.items():
+        for k, tk in enumerate(t):
+            xyz[k, limb, :2] = _position(segs, tk)
+    rng = np.random.default_rng(seed)
+    return t, xyz + rng.normal(0, noise_m, xyz.shape) * [1, 1, 0]
+
+
+def _position(segs, tk) -> np.ndarray:
+    for hold, a, b in segs:
+        if a <= tk <= b:
+            return np.array(HOLDS[hold])
+    for (h0, _, b0), (h1, a1, _) in pairwise(segs):
+        if b0 < tk < a1:
+            s = (tk - b0) / (a1 - b0)
+            # constant speed along an arc: the limb lands on the hold at speed, as a real one does
+            lift = np.array([0.0, 0.1]) * np.sin(np.pi * s)  # an arc, not a straight line
+            return (1 - s) * np.array(HOLDS[h0]) + s * np.array(HOLDS[h1]) + lift
+    raise AssertionError
+
+
+def test_detects_every_contact_with_times_within_two_frames():
+    t, xyz = _paths()
+    result = detect_contacts(t, xyz, np.ones((len(t), 4)), ContactsConfig())
+    for limb, segs in TRUTH.items():
+        got = [iv for iv in result.intervals if iv.limb == limb]
+        assert len(got) == len(segs), (limb, got)
+        for iv, (hold, a, b) in zip(got, segs, strict=True):
+            np.testing.assert_allclose(iv.position[:2], HOLDS[hold], atol=0.01)
+            assert abs(iv.t_start - a) <= 2 / FPS and abs(iv.t_end - b) <= 2 / FPS, (limb, iv, a, b)
+
+
+def test_holds_are_merged_and_sets_ordered():
+    t, xyz = _paths()
+    result = detect_contacts(t, xyz, np.ones((len(t), 4)), ContactsConfig())
+    assert len(result.holds) == len(HOLDS)
+    names = {tuple(np.round(p[:2], 1)): None for p in result.holds}
+    assert len(names) == 6
+    pos = {h: np.array(p) for h, p in HOLDS.items()}
+    def hold_name(i: int):
+        return None if i < 0 else min(pos, key=lambda h: np.linalg.norm(pos[h] - result.holds[i][:2]))
+    got = [tuple(hold_name(h) for h in s.holds) for s in result.sets]
+    assert got == [("f1", "f2", "h1", "h2"), ("f1", "f2", "h3", "h2"), ("f3", "f2", "h3", "h2")]
+    assert abs(result.sets[0].t_end - 1.0) <= 2 / FPS and abs(result.sets[1].t_start - 1.6) <= 2 / FPS
+    assert abs(result.sets[1].t_end - 3.0) <= 2 / FPS and abs(result.sets[2].t_start - 3.6) <= 2 / FPS
+
+
+def test_short_occlusions_are_bridged_but_long_ones_are_not():
+    t, xyz = _paths()
+    conf = np.ones((len(t), 4))
+    conf[60:66, 1] = 0.0  # 0.2 s of LF occluded in the middle of its contact
+    result = detect_contacts(t, xyz, conf, ContactsConfig())
+    assert len([iv for iv in result.intervals if iv.limb == 1]) == 1
+    conf[60:120, 1] = 0.0  # 2 s: the contact is split, the unknown part is not invented
+    split = [iv for iv in detect_contacts(t, xyz, conf, ContactsConfig()).intervals if iv.limb == 1]
+    assert len(split) == 2 and split[0].t_end < 2.0 and split[1].t_start >= 4.0
+
+
+def test_a_moving_limb_makes_no_contact():
+    t = np.arange(0, 3, 1 / FPS)
+    xyz = np.zeros((len(t), 4, 3))
+    xyz[:, :, 1] = 0.5 * t[:, None]  # every limb sliding up at 0.5 m/s
+    assert detect_contacts(t, xyz, np.ones((len(t), 4)), ContactsConfig()).intervals == ()
+
+
+def test_merge_holds_averages_and_numbers_bottom_up():
+    ivs = [Interval(0, 0, 1, 0, 1, np.array([0.0, 1.0, 0])), Interval(2, 0, 1, 0, 1, np.array([0.02, 1.0, 0])),
+           Interval(1, 0, 1, 0, 1, np.array([0.5, 0.2, 0]))]
+    holds, counts, hold_of = merge_holds(ivs, 0.1)
+    np.testing.assert_allclose(holds, [[0.5, 0.2, 0], [0.01, 1.0, 0]])
+    assert counts.tolist() == [1, 2] and hold_of.tolist() == [1, 1, 0]
+
+
+def test_contact_sets_skip_transit_and_merge_regrips():
+    per_frame = np.array([[0, 1, 2, 3]] * 3 + [[0, 1, -1, 3]] * 2 + [[0, 1, 2, 3]] * 2 + [[0, 1, 4, 3]] * 2)
+    sets = contact_sets(np.arange(len(per_frame)) * 0.1, per_frame)
+    assert [s.holds for s in sets] == [(0, 1, 2, 3), (0, 1, 4, 3)]  # the re-grip of hold 2 is merged
+    assert sets[0].first == 0 and sets[0].last == 6 and sets[1].first == 7
+
+
+def test_bad_shapes_and_config():
+    with pytest.raises(ValueError, match="expected xyz"):
+        detect_contacts(np.zeros(3), np.zeros((3, 4, 2)), np.zeros((3, 4)), ContactsConfig())
+    with pytest.raises(ValueError, match="hysteresis"):
+        ContactsConfig(speed_on_mps=0.5, speed_off_mps=0.2)

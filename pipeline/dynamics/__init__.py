@@ -8,7 +8,9 @@ from pipeline.dynamics._cones import cone_facets, foot_normal
 from pipeline.dynamics._config import DynamicsConfig
 from pipeline.dynamics._derivatives import finite_differences
 from pipeline.dynamics._inverse import ContactSpec, IDResult, assemble_qp, climbing_contacts, inverse_dynamics, solve_id
+from pipeline.dynamics._io import DynamicsOutput, read_intervals, read_trajectory
 from pipeline.dynamics._qp import INFEASIBLE, OK, UNSUPPORTED, QPBatch, solve_fast, solve_reference
+from pipeline.dynamics._stage import load_dynamics, run_files, run_stage
 from pipeline.dynamics._terms import DynamicsTerms, dynamics_terms
 from pipeline.dynamics._trajectory import (
     configured_contacts,
@@ -34,6 +36,7 @@ __all__ = [
     "UNSUPPORTED",
     "ContactSpec",
     "DynamicsConfig",
+    "DynamicsOutput",
     "DynamicsTerms",
     "IDResult",
     "QPBatch",
@@ -48,7 +51,12 @@ __all__ = [
     "finite_differences",
     "foot_normal",
     "inverse_dynamics",
+    "load_dynamics",
+    "read_intervals",
+    "read_trajectory",
     "regular_dt",
+    "run_files",
+    "run_stage",
     "sigmoid",
     "solve_configured",
     "solve_fast",

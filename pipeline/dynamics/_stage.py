@@ -1,0 +1,44 @@
+"""The ``dynamics`` stage kernel: inverse dynamics of the timed trajectory (analysis mode)."""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping
+from pathlib import Path
+
+from pipeline.body import ClimberConfig, body_data, build_body_model
+from pipeline.cache import Artefact
+from pipeline.dynamics._config import DynamicsConfig
+from pipeline.dynamics._io import DynamicsOutput, read_intervals, read_trajectory, write_results
+from pipeline.dynamics._trajectory import configured_contacts, trajectory_inverse_dynamics
+from pipeline.dynamics._weights import analysis_availability
+
+__all__ = ["INTERVALS_CSV", "TRAJECTORY_NPZ", "load_dynamics", "run_files", "run_stage"]
+
+TRAJECTORY_NPZ = "trajectory.npz"
+INTERVALS_CSV = "intervals.csv"
+
+
+def run_files(config: DynamicsConfig, climber: ClimberConfig, trajectory: Path, intervals: Path, out: Path) -> dict:
+    """Inverse dynamics of ``trajectory`` (NPZ t, q) with contact ``intervals`` (CSV) into ``out``.
+
+    Returns the summary written to ``out/summary.json``.
+    """
+    body = build_body_model(climber)
+    t, q = read_trajectory(trajectory, body.nq)
+    alpha = analysis_availability(t, read_intervals(intervals), config.transition_s)
+    result, v, a = trajectory_inverse_dynamics(body, body_data(body), t, q, configured_contacts(alpha, config), config)
+    Path(out).mkdir(parents=True, exist_ok=True)
+    extra = {"mass_kg": body.mass, "config": config.model_dump(mode="json"), "n_fallback": result.n_fallback}
+    write_results(Path(out), t, q, v, a, alpha, result, extra)
+    return json.loads((Path(out) / "summary.json").read_text())
+
+
+def run_stage(config: DynamicsConfig, climber: ClimberConfig, *, inputs: Mapping[str, Artefact], out: Path) -> None:
+    """Stage kernel: reads ``trajectory/trajectory.npz`` (t, q) and ``contacts/intervals.csv``."""
+    run_files(config, climber, inputs["trajectory"].file(TRAJECTORY_NPZ), inputs["contacts"].file(INTERVALS_CSV), out)
+
+
+def load_dynamics(artefact: Artefact) -> DynamicsOutput:
+    """The per-frame arrays written by the ``dynamics`` stage."""
+    return DynamicsOutput.read(artefact.file("dynamics.npz"))

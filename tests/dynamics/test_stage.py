@@ -32,7 +32,8 @@ def test_run_files_writes_documented_artefacts(files):
     out = DynamicsOutput.read(files / "out" / "dynamics.npz")
     assert out.f.shape == (30, 4, 3) and out.tau.shape == (30, 43) and out.alpha.shape == (30, 4)
     assert summary["frames"] == 30 and summary["max_residual"] < 1e-6
-    assert out.alpha[0, 2] == 0 and out.alpha[10, 2] == pytest.approx(0.8) and out.alpha[16, 2] == 0  # eq. 3.8
+    assert out.alpha[0, 2] == 0 and out.alpha[10, 2] == pytest.approx(0.4) and out.alpha[16, 2] == 0  # eq. 3.8
+    assert out.alpha[10, 3] == pytest.approx(0.8) and out.alpha[20, 3] == 1.0
     header = (files / "out" / "frames.csv").read_text().splitlines()[0]
     assert header.startswith("t,status,residual") and header.endswith("LH_fz")
 

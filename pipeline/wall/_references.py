@@ -1,0 +1,70 @@
+"""Reference correspondences (pixel <-> wall plane) per frame: hand-given points and ArUco markers."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import cv2
+import numpy as np
+
+from pipeline.errors import ConfigError
+from pipeline.wall._config import MarkerConfig, MarkersConfig, WallConfig
+from pipeline.wall._geometry import hole_uv
+
+__all__ = ["Correspondences", "MarkerDetector", "marker_corners_uv", "point_references", "resolve_frame"]
+
+# frame index -> (pixels (n, 2), wall-plane coordinates (n, 2) m)
+Correspondences = dict[int, tuple[np.ndarray, np.ndarray]]
+
+
+def resolve_frame(key: int | str, timestamps_s: Sequence[float]) -> int:
+    """Frame index of a ``pixels`` key: an index as is, ``"12.5s"`` -> the frame nearest 12.5 s."""
+    n = len(timestamps_s)
+    index = key if isinstance(key, int) else int(np.argmin(np.abs(np.asarray(timestamps_s) - float(key[:-1]))))
+    if not 0 <= index < n:
+        raise ConfigError(f"wall.yaml: references.points pixels key {key!r} is outside the clip's frames 0..{n - 1}")
+    return index
+
+
+def point_references(config: WallConfig, timestamps_s: Sequence[float]) -> Correspondences:
+    """The hand-given reference points of ``config``, grouped by the frame they were read in."""
+    grouped: dict[int, list[tuple[tuple[float, float], np.ndarray]]] = {}
+    for point in config.references.points:
+        uv = np.asarray(point.wall_uv_m, float) if point.hole is None else hole_uv(config.grid, point.hole)
+        for key, pixel in point.pixels.items():
+            grouped.setdefault(resolve_frame(key, timestamps_s), []).append((pixel, uv))
+    return {f: (np.array([p for p, _ in rows], float), np.array([uv for _, uv in rows])) for f, rows in grouped.items()}
+
+
+def marker_corners_uv(marker: MarkerConfig) -> np.ndarray:
+    """Wall-plane coordinates (4, 2) m of a marker's corners in ArUco order (TL, TR, BR, BL).
+
+    Seen upright on the wall (v up), top-left is ``centre + (-s/2, +s/2)``; the square is then
+    rotated by ``rotation_deg`` counter-clockwise about its centre.
+    """
+    h = marker.size_m / 2.0
+    local = np.array([[-h, h], [h, h], [h, -h], [-h, -h]])
+    a = np.radians(marker.rotation_deg)
+    rot = np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
+    return local @ rot.T + np.asarray(marker.centre_uv_m, float)
+
+
+class MarkerDetector:
+    """Detects the configured ArUco markers in images (cv2.aruco.ArucoDetector, sub-pixel corners)."""
+
+    def __init__(self, markers: MarkersConfig) -> None:
+        dictionary = cv2.aruco.getPredefinedDictionary(getattr(cv2.aruco, markers.dictionary))
+        params = cv2.aruco.DetectorParameters()
+        params.cornerRefinementMethod = cv2.aruco.CORNER_REFINE_SUBPIX
+        self._detector = cv2.aruco.ArucoDetector(dictionary, params)
+        self._uv = {m.id: marker_corners_uv(m) for m in markers.items}
+
+    def __call__(self, image: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Pixels (4k, 2) and wall-plane coords (4k, 2) of the k known markers found in ``image``."""
+        gray = image if image.ndim == 2 else cv2.cvtColor(image, cv2.COLOR_BGR2GRAY)
+        corners, ids, _ = self._detector.detectMarkers(gray)
+        ids = np.ravel(ids) if ids is not None else np.zeros(0, int)
+        found = [(c.reshape(4, 2), self._uv[i]) for c, i in zip(corners, ids, strict=True) if i in self._uv]
+        if not found:
+            return np.zeros((0, 2)), np.zeros((0, 2))
+        return np.vstack([c for c, _ in found]).astype(float), np.vstack([uv for _, uv in found])

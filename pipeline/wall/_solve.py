@@ -1,0 +1,82 @@
+"""From reference correspondences and tracking to per-frame wall homographies (pure arrays)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from pipeline.wall._chain import Track, anchor_chain
+from pipeline.wall._homography import HomographyFit, fit_homography
+from pipeline.wall._references import Correspondences
+
+__all__ = [
+    "FrameMapping",
+    "fit_anchors",
+    "fronto_parallel_homography",
+    "solve_constant",
+    "solve_moving",
+    "solve_static",
+]
+
+
+@dataclass(frozen=True)
+class FrameMapping:
+    """Per-frame mapping of N frames (the arrays of ``mapping.npz``; see ``_stage``)."""
+
+    wall_H_image: np.ndarray  # noqa: N815
+    mapped: np.ndarray
+    reprojection_error_px: np.ndarray
+    inliers: np.ndarray
+    anchor_frame: np.ndarray
+    tracking_rmse_px: np.ndarray
+    reason: list[str]
+
+
+def fit_anchors(refs: Correspondences, *, ransac_px: float, max_rmse_px: float) -> dict[int, HomographyFit]:
+    """One reference fit per frame that has references (successful or not, with its reason)."""
+    return {t: fit_homography(px, uv, ransac_px=ransac_px, max_rmse_px=max_rmse_px) for t, (px, uv) in refs.items()}
+
+
+def solve_static(n: int, refs: Correspondences, *, ransac_px: float, max_rmse_px: float) -> FrameMapping:
+    """Static camera: one homography from the references of all frames pooled."""
+    pooled_px = np.vstack([px for px, _ in refs.values()]) if refs else np.zeros((0, 2))
+    pooled_uv = np.vstack([uv for _, uv in refs.values()]) if refs else np.zeros((0, 2))
+    fit = fit_homography(pooled_px, pooled_uv, ransac_px=ransac_px, max_rmse_px=max_rmse_px)
+    first = min(refs) if refs else -1
+    return solve_constant(n, fit, first, reason=fit.reason)
+
+
+def fronto_parallel_homography(width: int, height: int, metres_per_px: float) -> np.ndarray:
+    """wall_H_image of the image plane itself: origin at the image's bottom centre, v up, scaled."""
+    s = metres_per_px
+    return np.array([[s, 0.0, -s * width / 2.0], [0.0, -s, s * height], [0.0, 0.0, 1.0]])
+
+
+def solve_moving(track: Track, anchors: dict[int, HomographyFit]) -> FrameMapping:
+    """Moving camera: chain through keyframes, re-anchor on the nearest good reference frame."""
+    good = {t: f.H for t, f in anchors.items() if f}
+    wall_H, used = anchor_chain(track, good)
+    mapped = used >= 0
+    err = np.array([anchors[a].rmse_px if a >= 0 else np.nan for a in used])
+    inliers = np.array([anchors[t].n_inliers if t in good else track.inliers[t] for t in range(len(used))])
+    reason = [_moving_reason(track, t, mapped[t], good) for t in range(len(used))]
+    return FrameMapping(wall_H, mapped, err, inliers.astype(int), used, track.rmse_px.copy(), reason)
+
+
+def _moving_reason(track: Track, t: int, mapped: bool, good: dict[int, np.ndarray]) -> str:
+    if mapped:
+        return ""
+    if track.segment[t] < 0:
+        return "tracking lost and no references in this frame"
+    return f"no usable reference frame in tracking segment {track.segment[t]} (frames tracked together)"
+
+
+def solve_constant(n: int, fit: HomographyFit, anchor: int, *, reason: str) -> FrameMapping:
+    """The same homography for all n frames (static camera), from ``fit`` made at frame ``anchor``."""
+    ok = bool(fit)
+    H = np.broadcast_to(fit.H, (n, 3, 3)).copy()
+    return FrameMapping(
+        H, np.full(n, ok), np.full(n, fit.rmse_px), np.full(n, fit.n_inliers), np.full(n, anchor if ok else -1),
+        np.zeros(n), [reason] * n,
+    )  # fmt: skip

@@ -1,0 +1,110 @@
+"""The ``wall`` stage kernel: per-frame image -> wall mapping into ``wall.json`` + ``mapping.npz``.
+
+``mapping.npz`` (N frames, no pickles):
+    wall_H_image (N, 3, 3) float64: pixels (x, y) -> wall-plane (u, v) m; NaN where unmapped.
+    mapped (N,) bool; reprojection_error_px (N,) float: RMS of the references at the frame's
+    anchor (NaN for the fallback); inliers (N,) int; anchor_frame (N,) int (-1: none);
+    tracking_rmse_px (N,) float; timestamps_s (N,) float; tilt_deg () float; approximate () bool.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from pathlib import Path
+
+import numpy as np
+from rich.progress import track as progress
+
+from pipeline.body._config import ClimberConfig
+from pipeline.cache import Artefact
+from pipeline.errors import ConfigError, EstimationError, StageNotAvailableError
+from pipeline.video import iter_frames, load_video
+from pipeline.video._probe import VideoInfo
+from pipeline.wall._chain import ChainBuilder, Track
+from pipeline.wall._config import WallConfig
+from pipeline.wall._homography import HomographyFit
+from pipeline.wall._references import Correspondences, MarkerDetector, point_references
+from pipeline.wall._solve import (
+    FrameMapping,
+    fit_anchors,
+    fronto_parallel_homography,
+    solve_constant,
+    solve_moving,
+    solve_static,
+)
+from pipeline.wall._write import write_artefact
+
+__all__ = ["run_stage"]
+
+
+def run_stage(config: WallConfig, climber: ClimberConfig, *, inputs: Mapping[str, Artefact], out: Path) -> None:
+    """Map every frame of ``inputs["video"]`` onto the wall; write ``out/wall.json`` and ``out/mapping.npz``.
+
+    Raises
+    ------
+    StageNotAvailableError
+        For ``type: sfm`` (not built yet).
+    EstimationError
+        When no frame at all can be mapped (bad references): the message says which and why.
+    """
+    if config.type == "sfm":
+        raise StageNotAvailableError(
+            "wall type 'sfm' is not built yet (issue #6 item 4); use planar or fronto_parallel"
+        )
+    info = load_video(inputs["video"])
+    refs = point_references(config, info.timestamps_s)
+    refs, track = _scan(config, info, refs)
+    mapping = _solve(config, climber, info, refs, track)
+    if not mapping.mapped.any():
+        raise EstimationError(f"wall: no frame could be mapped: {mapping.reason[0]}; check wall.yaml references")
+    write_artefact(out, config, info, mapping, refs)
+
+
+def _scan(config: WallConfig, info: VideoInfo, refs: Correspondences) -> tuple[Correspondences, Track | None]:
+    """One decoding pass: detect markers and/or track features, only when needed."""
+    markers = config.references.markers
+    detector = MarkerDetector(markers) if markers and markers.items else None
+    moving = config.tracking.camera == "moving"
+    if detector is None and not moving:
+        return refs, None
+    chain = ChainBuilder(config.tracking, info.frames)
+    refs = {t: (px.copy(), uv.copy()) for t, (px, uv) in refs.items()}
+    for t, _, image in progress(iter_frames(info), total=info.frames, description="wall: frames", transient=True):
+        if detector is not None:
+            _add(refs, t, *detector(image))
+        if moving:
+            chain.push(t, image)
+    return refs, chain.result() if moving else None
+
+
+def _add(refs: Correspondences, t: int, px: np.ndarray, uv: np.ndarray) -> None:
+    if len(px):
+        old_px, old_uv = refs.get(t, (np.zeros((0, 2)), np.zeros((0, 2))))
+        refs[t] = (np.vstack([old_px, px]), np.vstack([old_uv, uv]))
+
+
+def _solve(
+    config: WallConfig, climber: ClimberConfig, info: VideoInfo, refs: Correspondences, track: Track | None
+) -> FrameMapping:
+    opts = {"ransac_px": config.tracking.ransac_px, "max_rmse_px": config.tracking.max_reprojection_px}
+    if config.type == "fronto_parallel":
+        frame, fit = config.fronto_parallel.frame, _fronto_fit(config, climber, info)
+        return (
+            solve_moving(track, {frame: fit})
+            if track is not None
+            else solve_constant(info.frames, fit, frame, reason="")
+        )
+    if track is None:
+        return solve_static(info.frames, refs, **opts)
+    return solve_moving(track, fit_anchors(refs, **opts))
+
+
+def _fronto_fit(config: WallConfig, climber: ClimberConfig, info: VideoInfo) -> HomographyFit:
+    height_px = config.fronto_parallel.climber_height_px
+    if height_px is None:
+        raise ConfigError(
+            "wall.yaml: type fronto_parallel needs fronto_parallel.climber_height_px (the climber's standing "
+            "height in pixels; read it off `climbtime wall frame VIDEO --at T`), or give references"
+        )
+    H = fronto_parallel_homography(info.width, info.height, climber.height_m / height_px)
+    return HomographyFit(True, "", H, float("nan"), np.zeros(0, bool))

@@ -117,7 +117,10 @@ def _ipm(H, g, C, d, z, *, iters: int = 30, tol: float = 1e-12):
         k = np.flatnonzero(~converged)
         if not k.size:
             break
-        done, z[k], s[k], lam[k] = _ipm_step(H[k], g[k], C[k], d[k], z[k], s[k], lam[k], tol * scale[k])
+        try:
+            done, z[k], s[k], lam[k] = _ipm_step(H[k], g[k], C[k], d[k], z[k], s[k], lam[k], tol * scale[k])
+        except np.linalg.LinAlgError:  # numerically singular Newton system: leave these to the fallback
+            break
         converged[k] = done
     return z, converged
 

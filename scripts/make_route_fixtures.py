@@ -122,9 +122,9 @@ def boulder_dyno() -> dict:
 def boulder_deadpoint() -> dict:
     """Left foot up, right hand lunges (deadpoint) to a far hold, right foot cuts and comes back (7 keys)."""
     holds = {
-        "f1": (0.20, 0.40, 0.04, "foothold"), "f2": (-0.22, 0.40, 0.04, "foothold"),
+        "f1": (0.20, 0.55, 0.04, "foothold"), "f2": (-0.22, 0.45, 0.04, "foothold"),
         "f3": (-0.15, 0.80, 0.04, "foothold"), "h1": (0.25, 1.75, 0.04, "jug"),
-        "h2": (-0.30, 1.80, 0.04, "jug"), "h3": (0.65, 2.30, 0.05, "jug"),
+        "h2": (-0.30, 1.80, 0.04, "jug"), "h3": (0.55, 2.15, 0.05, "jug"),
         "f4": (0.45, 0.95, 0.04, "foothold"), "h4": (0.20, 2.35, 0.04, "crimp"),
     }
     sets = [

@@ -1,6 +1,8 @@
-"""Config of the ``keyposes`` stage."""
+"""Config of the ``keyposes`` stage (thesis §4.4.3: keyposes by inverse kinematics)."""
 
 from __future__ import annotations
+
+from pydantic import Field
 
 from pipeline.config._base import StrictModel
 
@@ -8,4 +10,14 @@ __all__ = ["KeyposesConfig"]
 
 
 class KeyposesConfig(StrictModel):
-    """Settings of the ``keyposes`` stage (none yet: the stage has not been built)."""
+    """Settings of the keypose IK: CoM at the centre of the holds, out from the wall, limbs on holds."""
+
+    com_offset_m: float = Field(0.25, ge=0.05, le=0.8, description="CoM distance out from the wall, m (§4.4.3).")
+    reach_tol_m: float = Field(0.02, gt=0.0, description="A limb farther than this from its hold is unreachable, m.")
+    w_contact: float = Field(10.0, gt=0.0, description="IK weight of the contact residuals, 1/m.")
+    w_com: float = Field(1.0, ge=0.0, description="IK weight of the CoM target, 1/m.")
+    w_posture: float = Field(0.1, ge=0.0, description="IK weight of the distance to the default pose, 1/rad.")
+    w_wall: float = Field(10.0, ge=0.0, description="IK weight of the wall clearance penalty, 1/m.")
+    wall_clearance_m: float = Field(0.03, ge=0.0, description="Minimum z of knees, elbows, head and free limbs, m.")
+    max_iter: int = Field(200, ge=1, description="Levenberg-Marquardt iterations per keypose.")
+    strict: bool = Field(True, description="Raise EstimationError when a hold is unreachable.")

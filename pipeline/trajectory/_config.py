@@ -1,6 +1,8 @@
-"""Config of the ``trajectory`` stage."""
+"""Config of the ``trajectory`` stage (thesis §4.3.3, fig. 4.37)."""
 
 from __future__ import annotations
+
+from pydantic import Field
 
 from pipeline.config._base import StrictModel
 
@@ -8,4 +10,12 @@ __all__ = ["TrajectoryConfig"]
 
 
 class TrajectoryConfig(StrictModel):
-    """Settings of the ``trajectory`` stage (none yet: the stage has not been built)."""
+    """Settings of the keypose interpolation q(s): splines, limit cones, contact interpolation + IK."""
+
+    samples_per_interval: int = Field(16, ge=2, le=200, description="Fine samples of q(s) per keypose interval.")
+    lift_m: float = Field(0.06, ge=0.0, le=0.5, description="Lift of a moving hand/foot off the wall mid-move, m.")
+    clearance_m: float = Field(0.03, ge=0.0, description="Minimum z of limbs, knees, elbows and head, m.")
+    longest_path_on_cone: bool = Field(True, description="Switch a ball joint to the longest path where the "
+                                       "shortest one enters its shoulder/hip limit cone (fig. 4.37b).")
+    ik_iter: int = Field(30, ge=1, description="IK iterations per limb and sample.")
+    w_posture: float = Field(0.05, ge=0.0, description="Limb IK: weight of staying close to the spline pose, 1/rad.")

@@ -1,0 +1,100 @@
+"""One keypose per contact set (§4.4.3): CoM at the centre of the holds, 25 cm out, limbs on holds."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from pipeline.body import BodyModel, body_data, com, contact_points, default_pose
+from pipeline.errors import EstimationError
+from pipeline.keyposes._config import KeyposesConfig
+from pipeline.keyposes._ik import IKTask, solve_ik
+from pipeline.route import LIMBS, Route
+
+__all__ = ["Keyposes", "com_target", "solve_keyposes"]
+
+
+@dataclass(frozen=True)
+class Keyposes:
+    """The keyposes of a route.
+
+    Attributes
+    ----------
+    q : ndarray, shape (N_keys, nq)
+        One configuration per contact set.
+    targets : ndarray, shape (N_keys, 4, 3)
+        Hold point per limb (NaN = free limb), W, m.
+    distance : ndarray, shape (N_keys, 4)
+        Remaining distance contact point -> hold per limb (NaN = free), m.
+    com_target, com : ndarray, shape (N_keys, 3)
+        Requested and achieved CoM, W, m.
+    success : ndarray of bool, shape (N_keys,)
+    """
+
+    q: np.ndarray
+    targets: np.ndarray
+    distance: np.ndarray
+    com_target: np.ndarray
+    com: np.ndarray
+    success: np.ndarray
+
+
+def com_target(route: Route, k: int, offsets: np.ndarray, com_offset_m: float) -> np.ndarray:
+    """CoM target of contact set ``k`` (3,), W, m.
+
+    With all four limbs on holds: the centre of the holds (§4.4.3). With some limbs free: the mean
+    over the limbs in contact of (hold - that limb's offset from the CoM in the default pose), so a
+    hanging or standing set puts the CoM where the default pose would have it. The set's ``com``
+    hint wins when given. z is ``com_offset_m`` out from the wall plane (z = 0).
+    """
+    cs = route.contact_sets[k]
+    if cs.com is not None:
+        return np.asarray(cs.com, float)
+    P = route.set_positions(k)
+    on = ~np.isnan(P[:, 0])
+    if not on.any():
+        raise EstimationError(f"{cs.label(k)}: no limb on a hold and no 'com' hint; add com: [x, y, z] to the set")
+    c = P[on].mean(0) if on.all() else (P[on] - offsets[on]).mean(0)
+    return np.array([c[0], c[1], com_offset_m])
+
+
+def solve_keyposes(route: Route, body: BodyModel, config: KeyposesConfig) -> Keyposes:
+    """IK keyposes for every contact set, each warm-started from the previous one.
+
+    Raises
+    ------
+    EstimationError
+        When ``config.strict`` and a hold is farther than ``reach_tol_m`` from its limb after IK;
+        the message names the contact set and the limb.
+    """
+    data = body_data(body)
+    q_def = default_pose(body)
+    c_def = com(body, data, q_def)
+    offsets = contact_points(body, data, q_def) - c_def
+    weights = {"contact": config.w_contact, "com": config.w_com, "posture": config.w_posture,
+               "wall": config.w_wall, "clearance": config.wall_clearance_m}
+    out = {k: [] for k in ("q", "targets", "distance", "com_target", "com", "success")}
+    q_prev, c_prev = q_def, c_def
+    for k in range(route.n_keys):
+        ct = com_target(route, k, offsets, config.com_offset_m)
+        q_init = q_prev.copy()
+        q_init[:3] += ct - c_prev  # move the previous pose so its CoM is on the target
+        task = IKTask(route.set_positions(k), q_def, ct, None, weights)
+        res = solve_ik(body, data, q_init, task, max_iter=config.max_iter, tol=config.reach_tol_m)
+        if config.strict and not res.success:
+            raise _unreachable(route, k, res.distance, config.reach_tol_m)
+        q_prev, c_prev = res.q, com(body, data, res.q)
+        for key, val in zip(out, (res.q, task.targets, res.distance, ct, c_prev, res.success), strict=True):
+            out[key].append(val)
+    return Keyposes(*(np.array(out[k]) for k in out))
+
+
+def _unreachable(route: Route, k: int, distance: np.ndarray, tol: float) -> EstimationError:
+    i = int(np.nanargmax(distance))
+    cs = route.contact_sets[k]
+    return EstimationError(
+        f"{cs.label(k)}, limb {LIMBS[i]}: hold {cs.holds()[i]!r} is unreachable (contact point "
+        f"{distance[i]:.3f} m away after IK, tolerance {tol} m); move the hold closer to the others, "
+        "change the climber's height, or set keyposes.strict: false"
+    )

@@ -27,6 +27,7 @@ from pipeline.pose2d._models import (
     estimate_landmarks,
     load_models,
     model_hashes,
+    refine_from_heatmap,
 )
 from pipeline.pose2d._select import HipTrack, choose_climber, link_tracks, pick_candidate, track_score
 from pipeline.pose2d._stage import POSE2D_JSON, POSE2D_NPZ, pose_arrays, run_stage, track_clip
@@ -67,6 +68,7 @@ __all__ = [
     "one_euro_step",
     "pick_candidate",
     "pose_arrays",
+    "refine_from_heatmap",
     "roi_from_box",
     "roi_from_points",
     "run_stage",

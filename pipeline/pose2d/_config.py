@@ -68,6 +68,9 @@ class Pose2dConfig(StrictModel):
         description="While the climber is lost, keep trying the landmark model on their last region "
         "of interest for this many seconds (as well as the detector on the whole frame).",
     )
+    refine_landmarks: bool = Field(
+        True, description="Refine landmark positions from the model's heatmaps, as MediaPipe does."
+    )
     smooth: bool = Field(True, description="Apply the One-Euro filter to landmark positions.")
     filter_min_cutoff_hz: float = Field(
         0.05, gt=0.0, le=30.0, description="One-Euro minimum cutoff frequency (Hz) at rest (MediaPipe's pose value)."

@@ -24,6 +24,7 @@ __all__ = [
     "estimate_landmarks",
     "load_models",
     "model_hashes",
+    "refine_from_heatmap",
 ]
 
 MODEL_DIR = Path(__file__).parent / "models"
@@ -82,6 +83,10 @@ def model_hashes(model_dir: Path = MODEL_DIR) -> dict[str, str]:
     return {n: hashlib.sha256((model_dir / n).read_bytes()).hexdigest() for n in MODEL_FILES.values()}
 
 
+def _sigmoid(v: np.ndarray) -> np.ndarray:
+    return 0.5 * (1.0 + np.tanh(0.5 * np.asarray(v, np.float64)))
+
+
 def _rgb_tensor(crop_bgr: np.ndarray, lo: float, hi: float) -> np.ndarray:
     rgb = cv2.cvtColor(crop_bgr, cv2.COLOR_BGR2RGB).astype(np.float32)
     return (rgb * ((hi - lo) / 255.0) + lo)[None]
@@ -99,12 +104,46 @@ def detect_people(models: PoseModels, image: np.ndarray, *, min_score: float, nm
     return [Detection(d.score, to_px(d.box.reshape(2, 2)).ravel(), to_px(d.keypoints)) for d in found]
 
 
-def estimate_landmarks(models: PoseModels, image: np.ndarray, roi: Roi) -> LandmarkResult:
-    """Run the landmark model on the ROI crop of a BGR image; landmarks come back in image pixels."""
+def refine_from_heatmap(xy: np.ndarray, heatmap: np.ndarray, *, kernel: int = 7, min_conf: float = 0.5) -> np.ndarray:
+    """MediaPipe's RefineLandmarksFromHeatmap: replace each landmark by the heatmap-weighted mean
+    cell in the ``kernel`` x ``kernel`` window around it, where that window is confident.
+
+    Parameters
+    ----------
+    xy : (L, 2) landmarks in tensor corner units (0..LANDMARK_SIDE).
+    heatmap : (h, w, L) logits; the weights are their sigmoid.
+    min_conf : refine a landmark only if the window's highest weight reaches this.
+
+    Returns (L, 2) refined landmarks, same units. As in MediaPipe, cell (r, c) stands for the
+    normalised position (c / w, r / h); on the real clips this agrees with the regressed
+    landmarks on average (-0.2 px of 256), so no half-cell offset is added.
+    """
+    h, w, _ = heatmap.shape
+    out, off = np.array(xy, float), (kernel - 1) // 2
+    cells = (out / LANDMARK_SIDE * [w, h]).astype(int)
+    for k, (c, r) in enumerate(cells):
+        if not (0 <= c < w and 0 <= r < h):
+            continue
+        r0, c0 = max(0, r - off), max(0, c - off)
+        win = _sigmoid(heatmap[r0 : r + off + 1, c0 : c + off + 1, k])
+        if win.max() >= min_conf:
+            total = win.sum()
+            col = (win.sum(0) * np.arange(c0, c0 + win.shape[1])).sum() / total
+            row = (win.sum(1) * np.arange(r0, r0 + win.shape[0])).sum() / total
+            out[k] = [col / w * LANDMARK_SIDE, row / h * LANDMARK_SIDE]
+    return out
+
+
+def estimate_landmarks(models: PoseModels, image: np.ndarray, roi: Roi, *, refine: bool = True) -> LandmarkResult:
+    """Run the landmark model on the ROI crop of a BGR image; landmarks come back in image pixels.
+
+    ``refine`` applies :func:`refine_from_heatmap` (as MediaPipe does) before mapping back.
+    """
     M = image_from_roi(roi, LANDMARK_SIDE)
     x = _rgb_tensor(warp_to_tensor(image, M, LANDMARK_SIDE, border=cv2.BORDER_REPLICATE), 0.0, 1.0)
-    lm, flag = models.landmarks.run(["Identity", "Identity_1"], {"input_1": x})
+    lm, flag, heatmap = models.landmarks.run(["Identity", "Identity_1", "Identity_3"], {"input_1": x})
     raw = lm.reshape(_N_OUT, 5)
-    xy = tensor_to_image(M, raw[:, :2])
-    sig = lambda v: 1.0 / (1.0 + np.exp(-v))  # noqa: E731
-    return LandmarkResult(xy[:33], sig(raw[:33, 3]), sig(raw[:33, 4]), xy[33:35], float(flag.reshape(-1)[0]))
+    xy_t = refine_from_heatmap(raw[:, :2], heatmap[0]) if refine else raw[:, :2]
+    xy = tensor_to_image(M, xy_t)
+    vis, pres = _sigmoid(raw[:33, 3]), _sigmoid(raw[:33, 4])
+    return LandmarkResult(xy[:33], vis, pres, xy[33:35], float(flag.reshape(-1)[0]))

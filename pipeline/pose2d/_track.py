@@ -99,7 +99,7 @@ def _redetect(models: PoseModels, image: np.ndarray, t: float, state: TrackState
 def _landmarks(models: PoseModels, image: np.ndarray, roi: Roi | None, cfg: Pose2dConfig) -> LandmarkResult | None:
     if roi is None:
         return None
-    res = estimate_landmarks(models, image, roi)
+    res = estimate_landmarks(models, image, roi, refine=cfg.refine_landmarks)
     return res if res.score >= cfg.presence_min else None
 
 

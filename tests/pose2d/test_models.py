@@ -68,3 +68,16 @@ def test_real_clip_climber_found_with_plausible_limbs(models):
     assert np.median(lm[..., 2]) > 0.5
     # consecutive frames move little (tracking, not jumping between people)
     assert np.max(np.abs(np.diff(lm[:, 23:25, :2], axis=0))) < 30
+
+
+def test_heatmap_refinement_moves_to_confident_peak_only():
+    from pipeline.pose2d import refine_from_heatmap
+
+    heat = np.full((64, 64, 3), -10.0)
+    rows, cols = np.mgrid[0:64, 0:64]
+    heat[..., 0] = 5.0 - 20.0 * ((rows - 20) ** 2 + (cols - 30) ** 2)  # confident peak at cell (20, 30)
+    heat[..., 1] = -1.0  # nowhere confident: left alone
+    xy = np.array([[30 * 4 + 6.0, 20 * 4 - 5.0], [100.0, 100.0], [300.0, 10.0]])  # third is off the map
+    out = refine_from_heatmap(xy, heat)
+    np.testing.assert_allclose(out[0], [30 * 4, 20 * 4], atol=1e-6)
+    np.testing.assert_allclose(out[1:], xy[1:])

@@ -75,3 +75,22 @@ def test_load_rejects_missing_and_misshapen(tmp_path, empty_run):
     np.savez(tmp_path / POSE2D_NPZ, **arrays)
     with pytest.raises(ArtefactError, match="'limbs' has shape"):
         load_pose2d(Artefact("pose2d", "x", tmp_path))
+
+
+def test_runs_through_the_stage_framework_on_the_demo_wall(tmp_path):
+    from pipeline.cache import StageSpec
+    from pipeline.config import PipelineConfig
+    from pipeline.runner import create_run_folder, run_stages
+    from pipeline.stages import stage_named
+
+    stages = (
+        stage_named("video"),
+        StageSpec("pose2d", inputs=("video",), sections=("pose2d",), version="t", run=run_stage),
+    )
+    run = create_run_folder(tmp_path / "run", PipelineConfig(), {"clip": Path("fixtures/demo/clip.mp4")})
+    outcomes, blocked = run_stages(run, stages=stages)
+    assert not blocked and [(o.name, o.action) for o in outcomes] == [("video", "computed"), ("pose2d", "computed")]
+    pose = load_pose2d(Artefact("pose2d", outcomes[1].key, tmp_path / "run" / "pose2d"))
+    assert pose.frames == 75 and not pose.detected.any()  # a wall with holds and no climber
+    again, _ = run_stages(run, stages=stages)
+    assert [o.action for o in again] == ["cached", "cached"]

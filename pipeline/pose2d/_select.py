@@ -35,15 +35,18 @@ class HipTrack:
         self.size.append(float(size))
 
 
-def _roi_side(d: Detection) -> float:
-    return float(2.5 * np.hypot(*(d.keypoints[1] - d.keypoints[0])))
+def _roi_side(d: Detection, scale: float) -> float:
+    return float(2.0 * scale * np.hypot(*(d.keypoints[1] - d.keypoints[0])))
 
 
-def link_tracks(samples: list[tuple[float, list[Detection]]], *, max_jump: float) -> list[HipTrack]:
+def link_tracks(
+    samples: list[tuple[float, list[Detection]]], *, max_jump: float, roi_scale: float = 1.25
+) -> list[HipTrack]:
     """Link each sampled frame's detections to the nearest track's last hip within ``max_jump`` x its side.
 
     ``samples`` is a time-ordered list of (t_s, detections in pixels); unmatched detections
-    start new tracks; a track takes at most one detection per frame.
+    start new tracks; a track takes at most one detection per frame. A track's side is the ROI
+    side its detection gives (``roi_scale`` x 2 x hip-to-size-point distance).
     """
     tracks: list[HipTrack] = []
     for t, dets in samples:
@@ -56,7 +59,7 @@ def link_tracks(samples: list[tuple[float, list[Detection]]], *, max_jump: float
             else:
                 tracks.append(HipTrack())
                 k = len(tracks) - 1
-            tracks[k].add(t, hip, _roi_side(d))
+            tracks[k].add(t, hip, _roi_side(d, roi_scale))
     return tracks
 
 

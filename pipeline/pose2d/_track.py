@@ -78,7 +78,8 @@ def initial_state(models: PoseModels, window: Iterable[tuple[float, np.ndarray]]
     for t, image in window:
         height = image.shape[0]
         samples.append((t, detect_people(models, image, min_score=cfg.detect_min_score, nms_iou=cfg.nms_iou)))
-    best = choose_climber(link_tracks(samples, max_jump=cfg.max_jump), n_samples=len(samples), height_px=height)
+    tracks = link_tracks(samples, max_jump=cfg.max_jump, roi_scale=cfg.roi_scale)
+    best = choose_climber(tracks, n_samples=len(samples), height_px=height)
     if best is None:
         return TrackState()
     return TrackState(anchor=best.hip[0], anchor_size=best.size[0], t_seen=best.t[0])

@@ -81,3 +81,24 @@ def test_heatmap_refinement_moves_to_confident_peak_only():
     out = refine_from_heatmap(xy, heat)
     np.testing.assert_allclose(out[0], [30 * 4, 20 * 4], atol=1e-6)
     np.testing.assert_allclose(out[1:], xy[1:])
+
+
+GYM = Path("../shared/data/clips/gym_bouldering.mp4")
+
+
+@pytest.mark.skipif(not GYM.is_file(), reason="real clips in ../shared/data are absent")
+@pytest.mark.parametrize(
+    ("box", "left_half"),
+    [(None, False), ((40.0, 380.0, 300.0, 880.0), True)],  # automatic: the one who rises; hint: the other
+)
+def test_two_people_automatic_choice_or_hint(models, box, left_half):
+    from pipeline.pose2d import initial_state
+
+    info = probe_video(GYM)
+    cfg = Pose2dConfig(select_window_s=1.0, climber_box=box)
+    window = ((t, image) for k, t, image in iter_frames(info, stop=30) if k % cfg.select_stride == 0)
+    state = initial_state(models, window, cfg)
+    poses = [track_step(models, image, t, state, cfg) for _, t, image in iter_frames(info, stop=4)]
+    assert all(p.detected for p in poses)
+    hips_x = np.array([p.landmarks[23:25, 0].mean() for p in poses])
+    assert np.all((hips_x < info.width / 2) == left_half)

@@ -116,12 +116,17 @@ class ReferencePoint(StrictModel):
     name: str = Field("", description="Optional label, used in messages.")
     wall_uv_m: tuple[float, float] | None = Field(None, description="Wall-plane coordinates (u, v), m.")
     hole: str | None = Field(None, description="A grid hole name such as 'A18' (needs a grid).")
+    offset_uv_m: tuple[float, float] = Field(
+        (0.0, 0.0), description="Added to the hole's position: for a mark at a known offset from a grid hole."
+    )
     pixels: dict[int | str, Pixel] = Field(..., min_length=1, description="Frame -> pixel (x, y).")
 
     @model_validator(mode="after")
     def _one_position(self) -> ReferencePoint:
         if (self.wall_uv_m is None) == (self.hole is None):
             raise ValueError("give exactly one of wall_uv_m or hole")
+        if self.hole is None and self.offset_uv_m != (0.0, 0.0):
+            raise ValueError("offset_uv_m applies to a hole; add it to wall_uv_m instead")
         return self
 
     @field_validator("pixels")

@@ -31,6 +31,7 @@ def point_references(config: WallConfig, timestamps_s: Sequence[float]) -> Corre
     grouped: dict[int, list[tuple[tuple[float, float], np.ndarray]]] = {}
     for point in config.references.points:
         uv = np.asarray(point.wall_uv_m, float) if point.hole is None else hole_uv(config.grid, point.hole)
+        uv = uv + np.asarray(point.offset_uv_m)
         for key, pixel in point.pixels.items():
             grouped.setdefault(resolve_frame(key, timestamps_s), []).append((pixel, uv))
     return {f: (np.array([p for p, _ in rows], float), np.array([uv for _, uv in rows])) for f, rows in grouped.items()}

@@ -5,9 +5,13 @@ from __future__ import annotations
 import json
 
 import numpy as np
-from wall_helpers import exact_pixels, run_wall, wall_errors_m
+import pytest
+from wall_helpers import SIZE, exact_pixels, run_wall, wall_errors_m
 
-from pipeline.wall import WallConfig
+from pipeline.body._config import ClimberConfig
+from pipeline.errors import ConfigError, EstimationError, StageNotAvailableError
+from pipeline.wall import WallConfig, map_points, plane_to_world
+from pipeline.wall._synthetic import look_at_wall, make_wall_texture, render_view, write_clip
 
 FAST_TRACKING = {"camera": "moving", "max_features": 800}
 
@@ -60,3 +64,53 @@ def test_reanchoring_bounds_drift(pan_clip, tmp_path):
         anchors = npz["anchor_frame"]
     assert set(anchors) == {0, 249} and anchors[0] == 0 and anchors[-1] == 249
     assert np.nanmax(errors) <= 0.03 and errors[0] < 1e-3 and errors[-1] < 1e-3
+
+
+def _cut_clip(path):
+    """20 frames of one wall, then a cut to an unrelated wall: tracking is lost at frame 20."""
+    camera = look_at_wall([2.0, 1.5, 4.0], yaw_deg=0, pitch_deg=0, f_px=420, size=SIZE)
+    views = [render_view(make_wall_texture(4.0, 3.0, ppm=150, seed=s), camera) for s in (3, 4)]
+    write_clip(path, [views[k >= 20] for k in range(40)])
+    return camera
+
+
+def test_lost_tracking_is_flagged_unmapped_not_guessed(tmp_path):
+    camera = _cut_clip(tmp_path / "cut.mp4")
+    uv = np.array([[1.0, 0.8], [3.0, 0.9], [1.2, 2.6], [3.2, 2.5]])
+    config = _points_config(uv, exact_pixels(camera, uv), tracking=FAST_TRACKING)
+    out, model = run_wall(config, tmp_path / "cut.mp4", tmp_path)
+    assert model.mapped[:20].all() and not model.mapped[20:].any()
+    assert np.isnan(model.wall_H_image[20:]).all()
+    meta = json.loads((out / "wall.json").read_text())
+    assert meta["unmapped_frames"] == list(range(20, 40))
+    assert "no usable reference frame" in meta["per_frame"][25]["unmapped_reason"]
+    points = map_points(model, 25, np.array([[10.0, 20.0]]))
+    assert not points.mapped and np.isnan(points.xyz).all()
+    assert map_points(model, 5, exact_pixels(camera, uv)).xyz == pytest.approx(plane_to_world(uv, 0.0), abs=0.01)
+
+
+def test_fronto_parallel_fallback_is_flagged_approximate(static_clip, tmp_path):
+    config = WallConfig(type="fronto_parallel", fronto_parallel={"climber_height_px": 175.0})
+    out, model = run_wall(config, static_clip.path, tmp_path, ClimberConfig(height_m=1.75))
+    meta = json.loads((out / "wall.json").read_text())
+    assert model.approximate and meta["approximate"] and "APPROXIMATE" in meta["note"]
+    w, h = SIZE
+    feet, head = map_points(model, 0, np.array([[w / 2, h - 0.5], [w / 2, h - 175.5]])).xyz
+    assert head - feet == pytest.approx([0.0, 1.75, 0.0])  # 175 px = the climber's 1.75 m
+    assert map_points(model, 0, np.zeros((1, 2))).approximate
+
+
+def test_fronto_parallel_without_scale_is_a_config_error(static_clip, tmp_path):
+    with pytest.raises(ConfigError, match="climber_height_px"):
+        run_wall(WallConfig(type="fronto_parallel"), static_clip.path, tmp_path)
+
+
+def test_bad_references_raise_estimation_error(static_clip, tmp_path):
+    uv = np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [3.0, 0.0]])  # collinear
+    with pytest.raises(EstimationError, match="collinear"):
+        run_wall(_points_config(uv, uv * 100 + 5), static_clip.path, tmp_path)
+
+
+def test_sfm_is_not_available_yet(static_clip, tmp_path):
+    with pytest.raises(StageNotAvailableError, match="sfm"):
+        run_wall(WallConfig(type="sfm"), static_clip.path, tmp_path)

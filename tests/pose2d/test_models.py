@@ -21,7 +21,8 @@ from pipeline.pose2d import (
 )
 from pipeline.video import iter_frames, probe_video
 
-CLIP = Path("../shared/data/clips/moonboard_bluebird.mp4")
+DATA = Path(__file__).parents[2] / ".." / "shared" / "data" / "clips"
+CLIP = DATA / "moonboard_bluebird.mp4"
 
 
 @pytest.fixture(scope="module")
@@ -83,7 +84,7 @@ def test_heatmap_refinement_moves_to_confident_peak_only():
     np.testing.assert_allclose(out[1:], xy[1:])
 
 
-GYM = Path("../shared/data/clips/gym_bouldering.mp4")
+GYM = DATA / "gym_bouldering.mp4"
 
 
 @pytest.mark.skipif(not GYM.is_file(), reason="real clips in ../shared/data are absent")

@@ -77,7 +77,7 @@ def test_load_rejects_missing_and_misshapen(tmp_path, empty_run):
         load_pose2d(Artefact("pose2d", "x", tmp_path))
 
 
-def test_runs_through_the_stage_framework_on_the_demo_wall(tmp_path):
+def test_runs_through_the_stage_framework(tmp_path):
     from pipeline.cache import StageSpec
     from pipeline.config import PipelineConfig
     from pipeline.runner import create_run_folder, run_stages
@@ -87,10 +87,11 @@ def test_runs_through_the_stage_framework_on_the_demo_wall(tmp_path):
         stage_named("video"),
         StageSpec("pose2d", inputs=("video",), sections=("pose2d",), version="t", run=run_stage),
     )
-    run = create_run_folder(tmp_path / "run", PipelineConfig(), {"clip": Path("fixtures/demo/clip.mp4")})
+    clip = _empty_scene_clip(tmp_path / "wall.mp4", n=5)
+    run = create_run_folder(tmp_path / "run", PipelineConfig(), {"clip": clip})
     outcomes, blocked = run_stages(run, stages=stages)
     assert not blocked and [(o.name, o.action) for o in outcomes] == [("video", "computed"), ("pose2d", "computed")]
     pose = load_pose2d(Artefact("pose2d", outcomes[1].key, tmp_path / "run" / "pose2d"))
-    assert pose.frames == 75 and not pose.detected.any()  # a wall with holds and no climber
+    assert pose.frames == 5 and not pose.detected.any()
     again, _ = run_stages(run, stages=stages)
     assert [o.action for o in again] == ["cached", "cached"]

@@ -1,0 +1,122 @@
+"""``render_scene``: a scene -> ``clip.mp4`` + ``truth.npz`` + ``truth.json`` (+ ``sweep/``) in a folder."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from pipeline.body import BodyModel, body_data, build_body_model, com
+from pipeline.errors import StageNotAvailableError
+from pipeline.progress import track
+from pipeline.route import Route, load_route
+from pipeline.synth._background import WallLook, make_wall_look
+from pipeline.synth._camera import Camera, camera_path
+from pipeline.synth._figure import make_figure
+from pipeline.synth._holds import HoldInstance, hold_primitives, place_holds
+from pipeline.synth._io import write_mp4
+from pipeline.synth._motion import Motion, test_motion
+from pipeline.synth._render import FrameRenderer, make_renderer, render_frame
+from pipeline.synth._scene import Scene
+from pipeline.synth._surface import WallSurface, make_surface
+from pipeline.synth._sweep import write_sweep
+from pipeline.synth._texture import make_texture
+from pipeline.synth._truth import write_truth
+
+__all__ = ["RenderResult", "SceneWorld", "build_world", "render_scene"]
+
+
+@dataclass(frozen=True)
+class SceneWorld:
+    """Everything derived from a scene before rendering: geometry, looks, motion, cameras."""
+
+    scene: Scene
+    surface: WallSurface
+    route: Route | None
+    holds: list[HoldInstance]
+    look: WallLook
+    body: BodyModel
+    motion: Motion
+    cameras: list[Camera]
+
+
+@dataclass(frozen=True)
+class RenderResult:
+    """What :func:`render_scene` wrote: the clip, the truth files, the sweep photos (maybe none)."""
+
+    clip: Path
+    truth_npz: Path
+    truth_json: Path
+    sweep: tuple[Path, ...]
+    n_frames: int
+
+
+def _motion(scene: Scene, body: BodyModel, surface: WallSurface, route: Route | None) -> Motion:
+    if scene.motion.source == "test":
+        return test_motion(scene, body, surface)
+    try:
+        from pipeline.synth._route_motion import route_motion
+    except ImportError as exc:
+        raise StageNotAvailableError(
+            f"scene {scene.name!r}: motion.source 'route' needs pipeline.keyposes and pipeline.trajectory "
+            f"({exc}); use motion.source: test until they exist"
+        ) from None
+    return route_motion(scene, body, surface, route)
+
+
+def build_world(scene: Scene) -> SceneWorld:
+    """Wall, holds, body, motion and the camera of every frame of ``scene``."""
+    surface = make_surface(scene.wall)
+    route = load_route(scene.resolve(scene.holds.route)) if scene.holds.route else None
+    holds = place_holds(scene.holds, route, surface, scene.seed)
+    look = make_wall_look(surface, make_texture(scene.wall, scene.seed), hold_primitives(holds, surface, scene.seed),
+                          scene.render.light_dir, scene.render.ambient)  # fmt: skip
+    body = build_body_model(scene.climber)
+    motion = _motion(scene, body, surface, route)
+    track_W = com(body, body_data(body), motion.q).reshape(-1, 3)
+    size = (scene.video.width, scene.video.height)
+    cameras = camera_path(scene.camera, size, track_W, 1.0 / scene.video.fps, scene.seed)
+    return SceneWorld(scene, surface, route, holds, look, body, motion, cameras)
+
+
+def _subframe_qs(world: SceneWorld, k: int) -> list[np.ndarray]:
+    """Configurations averaged into frame k (motion blur: shutter centred on the frame time)."""
+    n, q = world.scene.render.blur_subframes, world.motion.q
+    if n == 1 or len(q) == 1:
+        return [q[k]]
+    offsets = (np.arange(n) + 0.5) / n - 0.5
+    pos = np.clip(k + offsets * world.scene.render.shutter, 0, len(q) - 1)
+    lo = np.floor(pos).astype(int)
+    hi = np.minimum(lo + 1, len(q) - 1)
+    return [_blend(world.body, q[a], q[b], p - a) for a, b, p in zip(lo, hi, pos, strict=True)]
+
+
+def _blend(body: BodyModel, qa: np.ndarray, qb: np.ndarray, w: float) -> np.ndarray:
+    """Configuration a fraction ``w`` of the way from qa to qb (on the configuration manifold)."""
+    return pin.interpolate(body.model, qa, qb, float(w))
+
+
+def _frames(world: SceneWorld, renderer: FrameRenderer):
+    seed = world.scene.seed
+    for k in track(range(len(world.cameras)), description=f"rendering {world.scene.name}"):
+        yield render_frame(renderer, world.cameras[k], _subframe_qs(world, k), np.random.default_rng([seed, 505, k]))
+
+
+def render_scene(scene: Scene, out: Path) -> RenderResult:
+    """Render ``scene`` into folder ``out`` (created): clip.mp4, truth.npz, truth.json, sweep/.
+
+    Deterministic: the same scene (seed included) gives byte-identical files.
+    """
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    world = build_world(scene)
+    figure = make_figure(world.body, scene.appearance)
+    cam0 = world.cameras[0]
+    renderer = make_renderer(world.look, figure, scene.render, cam0.K, cam0.dist, cam0.size, scene.seed)
+    n = write_mp4(out / "clip.mp4", _frames(world, renderer), fps=scene.video.fps, crf=scene.video.crf,
+                  preset=scene.video.preset)  # fmt: skip
+    write_truth(out, scene, world.motion, figure, world.cameras, world.surface, world.holds)
+    sweep = write_sweep(out / "sweep", scene.sweep, world.look, scene.render, scene.seed) if scene.sweep.views else []
+    return RenderResult(out / "clip.mp4", out / "truth.npz", out / "truth.json", tuple(sweep), n)

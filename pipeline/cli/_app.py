@@ -7,7 +7,7 @@ import sys
 import typer
 import yaml
 
-from pipeline.cli import _dynamics, _pipeline_cmds, _render
+from pipeline.cli import _dynamics, _pipeline_cmds, _render, _wall
 from pipeline.cli._console import console
 from pipeline.errors import ClimbTimeError
 
@@ -24,6 +24,7 @@ for _command in (_pipeline_cmds.run, _pipeline_cmds.stage, _pipeline_cmds.status
     app.command()(_command)
 app.command()(_dynamics.dynamics)
 app.command("render")(_render.render)
+app.add_typer(_wall.wall_app, name="wall")
 
 
 @config_app.command("show")

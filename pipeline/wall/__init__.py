@@ -4,6 +4,7 @@ from pipeline.wall._config import WallConfig
 from pipeline.wall._geometry import grid_holes, hole_uv, plane_to_world, wall_normal, world_to_plane
 from pipeline.wall._homography import HomographyFit, apply_homography, fit_homography
 from pipeline.wall._model import PointsOnWall, WallModel, load_wall, map_points
+from pipeline.wall._overlay import grid_frame, pixel_grid_overlay
 from pipeline.wall._references import MarkerDetector, marker_corners_uv
 from pipeline.wall._stage import run_stage
 
@@ -15,11 +16,13 @@ __all__ = [
     "WallModel",
     "apply_homography",
     "fit_homography",
+    "grid_frame",
     "grid_holes",
     "hole_uv",
     "load_wall",
     "map_points",
     "marker_corners_uv",
+    "pixel_grid_overlay",
     "plane_to_world",
     "run_stage",
     "wall_normal",

@@ -2,10 +2,15 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import cv2
 import numpy as np
 
-__all__ = ["pixel_grid_overlay"]
+from pipeline.errors import InputError
+from pipeline.video import probe_video, read_frame
+
+__all__ = ["grid_frame", "pixel_grid_overlay"]
 
 
 def pixel_grid_overlay(
@@ -47,3 +52,28 @@ def _line(out: np.ndarray, value: int, at: float, major: bool, *, vertical: bool
         org = (p + 2, 12) if vertical else (2, p - 3)
         cv2.putText(out, str(value), org, cv2.FONT_HERSHEY_SIMPLEX, 0.4, (0, 0, 0), 3, cv2.LINE_AA)
         cv2.putText(out, str(value), org, cv2.FONT_HERSHEY_SIMPLEX, 0.4, (0, 255, 255), 1, cv2.LINE_AA)
+
+
+def grid_frame(
+    video: Path, at_s: float, *, step_px: int = 10, zoom: float = 2.0, crop: tuple[int, int, int, int] | None = None,
+) -> tuple[np.ndarray, int, float]:  # fmt: skip
+    """The upright frame of ``video`` nearest ``at_s`` seconds with a pixel-grid overlay.
+
+    Returns the image (h, w, 3) uint8 BGR, the frame index and its time (s), for ``pixels:`` keys
+    of wall.yaml (the index, or the time as ``"<t>s"``).
+
+    Raises
+    ------
+    InputError
+        If the video cannot be read, or ``at_s`` is outside the clip.
+    """
+    info = probe_video(Path(video))
+    times = np.asarray(info.timestamps_s)
+    if not -1e-6 <= at_s <= times[-1] + 1e-3:
+        raise InputError(f"{video}: --at {at_s} s is outside the clip (0 to {times[-1]:.3f} s)")
+    index = int(np.argmin(np.abs(times - at_s)))
+    return (
+        pixel_grid_overlay(read_frame(info, index), step_px=step_px, zoom=zoom, crop=crop),
+        index,
+        float(times[index]),
+    )

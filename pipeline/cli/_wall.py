@@ -32,7 +32,9 @@ def frame(
     image, index, t_s = grid_frame(video, at, step_px=step, zoom=zoom, crop=box)
     if not cv2.imwrite(str(out), image):
         raise InputError(f"{out}: could not write the PNG; check the folder exists and is writable")
-    console.print(f"frame {index} (t = {t_s:.3f} s) -> {out}; in wall.yaml use pixels: {{{index}: [x, y]}}")
+    console.print(
+        f"frame {index} (t = {t_s:.3f} s) -> {out}; in wall.yaml use pixels: {{{index}: [x, y]}}", markup=False
+    )
 
 
 def _parse_crop(crop: str | None) -> tuple[int, int, int, int] | None:

@@ -18,7 +18,7 @@ def test_wall_frame_writes_a_grid_png(tmp_path):
     out = tmp_path / "f.png"
     result = runner.invoke(app, ["wall", "frame", str(clip), "--at", "0.08", "--out", str(out), "--zoom", "3"])
     assert result.exit_code == 0, result.output
-    assert "frame 2" in result.output
+    assert "frame 2" in result.output and "{2: [x, y]}" in result.output
     image = cv2.imread(str(out))
     assert image.shape == (144, 192, 3)
 

@@ -50,7 +50,7 @@ class Pose2dConfig(StrictModel):
         le=60.0,
         description="Seconds at the start of the clip over which every person found by the "
         "detector is followed to choose the climber (the track whose hips rise most, weighted "
-        "with height in the image and size). 0: the most confident detection of the first frame.",
+        "with height in the image and size). 0: the first frame only (highest and largest person).",
     )
     select_stride: int = Field(3, ge=1, le=30, description="Run the detector every this many frames while choosing.")
     max_jump: float = Field(

@@ -12,7 +12,7 @@ from pipeline.video import run_stage as _video
 __all__ = ["STAGES", "stage_named"]
 
 STAGES: tuple[StageSpec, ...] = (
-    StageSpec("video", inputs=("source:clip",), sections=("video",), version="1", run=_video),
+    StageSpec("video", inputs=("source:clip",), sections=("video",), version="2", run=_video),
     StageSpec("wall", inputs=("video",), sections=("wall", "climber"), version="0", issue="#6"),
     StageSpec("pose2d", inputs=("video",), sections=("pose2d",), version="0", issue="#7"),
     StageSpec("contacts", inputs=("video", "wall", "pose2d"), sections=("contacts",), version="0", issue="#7"),

@@ -75,7 +75,8 @@ def _probe_open(container: av.container.InputContainer, path: Path, apply_rotati
     if not container.streams.video:
         raise InputError(f"{path}: the file has no video stream; give a video clip")
     stream = container.streams.video[0]
-    pts = np.array(sorted(p.pts for p in container.demux(stream) if p.pts is not None), float)
+    # Packets flagged discard (e.g. trimmed by an edit list) decode to no displayed frame.
+    pts = np.array(sorted(p.pts for p in container.demux(stream) if p.pts is not None and not p.is_discard), float)
     if pts.size == 0:
         raise InputError(f"{path}: the video stream holds no frames; the clip is empty or truncated")
     container.seek(0)

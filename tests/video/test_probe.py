@@ -63,4 +63,5 @@ def test_real_phone_clip_rotation():
         pytest.skip("../shared/data is absent")
     info = probe_video(clip)
     assert (info.coded_width, info.coded_height) == (960, 720)
-    assert (info.width, info.height) == (720, 960) and info.frames == 346
+    assert (info.width, info.height) == (720, 960)
+    assert info.frames == 345  # 346 packets, the last one flagged discard: 345 frames decode

@@ -39,12 +39,32 @@ def fit_anchors(refs: Correspondences, *, ransac_px: float, max_rmse_px: float) 
 
 
 def solve_static(n: int, refs: Correspondences, *, ransac_px: float, max_rmse_px: float) -> FrameMapping:
-    """Static camera: one homography from the references of all frames pooled."""
-    pooled_px = np.vstack([px for px, _ in refs.values()]) if refs else np.zeros((0, 2))
-    pooled_uv = np.vstack([uv for _, uv in refs.values()]) if refs else np.zeros((0, 2))
+    """Static camera: one homography from the references of all frames.
+
+    Each reference (a point, a marker corner) seen in several frames counts once, at the mean of its
+    pixel positions near their median: noise averages out over frames and no reference outweighs the others.
+    """
+    pooled_px, pooled_uv = _median_per_reference(refs)
     fit = fit_homography(pooled_px, pooled_uv, ransac_px=ransac_px, max_rmse_px=max_rmse_px)
     first = min(refs) if refs else -1
     return solve_constant(n, fit, first, reason=fit.reason)
+
+
+def _median_per_reference(refs: Correspondences) -> tuple[np.ndarray, np.ndarray]:
+    if not refs:
+        return np.zeros((0, 2)), np.zeros((0, 2))
+    px = np.vstack([p for p, _ in refs.values()])
+    uv = np.vstack([u for _, u in refs.values()])
+    unique, index = np.unique(uv, axis=0, return_inverse=True)
+    median = np.array([_robust_mean(px[index.ravel() == k]) for k in range(len(unique))])
+    return median, unique
+
+
+def _robust_mean(px: np.ndarray, within_px: float = 1.0) -> np.ndarray:
+    """Mean of the pixel positions (k, 2) within ``within_px`` of their median (stray detections dropped)."""
+    median = np.median(px, axis=0)
+    near = np.linalg.norm(px - median, axis=1) <= within_px
+    return px[near].mean(axis=0)
 
 
 def fronto_parallel_homography(width: int, height: int, metres_per_px: float) -> np.ndarray:

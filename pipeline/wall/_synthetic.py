@@ -94,12 +94,13 @@ def render_view(texture: WallTexture, camera: Camera, *, tilt_deg: float = 0.0, 
 
 
 def write_clip(path: Path, frames: Iterable[np.ndarray], *, fps: int = 25, crf: int = 16) -> None:
-    """Encode BGR frames (h, w, 3) uint8 as an H.264 MP4 with PyAV."""
+    """Encode BGR frames (h, w, 3) uint8 as an H.264 MP4 with PyAV (one thread: bit-exact)."""
     with av.open(str(path), "w") as container:
         stream = None
         for image in frames:
             if stream is None:
-                stream = container.add_stream("libx264", rate=fps, options={"crf": str(crf)})
+                stream = container.add_stream("libx264", rate=fps, options={"crf": str(crf), "threads": "1"})
+                stream.codec_context.thread_count = 1  # single-threaded x264 is bit-exact
                 stream.width, stream.height, stream.pix_fmt = image.shape[1], image.shape[0], "yuv420p"
             for packet in stream.encode(av.VideoFrame.from_ndarray(image, format="bgr24")):
                 container.mux(packet)

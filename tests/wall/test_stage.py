@@ -10,7 +10,10 @@ from wall_helpers import SIZE, exact_pixels, run_wall, wall_errors_m
 
 from pipeline.body._config import ClimberConfig
 from pipeline.errors import ConfigError, EstimationError, StageNotAvailableError
-from pipeline.wall import WallConfig, map_points, plane_to_world
+from pipeline.video import iter_frames, probe_video
+from pipeline.wall import WallConfig, WallModel, fit_homography, map_points, plane_to_world
+from pipeline.wall._chain import ChainBuilder
+from pipeline.wall._solve import solve_moving
 from pipeline.wall._synthetic import look_at_wall, make_wall_texture, render_view, write_clip
 
 FAST_TRACKING = {"camera": "moving", "max_features": 800}
@@ -45,24 +48,21 @@ def test_panning_camera_drift_within_3cm(pan_clip, tmp_path):
         assert (npz["anchor_frame"] == 0).all() and (npz["inliers"][1:] >= 25).all()
 
 
-def test_reanchoring_bounds_drift(pan_clip, tmp_path):
+def test_reanchoring_bounds_drift(pan_clip):
     """References at both ends: every frame uses the nearer one, so errors stay at anchor level."""
-    uv0 = np.array([[1.0, 0.8], [3.0, 0.9], [1.2, 3.0], [3.2, 2.8]])
-    uv1 = uv0 + np.array([3.5, 0.0])
-    points = [
-        {"wall_uv_m": list(u), "pixels": {0: list(p)}}
-        for u, p in zip(uv0, exact_pixels(pan_clip.cameras[0], uv0), strict=True)
-    ]
-    points += [
-        {"wall_uv_m": list(u), "pixels": {"9.96s": list(p)}}
-        for u, p in zip(uv1, exact_pixels(pan_clip.cameras[249], uv1), strict=True)
-    ]
-    config = WallConfig(type="planar", references={"points": points}, tracking=FAST_TRACKING)
-    _, model = run_wall(config, pan_clip.path, tmp_path)
+    info = probe_video(pan_clip.path)
+    chain = ChainBuilder(WallConfig(tracking=FAST_TRACKING).tracking, info.frames)
+    for t, _, image in iter_frames(info):
+        chain.push(t, image)
+    uv = np.array([[1.0, 0.8], [3.0, 0.9], [1.2, 3.0], [3.2, 2.8]])
+    wall_uv = {0: uv, 249: uv + np.array([3.5, 0.0])}
+    ends = {t: fit_homography(exact_pixels(pan_clip.cameras[t], wall_uv[t]), wall_uv[t]) for t in (0, 249)}
+    mapping = solve_moving(chain.result(), ends)
+    model = WallModel("planar", False, 0.0, mapping.wall_H_image, mapping.mapped, mapping.reprojection_error_px,
+                      mapping.inliers, np.asarray(info.timestamps_s), {})  # fmt: skip
     errors = wall_errors_m(model, pan_clip)
-    with np.load(tmp_path / "wall" / "mapping.npz") as npz:
-        anchors = npz["anchor_frame"]
-    assert set(anchors) == {0, 249} and anchors[0] == 0 and anchors[-1] == 249
+    assert set(mapping.anchor_frame) == {0, 249} and mapping.anchor_frame[0] == 0 and mapping.anchor_frame[-1] == 249
+    assert (mapping.anchor_frame[:100] == 0).all() and (mapping.anchor_frame[200:] == 249).all()
     assert np.nanmax(errors) <= 0.03 and errors[0] < 1e-3 and errors[-1] < 1e-3
 
 

@@ -7,19 +7,25 @@ invalidates its cached artefacts and those of every stage after it.
 from __future__ import annotations
 
 from pipeline.cache import StageSpec
+from pipeline.contacts import run_stage as _contacts
+from pipeline.keyposes import run_stage as _keyposes
+from pipeline.pose2d import run_stage as _pose2d
+from pipeline.timing import run_stage as _timing
+from pipeline.trajectory import run_stage as _trajectory
 from pipeline.video import run_stage as _video
+from pipeline.wall import run_stage as _wall
 
 __all__ = ["STAGES", "stage_named"]
 
 STAGES: tuple[StageSpec, ...] = (
     StageSpec("video", inputs=("source:clip",), sections=("video",), version="2", run=_video),
-    StageSpec("wall", inputs=("video",), sections=("wall", "climber"), version="0", issue="#6"),
-    StageSpec("pose2d", inputs=("video",), sections=("pose2d",), version="0", issue="#7"),
-    StageSpec("contacts", inputs=("video", "wall", "pose2d"), sections=("contacts",), version="0", issue="#7"),
-    StageSpec("keyposes", inputs=("contacts",), sections=("keyposes", "climber"), version="0", issue="#4"),
-    StageSpec("trajectory", inputs=("keyposes",), sections=("trajectory", "climber"), version="0", issue="#4"),
+    StageSpec("wall", inputs=("video",), sections=("wall", "climber"), version="1", run=_wall),
+    StageSpec("pose2d", inputs=("video",), sections=("pose2d",), version="1", run=_pose2d),
+    StageSpec("contacts", inputs=("wall", "pose2d"), sections=("contacts",), version="1", run=_contacts),
+    StageSpec("keyposes", inputs=("contacts",), sections=("keyposes", "climber"), version="1", run=_keyposes),
+    StageSpec("trajectory", inputs=("keyposes",), sections=("trajectory", "climber"), version="1", run=_trajectory),
     StageSpec("dynamics", inputs=("trajectory", "contacts"), sections=("dynamics", "climber"), version="0", issue="#3"),
-    StageSpec("timing", inputs=("trajectory",), sections=("timing", "dynamics", "climber"), version="0", issue="#4"),
+    StageSpec("timing", inputs=("trajectory",), sections=("timing", "dynamics", "climber"), version="1", run=_timing),
     StageSpec(
         "report", inputs=("video", "contacts", "dynamics", "timing"), sections=("report",), version="0", issue="#8"
     ),

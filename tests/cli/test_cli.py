@@ -39,8 +39,9 @@ def test_demo_twice_then_status(tmp_path: Path):
 
 
 def test_run_stops_nonzero_at_an_unbuilt_stage(tmp_path: Path):
-    clip = ROOT / "fixtures" / "demo" / "clip.mp4"
-    result = _climbtime("run", str(clip), "--out", str(tmp_path / "run"))
+    demo = ROOT / "fixtures" / "demo"
+    wall = str(demo / "wall.yaml")
+    result = _climbtime("run", str(demo / "clip.mp4"), "--wall", wall, "--out", str(tmp_path / "run"))
     if result.returncode == 0:
         pytest.skip("every stage has been built: nothing left to refuse")
     assert result.returncode == 2 and "have not been built yet" in result.stderr

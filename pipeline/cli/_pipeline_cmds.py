@@ -9,7 +9,9 @@ import typer
 from rich.table import Table
 
 from pipeline.cli._console import console
-from pipeline.config import load_pipeline_config
+from pipeline.config import load_pipeline_config, validate_section
+from pipeline.config._pipeline import PipelineConfig
+from pipeline.errors import ConfigError
 from pipeline.runner import (
     StageOutcome,
     create_run_folder,
@@ -39,9 +41,12 @@ def run(
     climber: Annotated[Optional[Path], typer.Option(help="climber.yaml: mass, height.")] = None,
     config: Annotated[Optional[Path], typer.Option(help="Run config YAML (any stage sections).")] = None,
     force: Annotated[Optional[list[str]], typer.Option(help="Recompute this stage (repeatable).")] = None,
+    climber_box: Annotated[
+        Optional[str], typer.Option(help="X0,Y0,X1,Y1 pixels around the climber at the start (several people).")
+    ] = None,
 ) -> None:
     """Run every stage on VIDEO into the run folder OUT, reusing what is cached."""
-    cfg = load_pipeline_config(config, wall=wall, climber=climber)
+    cfg = with_climber_box(load_pipeline_config(config, wall=wall, climber=climber), climber_box)
     folder = create_run_folder(out, cfg, {"clip": video})
     _check_force(force)
     console.print(f"run folder {out}")
@@ -81,6 +86,21 @@ def demo(
     for plan in blocked:
         console.print(f"  [dim]not built[/] {plan.spec.name:<11} (issue {plan.spec.issue or 'upstream'})")
     console.print(f"outputs: {out}/<stage>/")
+
+
+def with_climber_box(cfg: PipelineConfig, box: str | None) -> PipelineConfig:
+    """``cfg`` with ``pose2d.climber_box`` set from ``"x0,y0,x1,y1"`` (None: unchanged)."""
+    if box is None:
+        return cfg
+    try:
+        values = tuple(float(v) for v in box.split(","))
+    except ValueError:
+        raise ConfigError(f"--climber-box {box!r}: expected four numbers X0,Y0,X1,Y1 (pixels)") from None
+    if len(values) != 4:
+        raise ConfigError(f"--climber-box {box!r}: expected four numbers X0,Y0,X1,Y1 (pixels), got {len(values)}")
+    data = {**cfg.pose2d.model_dump(), "climber_box": values}
+    pose2d = validate_section(type(cfg.pose2d), data, source="--climber-box")
+    return cfg.model_copy(update={"pose2d": pose2d})
 
 
 def _check_force(force: list[str] | None) -> None:

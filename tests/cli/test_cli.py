@@ -75,3 +75,16 @@ def test_config_show_prints_every_section():
     result = runner.invoke(app, ["config", "show"])
     assert result.exit_code == 0
     assert "climber:" in result.output and "mass_kg: 65.0" in result.output
+
+
+def test_climber_box_option_sets_the_pose2d_hint():
+    from pipeline.cli._pipeline_cmds import with_climber_box
+    from pipeline.config import PipelineConfig
+    from pipeline.errors import ConfigError
+
+    cfg = with_climber_box(PipelineConfig(), "40,380,300,880")
+    assert cfg.pose2d.climber_box == (40.0, 380.0, 300.0, 880.0)
+    with pytest.raises(ConfigError, match="four numbers"):
+        with_climber_box(PipelineConfig(), "1,2,3")
+    with pytest.raises(ConfigError, match="x1 > x0"):
+        with_climber_box(PipelineConfig(), "300,380,40,880")

@@ -14,6 +14,7 @@ from pipeline.body._kinematics import (
     pose_from_rotations,
 )
 from pipeline.body._limits import LIMIT_CONES, LimitCone, LimitReport, check_limits, cone_margins
+from pipeline.body._marker_ik import MarkerIKResult, MarkerSet, calibrate_markers, fit_markers, marker_positions
 from pipeline.body._model import HINGE_RANGES, LIMBS, BodyModel, build_body_model, with_contact_points
 
 __all__ = [
@@ -24,16 +25,21 @@ __all__ = [
     "ClimberConfig",
     "LimitCone",
     "LimitReport",
+    "MarkerIKResult",
+    "MarkerSet",
     "SegmentLengths",
     "body_data",
     "build_body_model",
+    "calibrate_markers",
     "check_limits",
     "check_q",
     "com",
     "cone_margins",
     "contact_points",
     "default_pose",
+    "fit_markers",
     "forward_kinematics",
+    "marker_positions",
     "pose_from_rotations",
     "with_contact_points",
 ]

@@ -19,13 +19,14 @@ import pinocchio as pin
 from pipeline.body import (
     BodyModel,
     ClimberConfig,
+    MarkerSet,
     SegmentLengths,
     body_data,
     build_body_model,
     contact_points,
+    fit_markers,
     with_contact_points,
 )
-from pipeline.body._marker_ik import MarkerSet, fit_markers
 from pipeline.body._skeleton import ANKLE_HEIGHT, segment_lengths
 from pipeline.dynamics import analysis_availability, dynamics_terms, finite_differences, torque_weights
 from pipeline.dynamics.validation._signal import intervals_from_states, lowpass, lowpass_configurations

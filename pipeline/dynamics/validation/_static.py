@@ -16,8 +16,15 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from pipeline.body import BodyModel, ClimberConfig, SegmentLengths, build_body_model
-from pipeline.body._marker_ik import MarkerSet, calibrate_markers, fit_markers
+from pipeline.body import (
+    BodyModel,
+    ClimberConfig,
+    MarkerSet,
+    SegmentLengths,
+    build_body_model,
+    calibrate_markers,
+    fit_markers,
+)
 from pipeline.body._skeleton import ANKLE_HEIGHT
 from pipeline.dynamics.validation._osim import OsimMarkers, our_body
 from pipeline.errors import InputError

@@ -13,8 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pipeline.body import body_data, contact_points, with_contact_points
-from pipeline.body._marker_ik import fit_markers
+from pipeline.body import body_data, contact_points, fit_markers, with_contact_points
 from pipeline.dynamics import analysis_availability, dynamics_terms, finite_differences, torque_weights
 from pipeline.dynamics.validation._osim import read_osim
 from pipeline.dynamics.validation._signal import intervals_from_states, lowpass, lowpass_configurations

@@ -15,7 +15,7 @@ OPENSIM, PARKOUR = DATA / "opensim-gait2354", DATA / "parkour-dev"
 @pytest.mark.skipif(not OPENSIM.is_dir(), reason="../shared/data/opensim-gait2354 is absent")
 def test_walking_meets_the_issue_targets():
     r = opensim_walk(OPENSIM)
-    assert r["frames"] == 73 and r["contact_states"] == "kinematics"
+    assert r["frames"] == 73 and r["contact_states"].startswith("kinematics")
     assert r["mean_force_error_pct_bw"] <= 6.0 and r["rms_force_error_pct_bw"] <= 8.0
     assert r["floor_mean_pct_bw"] < r["mean_force_error_pct_bw"] + 2.0
     assert r["infeasible_frames"] <= 5 and r["infeasible_max_root_residual"] < 10.0

@@ -138,30 +138,33 @@ def parkour_sequence(path: Path) -> dict:
     """Fit, solve and score one sequence; returns the JSON-ready statistics."""
     d = _load(path)
     rate = float(d["fps"])
+    model, q, ik = _fit(d, rate)
+    pts = contact_points(model, body_data(model), q)
+    limb_points = np.stack([pts[:, 0:3].mean(1), pts[:, 3:6].mean(1), pts[:, 6], pts[:, 7]], axis=1)
+    states = contact_states_from_motion(limb_points, rate)
+    t = np.arange(len(q)) / rate
+    alpha = analysis_availability(t, [intervals_from_states(t, s) for s in states.T], TRANSITION_S)
+    alpha_pts = np.concatenate([np.repeat(alpha[:, :2], 3, axis=1), alpha[:, 2:]], axis=1)
+    v, a = finite_differences(model, q, 1.0 / rate)
+    spec = point_contacts(alpha_pts, np.ones(8, bool))
+    sol = solve_with_fallback(dynamics_terms(model, body_data(model), q, v, a), spec, torque_weights(model, "limb"))
+    f = sol.f  # (N, 8, 3): 3 sole points per foot (l, r), then l_hand, r_hand
+    pred = np.stack([f[:, 0:3].sum(1), f[:, 3:6].sum(1), f[:, 6], f[:, 7]], axis=1)
+    return _score(d, pred, states, sol, ik, model, com_wrench(model, q, v, a))
+
+
+def _fit(d: dict, rate: float):
+    """(contact model, filtered q (N, nq), IK result) of one sequence."""
     names = [str(n) for n in d["joint_names"]]
     X = lowpass(to_y_up(d["joint_3d_positions"]), rate, CUTOFF_HZ)
     J = {n: X[:, i] for i, n in enumerate(names)}
     body, extra = _model(_lengths(J), float(d["subject_mass_kg_estimate"]))
-    markers = _marker_set(names, extra["targets"])
     q0 = pin.neutral(body.model)
     q0[:3] = (J["l_hip"][0] + J["r_hip"][0]) / 2
     q0[3:7] = pin.Quaternion(pin.exp3(_heading(J))).coeffs()
-    ik = fit_markers(body, markers, X, q0, posture_weights=POSTURE, max_iter=60)
+    ik = fit_markers(body, _marker_set(names, extra["targets"]), X, q0, posture_weights=POSTURE, max_iter=60)
     q = lowpass_configurations(body, ik.q, rate, CUTOFF_HZ)
-    model = with_contact_points(body, extra["contacts"])
-    n = len(q)
-    pts = contact_points(model, body_data(model), q)
-    limb_points = np.stack([pts[:, 0:3].mean(1), pts[:, 3:6].mean(1), pts[:, 6], pts[:, 7]], axis=1)  # l, r feet
-    states = contact_states_from_motion(limb_points, rate)
-    t = np.arange(n) / rate
-    alpha = analysis_availability(t, [intervals_from_states(t, s) for s in states.T], TRANSITION_S)
-    alpha_pts = np.concatenate([np.repeat(alpha[:, :2], 3, axis=1), alpha[:, 2:]], axis=1)
-    spec = point_contacts(alpha_pts, np.ones(8, bool))
-    v, a = finite_differences(model, q, 1.0 / rate)
-    sol = solve_with_fallback(dynamics_terms(model, body_data(model), q, v, a), spec, torque_weights(model, "limb"))
-    f = sol.f
-    pred = np.stack([f[:, 0:3].sum(1), f[:, 3:6].sum(1), f[:, 6], f[:, 7]], axis=1)
-    return _score(d, pred, states, sol, ik, model, com_wrench(model, q, v, a))
+    return with_contact_points(body, extra["contacts"]), q, ik
 
 
 def _heading(J: dict[str, np.ndarray]) -> np.ndarray:
@@ -186,6 +189,7 @@ def _score(d: dict, pred: np.ndarray, states: np.ndarray, sol, ik, model: BodyMo
         "mean_linear_force_error_pct_bw": [p / bw * 100.0 for p in per],
         "floor_mean_N": float(floor.mean()) if floor.size else float("nan"),
         "frames_scored": n,
+        "contact_states": f"motion: contact point slower than {STILL_M_S} m/s for >= {MIN_FRAMES} frames",
         "infeasible_frames": int((sol.status[:n] == 1).sum()),
         "contact_state_agreement_with_forces": float((states[:n] == truth_states)[captured].mean()),
         "ik_rms_joint_error_m": float(ik.rms.mean()),

@@ -31,6 +31,10 @@ PLATE_ON_N = 20.0
 FOOT_ON_M = 0.025  # a sole point this close to the floor touches it
 #: IK posture pulls (m^2 / rad^2) of joints no marker sees well: wrists, sternoclavicular joints.
 POSTURE = {"r_wrist": 1e-2, "l_wrist": 1e-2, "r_sc": 1e-3, "l_sc": 1e-3}
+_STATE_TEXT = {
+    "kinematics": f"kinematics: a sole point within {FOOT_ON_M} m of the floor",
+    "plates": f"plates: vertical force > {PLATE_ON_N} N",
+}
 FILES = ("subject01_static.trc", "subject01_walk1.trc", "subject01_walk1_grf.mot", "subject01_simbody.osim")
 
 
@@ -79,46 +83,53 @@ def opensim_walk(folder: Path, *, contact_source: str = "kinematics") -> dict:
         Contact intervals from the sole points' height (``floor_contact_states``) or from the
         plates' vertical force > 20 N.
     """
+    if contact_source not in _STATE_TEXT:
+        raise InputError(f"contact_source {contact_source!r}; valid: {', '.join(_STATE_TEXT)}")
     missing = [f for f in FILES if not (folder / f).is_file()]
     if missing:
         raise InputError(f"{folder}: missing {missing}; expected OpenSim's Gait2354_Simbody example files")
     cal, t, q, ik = _fit(folder)
     model = with_contact_points(cal.body, cal.sole)
-    n_pts = len(model.contact_names) // 2
-    dt = float(np.mean(np.diff(t)))
-    v, a = finite_differences(model, q, dt)
+    v, a = finite_differences(model, q, float(np.mean(np.diff(t))))
     plates, plates_raw = read_plates(folder / FILES[2], t), read_plates(folder / FILES[2], t, None)
-    if contact_source == "plates":
-        states = plates_raw[:, :, 1].T > PLATE_ON_N
-    elif contact_source == "kinematics":
-        states = floor_contact_states(contact_points(model, body_data(model), q).reshape(len(t), 2, n_pts, 3)).T
-    else:
-        raise InputError(f"contact_source {contact_source!r}; valid: kinematics, plates")
+    plate_states = plates_raw[:, :, 1].T > PLATE_ON_N
+    states = plate_states if contact_source == "plates" else _kinematic_states(model, q)
     alpha = analysis_availability(t, [intervals_from_states(t, s) for s in states])
+    n_pts = len(model.contact_names) // 2
     spec = point_contacts(np.repeat(alpha, n_pts, axis=1), np.ones(2 * n_pts, bool))
     sol = solve_with_fallback(dynamics_terms(model, body_data(model), q, v, a), spec, torque_weights(model, "limb"))
-    pred = sol.f.reshape(len(t), 2, n_pts, 3).sum(axis=2)
     win = (t >= WINDOW_S[0] - 1e-9) & (t <= WINDOW_S[1] + 1e-9)
-    bw = model.mass * 9.81
-    m_acc = com_wrench(model, q, v, a)
-    stats, raw = force_error_stats(pred[win], plates[win], bw), force_error_stats(pred[win], plates_raw[win], bw)
-    floor = np.linalg.norm(plates.sum(axis=1) - m_acc, axis=1)[win] / bw * 100.0
-    plate_states = plates_raw[:, :, 1].T > PLATE_ON_N
-    return {
-        "rms_force_error_pct_bw": stats["rms"],
-        "mean_force_error_pct_bw": stats["mean"],
-        "floor_mean_pct_bw": float(floor.mean()),
-        "frames": int(win.sum()),
-        "ok_frames": int((sol.status[win] == 0).sum()),
-        "infeasible_frames": int((sol.status[win] == 1).sum()),
-        "infeasible_max_root_residual": float(np.max(sol.residual[win][sol.status[win] == 1], initial=0.0)),
-        "unsupported_frames": int((sol.status[win] == 2).sum()),
-        "vs_unfiltered_plates": {"rms_force_error_pct_bw": raw["rms"], "mean_force_error_pct_bw": raw["mean"]},
-        "contact_states": contact_source,
+    report = _scores(model, sol, plates, plates_raw, com_wrench(model, q, v, a), win)
+    return report | {
+        "contact_states": _STATE_TEXT[contact_source],
         "contact_state_agreement_with_plates": float((states == plate_states)[:, win].mean()),
         "ik_rms_marker_error_m": float(ik.rms.mean()),
         "static_fit_rms_m": cal.rms_m,
         "mass_kg": model.mass,
         "height_m": model.climber.height_m,
         "filter": f"markers and coordinates: 4th-order zero-phase Butterworth {CUTOFF_HZ} Hz; plates too",
+    }
+
+
+def _kinematic_states(model, q: np.ndarray) -> np.ndarray:
+    points = contact_points(model, body_data(model), q)
+    return floor_contact_states(points.reshape(len(q), 2, -1, 3)).T
+
+
+def _scores(model, sol, plates, plates_raw, m_acc, win) -> dict:
+    pred = sol.f.reshape(len(plates), 2, -1, 3).sum(axis=2)
+    bw = model.mass * 9.81
+    stats, raw = force_error_stats(pred[win], plates[win], bw), force_error_stats(pred[win], plates_raw[win], bw)
+    floor = np.linalg.norm(plates.sum(axis=1) - m_acc, axis=1)[win] / bw * 100.0
+    status = sol.status[win]
+    return {
+        "rms_force_error_pct_bw": stats["rms"],
+        "mean_force_error_pct_bw": stats["mean"],
+        "floor_mean_pct_bw": float(floor.mean()),
+        "frames": int(win.sum()),
+        "ok_frames": int((status == 0).sum()),
+        "infeasible_frames": int((status == 1).sum()),
+        "infeasible_max_root_residual": float(np.max(sol.residual[win][status == 1], initial=0.0)),
+        "unsupported_frames": int((status == 2).sum()),
+        "vs_unfiltered_plates": {"rms_force_error_pct_bw": raw["rms"], "mean_force_error_pct_bw": raw["mean"]},
     }

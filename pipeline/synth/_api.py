@@ -9,7 +9,6 @@ import numpy as np
 import pinocchio as pin
 
 from pipeline.body import BodyModel, body_data, build_body_model, com
-from pipeline.errors import StageNotAvailableError
 from pipeline.progress import track
 from pipeline.route import Route, load_route
 from pipeline.synth._background import WallLook, make_wall_look
@@ -19,6 +18,7 @@ from pipeline.synth._holds import HoldInstance, hold_primitives, place_holds
 from pipeline.synth._io import write_mp4
 from pipeline.synth._motion import Motion, test_motion
 from pipeline.synth._render import FrameRenderer, make_renderer, render_frame
+from pipeline.synth._route_motion import route_motion
 from pipeline.synth._scene import Scene
 from pipeline.synth._surface import WallSurface, make_surface
 from pipeline.synth._sweep import write_sweep
@@ -56,13 +56,6 @@ class RenderResult:
 def _motion(scene: Scene, body: BodyModel, surface: WallSurface, route: Route | None) -> Motion:
     if scene.motion.source == "test":
         return test_motion(scene, body, surface)
-    try:
-        from pipeline.synth._route_motion import route_motion
-    except ImportError as exc:
-        raise StageNotAvailableError(
-            f"scene {scene.name!r}: motion.source 'route' needs pipeline.keyposes and pipeline.trajectory "
-            f"({exc}); use motion.source: test until they exist"
-        ) from None
     return route_motion(scene, body, surface, route)
 
 

@@ -127,7 +127,8 @@ def _metadata(scene: Scene, motion: Motion, figure: Figure, holds: list[HoldInst
             for h in holds
         ],
         "contact_sets": [
-            {"index": c.index, "holds": list(c.holds), "t_start": c.t_start, "t_end": c.t_end} for c in motion.intervals
+            {"index": c.index, "holds": list(c.holds), "t_start": round(c.t_start, 9), "t_end": round(c.t_end, 9)}
+            for c in motion.intervals
         ],
         "climber": scene.climber.model_dump(mode="json"),
     }

@@ -1,0 +1,121 @@
+"""A route climbed: keyposes (``pipeline.keyposes``) -> q(s) (``pipeline.trajectory``) -> q(t) by a timing.
+
+The timing maps time to the path parameter s. A given schedule holds each contact set still for
+its ``pause_s`` (s = s_k), optionally hesitates (s goes a fraction of the way to s_{k+1} and back
+over ``hesitation_s``), then moves to s_{k+1} in ``duration_s`` with a smooth (zero end speed)
+profile. During a move or a hesitation only the limbs on the same hold in both sets are in contact.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from pipeline.body import LIMBS, BodyModel
+from pipeline.errors import ConfigError, StageNotAvailableError
+from pipeline.keyposes import KeyposesConfig, solve_keyposes
+from pipeline.route import Route
+from pipeline.synth._motion import ContactInterval, Motion, frame_times
+from pipeline.synth._scene import MoveSpec, Scene
+from pipeline.synth._surface import WallSurface
+from pipeline.trajectory import TrajectoryConfig, build_trajectory
+
+__all__ = ["Segment", "route_motion", "schedule_segments", "sub_route"]
+
+#: One piece of the time law: (t0, t1, s0, s1, kind) with kind "hold", "move" or "hesitate".
+Segment = tuple[float, float, float, float, str]
+
+
+def sub_route(route: Route, sets: tuple[int, int] | None) -> tuple[Route, int]:
+    """The route restricted to contact sets ``sets = (first, last)`` (inclusive), and ``first``."""
+    if sets is None:
+        return route, 0
+    first, last = sets
+    if not 0 <= first < last < route.n_keys:
+        raise ConfigError(f"scene motion.sets {list(sets)}: need 0 <= first < last < {route.n_keys} (the route's sets)")
+    data = route.model_dump(mode="json")
+    data["contact_sets"] = data["contact_sets"][first : last + 1]
+    return Route.model_validate(data), first
+
+
+def _move(scene: Scene, m: int) -> MoveSpec:
+    sched = scene.motion.schedule
+    if m < len(sched.moves):
+        return sched.moves[m]
+    return MoveSpec(duration_s=sched.move_s, pause_s=sched.pause_s)
+
+
+def schedule_segments(scene: Scene, n_keys: int) -> list[Segment]:
+    """The time law of a given schedule over ``n_keys`` keyposes at s_k = k / (n_keys - 1)."""
+    ds, t, segs = 1.0 / (n_keys - 1), 0.0, []
+    for m in range(n_keys - 1):
+        spec, s0 = _move(scene, m), m * ds
+        segs.append((t, t + spec.pause_s, s0, s0, "hold"))
+        t += spec.pause_s
+        if spec.hesitation > 0:
+            segs.append((t, t + spec.hesitation_s, s0, s0 + spec.hesitation * ds, "hesitate"))
+            t += spec.hesitation_s
+        segs.append((t, t + spec.duration_s, s0, s0 + ds, "move"))
+        t += spec.duration_s
+    segs.append((t, t + scene.motion.schedule.final_pause_s, 1.0, 1.0, "hold"))
+    return segs
+
+
+def _s_of_t(segs: list[Segment], t: np.ndarray) -> np.ndarray:
+    s = np.full(len(t), segs[-1][3])
+    for t0, t1, s0, s1, kind in reversed(segs):
+        inside = (t >= t0) & (t < t1)
+        u = np.clip((t[inside] - t0) / max(t1 - t0, 1e-12), 0.0, 1.0)
+        if kind == "hesitate":  # out and back: sin^2 bump
+            s[inside] = s0 + (s1 - s0) * np.sin(np.pi * u) ** 2
+        else:
+            s[inside] = s0 + (s1 - s0) * (3 * u**2 - 2 * u**3)
+    return s
+
+
+def _contacts(route: Route, segs: list[Segment], t: np.ndarray, n_keys: int) -> np.ndarray:
+    """Hold id per frame and limb ('' = free) from the time law."""
+    out = np.full((len(t), len(LIMBS)), "", dtype="<U16")
+    sets = [tuple(h or "" for h in cs.holds()) for cs in route.contact_sets]
+    for t0, t1, s0, _s1, kind in segs:
+        k = round(s0 * (n_keys - 1))
+        inside = (t >= t0) & (t < t1) if t1 > t0 else np.zeros(len(t), bool)
+        if kind == "hold":
+            out[inside] = sets[k]
+        else:
+            nxt = sets[min(k + 1, n_keys - 1)]
+            out[inside] = [a if a == b else "" for a, b in zip(sets[k], nxt, strict=True)]
+    out[t >= segs[-1][0]] = sets[-1]
+    return out
+
+
+def _intervals(route: Route, segs: list[Segment], first: int, n_keys: int) -> tuple[ContactInterval, ...]:
+    """Each set's still interval: arrival at s_k to its first departure (hesitation or move)."""
+    out, arrive = [], 0.0
+    for t0, t1, s0, _s1, kind in segs:
+        k = round(s0 * (n_keys - 1))
+        if kind == "hold":
+            arrive = t0
+            if k == n_keys - 1:
+                out.append(ContactInterval(first + k, route.contact_sets[k].holds(), t0, t1))
+        elif kind in ("move", "hesitate") and (not out or out[-1].index != first + k):
+            out.append(ContactInterval(first + k, route.contact_sets[k].holds(), arrive, t0))
+    return tuple(out)
+
+
+def route_motion(scene: Scene, body: BodyModel, surface: WallSurface, route: Route | None) -> Motion:
+    """q(t) of the climber climbing ``route`` (or its ``motion.sets``) with the scene's timing."""
+    if route is None:
+        raise ConfigError(f"scene {scene.name!r}: motion.source 'route' needs holds.route")
+    if not surface.is_planar or scene.wall.tilt_deg != 0.0:
+        raise ConfigError(f"scene {scene.name!r}: route motion is for vertical planar walls (keyposes assume z = 0)")
+    if scene.motion.timing == "optimal":
+        raise StageNotAvailableError(
+            f"scene {scene.name!r}: motion.timing 'optimal' needs the timing stage's public API; use 'schedule'"
+        )
+    sub, first = sub_route(route, scene.motion.sets)
+    keys = solve_keyposes(sub, body, KeyposesConfig(strict=False))
+    path = build_trajectory(sub, keys, body, TrajectoryConfig()).path
+    segs = schedule_segments(scene, sub.n_keys)
+    t = frame_times(segs[-1][1], scene.video.fps)
+    q = path(_s_of_t(segs, t))
+    return Motion(t, q, _contacts(sub, segs, t, sub.n_keys), _intervals(sub, segs, first, sub.n_keys), "route")

@@ -1,0 +1,70 @@
+"""Route motion: the schedule's time law, exact contacts, limbs on their holds, errors."""
+
+from __future__ import annotations
+
+import itertools
+from pathlib import Path
+
+import numpy as np
+import pytest
+from synth_scenes import small_scene
+
+from pipeline.body import build_body_model
+from pipeline.errors import ConfigError, StageNotAvailableError
+from pipeline.route import load_route
+from pipeline.synth import make_surface
+from pipeline.synth._route_motion import _s_of_t, route_motion, schedule_segments, sub_route
+
+ROUTE = Path(__file__).parents[2] / "fixtures" / "scenes" / "routes" / "wide_ladder.yaml"
+MOVES = [
+    {"duration_s": 0.4, "pause_s": 0.2},
+    {"duration_s": 0.4, "pause_s": 0.1, "hesitation": 0.5, "hesitation_s": 0.3},
+]
+
+
+def _scene(**motion):
+    spec = {"source": "route", "sets": [0, 2], "schedule": {"moves": MOVES, "final_pause_s": 0.2}, **motion}
+    return small_scene(holds={"route": str(ROUTE), "extra": 0}, motion=spec)
+
+
+def test_schedule_segments_are_contiguous_and_hesitations_come_back():
+    segs = schedule_segments(_scene(), 3)
+    kinds = [s[4] for s in segs]
+    assert kinds == ["hold", "move", "hold", "hesitate", "move", "hold"]
+    assert all(a[1] == pytest.approx(b[0]) for a, b in itertools.pairwise(segs))
+    assert segs[-1][1] == pytest.approx(0.2 + 0.4 + 0.1 + 0.3 + 0.4 + 0.2)
+    t0, t1, s0, s1, _ = segs[3]
+    s = _s_of_t(segs, np.array([t0, (t0 + t1) / 2, t1 - 1e-9]))
+    assert s[0] == pytest.approx(s0) and s[1] == pytest.approx(s1) and s[2] == pytest.approx(s0, abs=1e-6)
+
+
+def test_route_motion_keeps_limbs_on_their_holds():
+    scene = _scene()
+    route = load_route(ROUTE)
+    body = build_body_model(route.climber)
+    motion = route_motion(scene, body, make_surface(scene.wall), route)
+    assert motion.kind == "route" and motion.q.shape == (len(motion.t), 63)
+    assert [c.index for c in motion.intervals] == [0, 1, 2]
+    assert motion.intervals[0].t_start == 0.0 and motion.intervals[0].t_end == pytest.approx(0.2)
+    from pipeline.body import body_data, contact_points
+
+    points = contact_points(body, body_data(body), motion.q)
+    holds = {h.id: np.array(h.position) for h in route.holds}
+    on = [(k, i) for k in range(len(motion.t)) for i in range(4) if motion.contact_hold[k, i]]
+    err = [np.linalg.norm(points[k, i] - holds[motion.contact_hold[k, i]]) for k, i in on]
+    assert len(on) > 3 * len(motion.t) and max(err) < 0.02
+    hes = (motion.t > 0.2 + 0.4 + 0.1 + 0.05) & (motion.t < 0.2 + 0.4 + 0.1 + 0.25)
+    assert (motion.contact_hold[hes, 3] == "").all() and (motion.contact_hold[hes, 2] == "h4").all()
+
+
+def test_route_motion_errors():
+    route = load_route(ROUTE)
+    with pytest.raises(ConfigError, match=r"motion\.sets"):
+        sub_route(route, (3, 9))
+    body = build_body_model(route.climber)
+    scene = _scene(timing="optimal")
+    with pytest.raises(StageNotAvailableError, match="optimal"):
+        route_motion(scene, body, make_surface(scene.wall), route)
+    bulge = small_scene(holds={"route": str(ROUTE)}, motion={"source": "route"}, wall={"shape": "bulge"})
+    with pytest.raises(ConfigError, match="vertical planar walls"):
+        route_motion(bulge, body, make_surface(bulge.wall), route)

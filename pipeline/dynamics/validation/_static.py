@@ -35,7 +35,7 @@ UP = np.array([0.0, 1.0, 0.0])
 ACROMION_ABOVE_SHOULDER_M = 0.045
 MARKER_ABOVE_SKIN_M = 0.01
 AXIS_M = 0.1  # length of the virtual axis points of a segment-orientation target
-_SOLE = {"heel": "Heel", "met1": "Toe.Med", "met5": "Toe.Lat", "toe": "Toe.Tip", "mid5": "Midfoot.Lat"}
+_SOLE = {"heel": "Heel", "met1": "Toe.Med", "met5": "Toe.Lat", "toe": "Toe.Tip"}
 
 
 @dataclass(frozen=True)

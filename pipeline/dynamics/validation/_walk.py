@@ -3,7 +3,7 @@
 Markers (TRC, 60 Hz) -> 6 Hz low-pass -> marker IK on our subject-scaled model (offsets calibrated
 on the static trial, :mod:`._static`) -> coordinates low-passed at 6 Hz (OpenSim's own ID setting,
 ``subject01_Setup_InverseDynamics.xml``) -> backward/central differences -> the core's QP with
-five unilateral sole points per foot (vertical normals, mu 0.8), eq. 3.8 weights with 250 ms ramps
+four unilateral sole points per foot (vertical normals, mu 0.8), eq. 3.8 weights with 250 ms ramps
 -> each foot's force against its plate over OpenSim's IK window 0.4-1.6 s.
 """
 

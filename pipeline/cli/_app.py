@@ -7,7 +7,7 @@ import sys
 import typer
 import yaml
 
-from pipeline.cli import _dynamics, _pipeline_cmds, _render, _wall
+from pipeline.cli import _dynamics, _optimize, _pipeline_cmds, _render, _wall
 from pipeline.cli._console import console
 from pipeline.errors import ClimbTimeError
 
@@ -23,6 +23,7 @@ app.add_typer(config_app, name="config")
 for _command in (_pipeline_cmds.run, _pipeline_cmds.stage, _pipeline_cmds.status, _pipeline_cmds.demo):
     app.command()(_command)
 app.command()(_dynamics.dynamics)
+app.command()(_optimize.optimize)
 app.command("render")(_render.render)
 app.add_typer(_wall.wall_app, name="wall")
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-__all__ = ["independent_active_rows", "kkt_forces"]
+__all__ = ["independent_active_rows", "kkt_forces", "optimality_violated"]
 
 
 def independent_active_rows(G: np.ndarray, active: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -78,7 +78,8 @@ def kkt_forces(
 
     Returns
     -------
-    (f, tau) : Tensors of shapes (N, 3 n_c) and (N, nv - n_root)
+    (f, tau, mu) : Tensors of shapes (N, 3 n_c), (N, nv - n_root) and (N, m): forces, torques and
+        the multipliers of the active rows (>= 0 at a true optimum; 0 on inactive rows).
     """
     n, nf, _ = J.shape
     m = G.shape[1]
@@ -94,6 +95,17 @@ def kkt_forces(
     K[:, nf + n_root :, :nf] = Ga
     K[:, nf + n_root :, nf + n_root :] = torch.diag_embed((~active).to(G.dtype))
     rhs = torch.cat([(Jt @ (w_tau * ht)[:, :, None])[:, :, 0], hr, h.new_zeros(n, m)], 1)
-    f = torch.linalg.solve(K, rhs)[:, :nf]
+    sol = torch.linalg.solve(K, rhs)
+    f, mu = sol[:, :nf], sol[:, nf + n_root :]
     tau = ht - (Jt.transpose(1, 2) @ f[:, :, None])[:, :, 0]
-    return f, tau
+    return f, tau, mu
+
+
+def optimality_violated(G: np.ndarray, active: np.ndarray, replaced: np.ndarray, f: np.ndarray,
+                        mu: np.ndarray) -> np.ndarray:
+    """Frames (N,) bool where an assumed active set is not optimal: an inactive facet violated, a
+    negative multiplier on an active facet, or a contact at the cone apex (not checked: re-solve)."""
+    scale = 1e-6 * (1.0 + np.abs(f).max(1, keepdims=True))
+    primal = ((np.einsum("kpm,km->kp", G, f) > scale) & ~active).any(1)
+    dual = ((mu < -1e-9 * (1.0 + np.abs(mu).max(1, keepdims=True))) & active & ~replaced).any(1)
+    return primal | dual | replaced.any(1)

@@ -14,7 +14,7 @@ import numpy as np
 import torch
 
 from pipeline.timing._cost import CostBreakdown, availability, contact_weights, cost_terms, total_cost
-from pipeline.timing._kkt import independent_active_rows, kkt_forces
+from pipeline.timing._kkt import independent_active_rows, kkt_forces, optimality_violated
 from pipeline.timing._sampling import resample, torch_resample
 from pipeline.timing._tables import PathTables
 
@@ -75,6 +75,8 @@ class TimingProblem:
         self._ref2 = 1.0
         self.n_faithful = 0
         self.n_fast = 0
+        self.n_resolved = 0
+        self._active = None
 
     def set_drift_scale(self, x0: np.ndarray) -> None:
         """Scale the drift regulariser by the cost at ``x0`` (so its weight is relative)."""
@@ -115,25 +117,52 @@ class TimingProblem:
     def _terms(self, xt: torch.Tensor):
         s_unit, dt = torch_resample(xt, self.n_id)
         s = self.s0 + (self.s1 - self.s0) * s_unit
-        sd = torch.cat([s.new_zeros(1), (s[1:] - s[:-1]) / dt])
-        sdd = torch.cat([(sd[1:] - sd[:-1]) / dt, s.new_zeros(1)])
         sp = self._splines
-        h = sp["m"](s) * sdd[:, None] + sp["c"](s) * (sd**2)[:, None] + sp["g"](s)
+        v, a = _differences(sp["phi"](s), dt)
+        sd = torch.cat([s.new_zeros(1), s[1:] - s[:-1]]) / dt
+        h = (sp["M"](s) @ a[:, :, None])[:, :, 0] + sp["c_cor"](s) * (sd**2)[:, None] + sp["g"](s)
         J, p = sp["J"](s), sp["p"](s)
         v = torch.cat([p.new_zeros(1, *p.shape[1:]), (p[1:] - p[:-1]) / dt], 0)
         d = torch.sqrt(((p[:, :, None, :] - self._holds) ** 2).sum(-1) + 1e-12).amin(-1)
         alpha = availability(d, torch.sqrt((v**2).sum(-1) + 1e-12))
         w_f = contact_weights(alpha).repeat_interleave(3, 1)
         G = self.physics.cones(p.detach().numpy())
-        active = self.physics.active_sets(h.detach().numpy(), J.detach().numpy(), w_f.detach().numpy(), G)
-        G, active = independent_active_rows(G, active)
-        f, tau = kkt_forces(h, J, w_f, self._w_tau, torch.from_numpy(G), torch.from_numpy(active),
-                            n_root=self.physics.n_root)
+        hn, Jn, wn = h.detach().numpy(), J.detach().numpy(), w_f.detach().numpy()
+        G2, act2 = self._active_rows(hn, Jn, wn, G)
+        f, tau, _ = kkt_forces(h, J, w_f, self._w_tau, torch.from_numpy(G2), torch.from_numpy(act2),
+                               n_root=self.physics.n_root)
         tt, tf = cost_terms(tau, f, alpha, dt, self._w_tau)
         return tt, tf, dt
+
+    def _active_rows(self, h, J, w_f, G):
+        """Independent active facet rows per frame: the cached active set where it is still optimal
+        (checked on the KKT conditions), the dynamics core's QP solution elsewhere."""
+        n = h.shape[0]
+        active = self._active if self._active is not None and self._active.shape == G.shape[:2] else None
+        if active is None:
+            active = self.physics.active_sets(h, J, w_f, G)
+        G2, act2 = independent_active_rows(G, active)
+        with torch.no_grad():
+            f, _, mu = kkt_forces(*(torch.from_numpy(a) for a in (h, J, w_f, self.physics.w_tau, G2, act2)),
+                                  n_root=self.physics.n_root)
+        bad = optimality_violated(G, active, act2 & (G2 != G).any(-1), f.numpy(), mu.numpy())
+        if bad.any():
+            active = active.copy()
+            active[bad] = self.physics.active_sets(h[bad], J[bad], w_f[bad], G[bad])
+            G2, act2 = independent_active_rows(G, active)
+        self._active = active
+        self.n_resolved += int(bad.sum()) if n else 0
+        return G2, act2
 
     def _drift_np(self, x: np.ndarray) -> float:
         return float(self.drift * self._ref2 * np.sum(np.diff(x) ** 2) / np.mean(x) ** 2 / x.size)
 
     def _drift_t(self, x: torch.Tensor) -> torch.Tensor:
         return self.drift * self._ref2 * ((x[1:] - x[:-1]) ** 2).sum() / x.mean() ** 2 / x.numel()
+
+
+def _differences(phi: torch.Tensor, dt: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """The reference's finite differences in the path chart: backward v (v_0 = 0), central a (a_{N-1} = 0)."""
+    v = torch.cat([phi.new_zeros(1, phi.shape[1]), (phi[1:] - phi[:-1]) / dt])
+    a = torch.cat([(v[1:] - v[:-1]) / dt, phi.new_zeros(1, phi.shape[1])])
+    return v, a

@@ -1,9 +1,12 @@
 """Quantities precomputed once per path on a fine s grid, interpolated differentiably in s.
 
-Along a fixed path q(s) the generalised forces are affine in the time law (§4.3.1):
-``h = m(s) s'' + c(s) s'^2 + g(s)`` with ``m = M q'``, ``c = M q'' + C(q, q') q'`` and ``g`` the
-gravity term. Sample points s_k(x) move with the timing, so m, c, g, the contact Jacobians and the
-contact points are tabulated on a fine grid and interpolated by cubic splines (C^2 in s).
+The path q(s) does not depend on the timing, so everything the inverse dynamics needs along it is
+tabulated once: the mass matrix M(s), the Coriolis term per unit s'^2 ``c_cor = C(q, q') q'``,
+gravity g(s), contact Jacobians and points, and a Euclidean chart of the path, the development
+``phi(s) = sum of pinocchio.difference`` between successive grid configurations. The fast cost
+then reproduces the reference's finite differences exactly in the chart (v = dphi / dt,
+a = d2phi / dt^2) and h = M a + c_cor s'^2 + g, affine in the time law (§4.3.1). The sample points
+s_k(x) move with x, hence cubic-spline interpolation, differentiable in s.
 """
 
 from __future__ import annotations
@@ -54,21 +57,26 @@ class PathTables:
     ----------
     s : ndarray, shape (n_f,)
         Grid.
-    m, c, g : ndarray, shape (n_f, nv)
-        Affine decomposition of h (N m or N per unit s'' and s'^2).
+    M : ndarray, shape (n_f, nv, nv)
+        Joint-space mass matrix.
+    c_cor, g : ndarray, shape (n_f, nv)
+        Coriolis/centrifugal term per unit s'^2 and gravity term (N m or N).
     J : ndarray, shape (n_f, 3 n_c, nv)
         Stacked linear contact Jacobians (world-aligned), RF, LF, RH, LH.
     p : ndarray, shape (n_f, n_c, 3)
         Contact points, m.
+    phi : ndarray, shape (n_f, nv)
+        Development of the path: phi(s_j) - phi(s_i) ~ pinocchio.difference(q(s_i), q(s_j)).
     """
 
     s: np.ndarray
-    m: np.ndarray
-    c: np.ndarray
+    M: np.ndarray
+    c_cor: np.ndarray
     g: np.ndarray
     J: np.ndarray
     p: np.ndarray
+    phi: np.ndarray
 
     def splines(self) -> dict[str, SplineTable]:
         """One :class:`SplineTable` per table."""
-        return {k: SplineTable(self.s, getattr(self, k)) for k in ("m", "c", "g", "J", "p")}
+        return {k: SplineTable(self.s, getattr(self, k)) for k in ("M", "c_cor", "g", "J", "p", "phi")}

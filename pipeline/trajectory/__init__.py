@@ -4,5 +4,16 @@ from pipeline.trajectory._config import TrajectoryConfig
 from pipeline.trajectory._path import Path
 from pipeline.trajectory._quat import slerp, squad
 from pipeline.trajectory._solve import Trajectory, build_trajectory
+from pipeline.trajectory._stage import load_trajectory, run_stage, write_trajectory
 
-__all__ = ["Path", "Trajectory", "TrajectoryConfig", "build_trajectory", "slerp", "squad"]
+__all__ = [
+    "Path",
+    "Trajectory",
+    "TrajectoryConfig",
+    "build_trajectory",
+    "load_trajectory",
+    "run_stage",
+    "slerp",
+    "squad",
+    "write_trajectory",
+]

@@ -27,9 +27,13 @@ def contact_targets(route: Route, key_points: np.ndarray, spline_points: np.ndar
 
     A limb on the same hold at both ends of a move stays on that hold. A limb moving from hold to
     hold goes along the straight line between its keypose contact points in the wall plane, lifted
-    off the wall by ``lift_m sin(pi u)`` and never below the spline's own z (the guide).
+    off the wall by ``lift_m sin^2(pi u)`` and never below the spline's own z (the guide).
+    Deviation from the thesis (plain linear interpolation): the line is travelled with the
+    smoothstep 3u^2 - 2u^3, so the contact point starts and stops with zero velocity and q(s) is C1
+    at the keyposes; a kink there would give finite-difference accelerations growing as 1/dt.
     """
     seg, u = segment_of(s, s_keys)
+    u = 3 * u**2 - 2 * u**3
     out = np.full((s.size, 4, 3), np.nan)
     for n, (k, uk) in enumerate(zip(seg, u, strict=True)):
         a, b = route.contact_sets[k].holds(), route.contact_sets[k + 1].holds()
@@ -38,7 +42,7 @@ def contact_targets(route: Route, key_points: np.ndarray, spline_points: np.ndar
                 out[n, i] = route.hold(a[i]).position
             elif a[i] is not None and b[i] is not None:
                 p = (1 - uk) * key_points[k, i] + uk * key_points[k + 1, i]
-                p[2] = max(p[2] + lift_m * np.sin(np.pi * uk), spline_points[n, i, 2], clearance_m)
+                p[2] = max(p[2] + lift_m * np.sin(np.pi * uk) ** 2, spline_points[n, i, 2], clearance_m)
                 out[n, i] = p
             elif uk == 0.0 and a[i] is not None:
                 out[n, i] = route.hold(a[i]).position

@@ -37,23 +37,13 @@ class ToyPhysics:
         self.holds = np.array([[0.2, 0.3, 0.0], [-0.2, 0.3, 0.0], [0.3, 1.8, 0.0], [-0.3, 1.8, 0.0], [-0.3, 2.4, 0.0]])
         self.w_tau = np.full(NV - 6, 10.0)
         s = np.linspace(0.0, 1.0, n_fine)
-        self.tables = PathTables(s, self._m(s), self._c(s), np.tile(self.gvec, (s.size, 1)), self._J(s), self._p(s))
+        g = np.tile(self.gvec, (s.size, 1))
+        M = np.tile(self.M, (s.size, 1, 1))
+        self.tables = PathTables(s, M, np.zeros_like(g), g, self._J(s), self._p(s), self._q(s) - self._q(s[:1]))
 
     def _q(self, s):
         u = 3 * s**2 - 2 * s**3
         return self.q_a + np.outer(u, self.q_b - self.q_a) + 0.1 * np.sin(3 * s)[:, None]
-
-    def _dq(self, s, order):
-        e = 1e-4
-        if order == 1:
-            return (self._q(s + e) - self._q(s - e)) / (2 * e)
-        return (self._q(s + e) - 2 * self._q(s) + self._q(s - e)) / e**2
-
-    def _m(self, s):
-        return self._dq(s, 1) @ self.M.T
-
-    def _c(self, s):
-        return self._dq(s, 2) @ self.M.T
 
     def _J(self, s):  # noqa: N802
         return self.J0[None] + s[:, None, None] * self.J1[None]
@@ -61,6 +51,7 @@ class ToyPhysics:
     def _p(self, s):
         p = np.tile(self.holds[:4], (s.size, 1, 1))
         u = np.clip((s - 0.3) / 0.4, 0.0, 1.0)
+        u = 3 * u**2 - 2 * u**3  # C1 at the ends of the move, like the real trajectory stage
         p[:, 3] = (1 - u)[:, None] * self.holds[3] + u[:, None] * self.holds[4]
         p[:, 3, 2] += 0.3 * np.sin(np.pi * u)
         return p

@@ -80,7 +80,7 @@ def test_kkt_matches_qp_and_gradient(toy_physics):
     f_qp, active = toy.solve(h, J, w_f, G)
     G2, act2 = independent_active_rows(G, active)
     ht = torch.tensor(h, requires_grad=True)
-    f, tau = kkt_forces(ht, torch.tensor(J), torch.tensor(w_f), torch.tensor(toy.w_tau), torch.tensor(G2),
+    f, tau, _ = kkt_forces(ht, torch.tensor(J), torch.tensor(w_f), torch.tensor(toy.w_tau), torch.tensor(G2),
                         torch.tensor(act2))
     assert f.shape == (6, 12) and tau.shape == (6, 2)
     assert np.allclose(f.detach().numpy(), f_qp, atol=1e-6 * np.abs(f_qp).max())

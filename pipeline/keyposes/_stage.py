@@ -1,0 +1,64 @@
+"""The ``keyposes`` stage kernel and its loader.
+
+Files written:
+
+- ``route.json`` — the route the keyposes were solved for (``pipeline.route.Route``, JSON);
+- ``keyposes.npz`` — ``q`` (N_keys, nq), ``targets`` (N_keys, 4, 3) m (NaN = free limb),
+  ``distance`` (N_keys, 4) m, ``com_target`` and ``com`` (N_keys, 3) m, ``success`` (N_keys,) bool;
+- ``keyposes.json`` — summary: per set and limb the remaining distance to the hold, m.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping
+from pathlib import Path
+
+import numpy as np
+
+from pipeline.body import ClimberConfig, build_body_model
+from pipeline.cache import Artefact
+from pipeline.keyposes._config import KeyposesConfig
+from pipeline.keyposes._solve import Keyposes, solve_keyposes
+from pipeline.route import LIMBS, Route, route_from_tables
+from pipeline.timing._config import TimingConfig
+
+__all__ = ["load_keyposes", "run_stage", "write_keyposes"]
+
+
+def run_stage(keyposes: KeyposesConfig, climber: ClimberConfig, *, inputs: Mapping[str, Artefact], out: Path) -> None:
+    """Keyposes of the contact sets of the ``contacts`` artefact (``contact_sets.csv``, ``holds.csv``)."""
+    from pipeline.contacts import load_contacts
+
+    c = load_contacts(inputs["contacts"])
+    route = route_from_tables(c.contact_sets_csv, c.holds_csv, climber=climber, timing=TimingConfig())
+    write_keyposes(route, keyposes, out)
+
+
+def write_keyposes(route: Route, config: KeyposesConfig, out: Path) -> Keyposes:
+    """Solve and write the keyposes of ``route`` (its ``climber``) into ``out``."""
+    kp = solve_keyposes(route, build_body_model(route.climber), config)
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "route.json").write_text(route.model_dump_json(indent=1) + "\n")
+    np.savez(out / "keyposes.npz", **{k: getattr(kp, k) for k in ("q", "targets", "distance", "com_target",
+                                                                  "com", "success")})
+    rows = [{"set": k + 1, "name": cs.name, "success": bool(kp.success[k]),
+             "distance_m": {limb: _num(kp.distance[k, i]) for i, limb in enumerate(LIMBS)}}
+            for k, cs in enumerate(route.contact_sets)]
+    summary = {"format": "climbtime.keyposes/1", "n_keys": route.n_keys, "all_reached": bool(kp.success.all()),
+               "max_distance_m": _num(np.nanmax(kp.distance)), "sets": rows}
+    (out / "keyposes.json").write_text(json.dumps(summary, indent=1) + "\n")
+    return kp
+
+
+def load_keyposes(artefact: Artefact) -> tuple[Route, Keyposes]:
+    """The route and keyposes of a ``keyposes`` artefact."""
+    route = Route.model_validate_json(artefact.file("route.json").read_text())
+    with np.load(artefact.file("keyposes.npz"), allow_pickle=False) as z:
+        kp = Keyposes(*(z[k] for k in ("q", "targets", "distance", "com_target", "com", "success")))
+    return route, kp
+
+
+def _num(x: float) -> float | None:
+    return None if np.isnan(x) else round(float(x), 5)

@@ -1,0 +1,93 @@
+"""Benchmark of the timing optimisers: Algorithm 1 (reference) vs exact-gradient L-BFGS (default).
+
+Same run, same problems, same faithful cost (eq. 4.28 with pipeline.dynamics, N_id = 4 N_x):
+
+- ``cases``: the two boulder fixtures (all at once) and one 7-interval window of ``vertical_44``
+  (moves B3-C2), both solvers from x0 = 0.1 s; ``evals`` counts cost evaluations (a
+  value-and-gradient call of the default counts as one);
+- ``route44_all_at_once``: the default solver on the whole 44-move route, x0 = 0.1 s;
+- ``init_spread``: default solver on ``boulder_dyno`` from x0 = 0.03, 0.1, 0.15 s: mean over the
+  intervals of the standard deviation across initialisations, before and after (ms).
+
+Usage: ``python scripts/bench_timing.py [--quick]`` (``--quick``: boulders only, reference capped
+at 3000 evaluations). Prints one JSON object.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from pipeline.body import build_body_model
+from pipeline.dynamics import DynamicsConfig
+from pipeline.keyposes import KeyposesConfig, solve_keyposes
+from pipeline.route import load_route
+from pipeline.timing import PathPhysics, TimingConfig, TimingProblem, optimize_timing, sample_counts, solve_window
+from pipeline.trajectory import TrajectoryConfig, build_trajectory
+
+ROUTES = Path(__file__).resolve().parents[1] / "fixtures" / "routes"
+
+
+def _physics(name: str):
+    route = load_route(ROUTES / f"{name}.yaml")
+    body = build_body_model(route.climber)
+    kp = solve_keyposes(route, body, KeyposesConfig())
+    path = build_trajectory(route, kp, body, TrajectoryConfig()).path
+    return route, PathPhysics(body, path, route.hold_positions(), DynamicsConfig())
+
+
+def _compare(problem: TimingProblem, n_x: int, max_evals: int) -> dict:
+    out = {}
+    for solver in ("reference", "lbfgs"):
+        cfg = TimingConfig(solver=solver, max_evals=max_evals)
+        t0 = time.perf_counter()
+        res = solve_window(problem, np.full(n_x, 0.1), cfg)
+        wall = time.perf_counter() - t0
+        out["reference" if solver == "reference" else "default"] = {
+            "wall_s": round(wall, 3), "cost": problem.breakdown(res.x).total, "T_s": float(res.x.sum()),
+            "evals": res.evals, "reason": res.reason}
+    out["speedup"] = round(out["reference"]["wall_s"] / out["default"]["wall_s"], 2)
+    out["cost_ratio"] = out["default"]["cost"] / out["reference"]["cost"]
+    return out
+
+
+def _init_spread(physics, n_keys: int) -> dict:
+    cfg = TimingConfig()
+    n_x, n_id = sample_counts(n_keys, cfg.subkeys_per_interval, cfg.id_frames_per_x)
+    problem = TimingProblem(physics, n_x, n_id)
+    x0s = np.array([np.full(n_x, v) for v in cfg.x0_s])
+    xs = np.array([solve_window(problem, x0, cfg).x for x0 in x0s])
+    before, after = 1e3 * x0s.std(0).mean(), 1e3 * xs.std(0).mean()
+    return {"std_initial_ms": round(float(before), 2), "std_optimal_ms": round(float(after), 2),
+            "reduction_pct": round(100.0 * (1.0 - after / before), 1), "T_s": xs.sum(1).round(3).tolist()}
+
+
+def main(quick: bool) -> dict:
+    torch.set_num_threads(1)
+    max_evals = 3000 if quick else 100_000
+    cases, physics = {}, {}
+    for name in ("boulder_dyno", "boulder_deadpoint"):
+        route, physics[name] = _physics(name)
+        n_x, n_id = sample_counts(route.n_keys, 4, 4.0)
+        cases[name] = _compare(TimingProblem(physics[name], n_x, n_id), n_x, max_evals)
+    report = {"cases": cases}
+    if not quick:
+        route, ph = _physics("vertical_44")
+        s_keys = np.linspace(0.0, 1.0, route.n_keys)
+        a = 9  # moves B3 .. C2 (sets 10-17), with the foot match and the double move B4-B5
+        prob = TimingProblem(ph, 28, 112, s_range=(s_keys[a], s_keys[a + 7]))
+        cases["vertical_44_window_B3_C3"] = _compare(prob, 28, max_evals)
+        res = optimize_timing(ph, route.n_keys, TimingConfig(x0_s=(0.1,)))
+        report["route44_all_at_once"] = {"wall_s": round(res.wall_s, 2), "cost": res.cost.total, "T_s": res.T,
+                                         "evals": res.runs[0]["evals"], "n_x": res.n_x, "n_id": res.n_id}
+    report["init_spread"] = _init_spread(physics["boulder_dyno"], load_route(ROUTES / "boulder_dyno.yaml").n_keys)
+    return report
+
+
+if __name__ == "__main__":
+    print(json.dumps(main("--quick" in sys.argv), indent=1))

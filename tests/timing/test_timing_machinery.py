@@ -117,3 +117,24 @@ def test_lbfgs_beats_reference_on_toy(toy_physics):
     ref = adaptive_gradient_descent(P.cost, x0, max_evals=1500)
     fast = lbfgs(P.value_and_grad, x0)
     assert P.cost(fast.x) <= 1.01 * ref.value and fast.evals < ref.evals
+
+
+def test_best_scaling_finds_the_overall_speed():
+    from pipeline.timing._optimize import best_scaling
+
+    x0 = np.full(5, 0.1)
+    F = lambda x: (x.sum() - 1.5) ** 2 + 1.0  # noqa: E731 - best total 1.5 s = 3 x0
+    assert np.isclose(best_scaling(F, x0, (1e-3, 5.0)).sum(), 1.5, atol=0.02)
+    assert np.array_equal(best_scaling(lambda x: 1.0, x0, (1e-3, 5.0)), x0)  # flat: keep x0
+
+
+def test_drift_regulariser_only_when_frames_are_few(toy_physics):
+    ph = toy_physics()
+    x = np.array([0.05, 0.15] * 6)
+    few = TimingProblem(ph, 12, 10, drift_weight=1e-2)
+    many = TimingProblem(ph, 12, 48, drift_weight=1e-2)
+    assert many.drift == 0.0 and many.cost(x) == many.breakdown(x).total
+    few.set_drift_scale(x)
+    assert few.cost(x) > few.breakdown(x).total
+    v, g = few.value_and_grad(x)
+    assert v > few.fast_breakdown(x).total and g.shape == (12,)

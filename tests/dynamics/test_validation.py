@@ -1,5 +1,7 @@
 """Validation helpers (pipeline.dynamics.validation): filters, states, contacts, fallback, parsers."""
 
+from pathlib import Path
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -137,3 +139,80 @@ def test_contact_states():
     states = contact_states_from_motion(moving, 25.0)
     assert states.shape == (10, 2) and not states[:, 1].any() and states[7:, 0].all()
     assert np.allclose(to_y_up([0.0, 0.0, 1.0]), [0, 1, 0]) and np.allclose(to_y_up([0.0, 1.0, 0.0]), [0, 0, -1])
+
+
+def _synthetic_parkour(path, n=40):
+    """Our own model standing and swinging both arms (1 Hz); each foot gets half of m (a_CoM - g)."""
+    import pipeline.dynamics.validation._parkour as pk
+    from pipeline.body import ClimberConfig, build_body_model, marker_positions, pose_from_rotations
+    from pipeline.dynamics.validation import boundary_differences, com_wrench
+
+    names = [f"{s}_{j}" for s in "lr" for j in pk._TARGETS]
+    body = build_body_model(ClimberConfig(mass_kg=60.0, height_m=1.7))
+    toes = np.array([0.0, -pk.TOE_BELOW_ANKLE_M, -np.sqrt(0.12**2 - pk.TOE_BELOW_ANKLE_M**2)])
+    markers = pk._marker_set(names, {"toes": toes, "fingers": np.array([0.0, -0.08, 0.0])})
+    t = np.arange(n) / 25.0
+    swing = [{f"{s}_shoulder": (0.8 * np.sin(2 * np.pi * tk), 0.0, 0.0) for s in "rl"} for tk in t]
+    q = np.stack([pose_from_rotations(body, (0.0, 0.95, 0.0), rot) for rot in swing])
+    joints = marker_positions(body, markers, q) @ pk._Y_UP  # back to z up
+    v, a = boundary_differences(body, q, 1 / 25.0)
+    forces = np.zeros((n, 4, 6))
+    forces[:, :2, :3] = (com_wrench(body, q, v, a) @ pk._Y_UP)[:, None] / 2
+    np.savez(
+        path,
+        joint_3d_positions=joints,
+        joint_names=np.array(names),
+        contact_forces=forces,
+        mask_uncaptured_forces=np.zeros((n, 4), bool),
+        fps=np.array(25.0),
+        subject_mass_kg_estimate=np.array(60.0),
+    )
+
+
+def test_parkour_standing_subject_is_recovered(tmp_path):
+    from pipeline.dynamics.validation import parkour_sequence
+
+    _synthetic_parkour(tmp_path / "still.npz")
+    r = parkour_sequence(tmp_path / "still.npz")
+    assert r["frames_scored"] == 37 and r["infeasible_frames"] == 0
+    assert r["contact_state_agreement_with_forces"] == 1.0  # feet on, swinging hands off
+    assert max(r["mean_linear_force_error_N"]) < 15.0  # N, of ~294 N per foot
+    assert r["floor_mean_N"] < 15.0
+
+
+def test_script_prints_and_writes_json(tmp_path):
+    import json
+    import subprocess
+    import sys
+
+    _synthetic_parkour(tmp_path / "still.npz")
+    out = tmp_path / "v.json"
+    script = Path(__file__).resolve().parents[2] / "scripts" / "validate_dynamics.py"
+    cmd = [sys.executable, str(script), "--opensim-dir", str(tmp_path / "none"), "--parkour-dir", str(tmp_path)]
+    run = subprocess.run([*cmd, "--out", str(out)], capture_output=True, text=True, check=False)
+    assert run.returncode != 0 and "missing" in run.stderr  # an absent OpenSim folder is an error
+    run = subprocess.run(
+        [sys.executable, str(script), "--parkour-dir", str(tmp_path), "--out", str(out)],
+        capture_output=True,
+        text=True,
+        check=True,
+        cwd=tmp_path,
+    )
+    report = json.loads(out.read_text())
+    assert json.loads(run.stdout) == report and list(report) == ["parkour"]
+    assert len(report["parkour"]["still"]["mean_linear_force_error_pct_bw"]) == 4
+
+
+def test_boundary_differences_exact_for_constant_acceleration(body):
+    from pipeline.dynamics.validation import boundary_differences
+
+    dt, acc = 0.02, np.array([0.5, -1.0, 2.0])
+    t = np.arange(10) * dt
+    q = np.tile(pin.neutral(body.model), (10, 1))
+    q[:, :3] = 0.5 * acc * t[:, None] ** 2 + [0.3, 0.0, 0.0] * t[:, None]
+    v, a = boundary_differences(body, q, dt)
+    assert v.shape == a.shape == (10, body.nv)
+    assert np.allclose(a[:, :3], acc) and np.allclose(a[:, 3:], 0.0)  # first and last frames too
+    assert np.allclose(v[:, :3], acc * (t[:, None] - dt / 2) + [0.3, 0, 0])  # backward difference
+    with pytest.raises(InputError, match=">= 3 frames"):
+        boundary_differences(body, q[:2], dt)

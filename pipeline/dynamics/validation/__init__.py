@@ -8,7 +8,12 @@ contacts, and the scores. ``scripts/validate_dynamics.py`` prints them as one JS
 
 from pipeline.dynamics.validation._osim import OsimMarkers, our_body, read_osim
 from pipeline.dynamics.validation._parkour import contact_states_from_motion, parkour_folder, parkour_sequence, to_y_up
-from pipeline.dynamics.validation._signal import intervals_from_states, lowpass, lowpass_configurations
+from pipeline.dynamics.validation._signal import (
+    boundary_differences,
+    intervals_from_states,
+    lowpass,
+    lowpass_configurations,
+)
 from pipeline.dynamics.validation._solve import (
     ValidationSolve,
     com_wrench,
@@ -23,6 +28,7 @@ __all__ = [
     "OsimMarkers",
     "StaticCalibration",
     "ValidationSolve",
+    "boundary_differences",
     "calibrate_static",
     "com_wrench",
     "contact_states_from_motion",

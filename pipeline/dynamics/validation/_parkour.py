@@ -28,8 +28,13 @@ from pipeline.body import (
     with_contact_points,
 )
 from pipeline.body._skeleton import ANKLE_HEIGHT, segment_lengths
-from pipeline.dynamics import analysis_availability, dynamics_terms, finite_differences, torque_weights
-from pipeline.dynamics.validation._signal import intervals_from_states, lowpass, lowpass_configurations
+from pipeline.dynamics import analysis_availability, dynamics_terms, torque_weights
+from pipeline.dynamics.validation._signal import (
+    boundary_differences,
+    intervals_from_states,
+    lowpass,
+    lowpass_configurations,
+)
 from pipeline.dynamics.validation._solve import com_wrench, point_contacts, solve_with_fallback
 from pipeline.errors import InputError
 
@@ -145,7 +150,7 @@ def parkour_sequence(path: Path) -> dict:
     t = np.arange(len(q)) / rate
     alpha = analysis_availability(t, [intervals_from_states(t, s) for s in states.T], TRANSITION_S)
     alpha_pts = np.concatenate([np.repeat(alpha[:, :2], 3, axis=1), alpha[:, 2:]], axis=1)
-    v, a = finite_differences(model, q, 1.0 / rate)
+    v, a = boundary_differences(model, q, 1.0 / rate)
     spec = point_contacts(alpha_pts, np.ones(8, bool))
     sol = solve_with_fallback(dynamics_terms(model, body_data(model), q, v, a), spec, torque_weights(model, "limb"))
     f = sol.f  # (N, 8, 3): 3 sole points per foot (l, r), then l_hand, r_hand

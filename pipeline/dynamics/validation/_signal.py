@@ -9,9 +9,10 @@ import pinocchio as pin
 from scipy.signal import butter, filtfilt
 
 from pipeline.body import BodyModel
+from pipeline.dynamics import finite_differences
 from pipeline.errors import InputError
 
-__all__ = ["intervals_from_states", "lowpass", "lowpass_configurations"]
+__all__ = ["boundary_differences", "intervals_from_states", "lowpass", "lowpass_configurations"]
 
 
 def lowpass(x: np.ndarray, rate_hz: float, cutoff_hz: float, *, order: int = 4) -> np.ndarray:
@@ -54,3 +55,24 @@ def intervals_from_states(t: np.ndarray, on: np.ndarray) -> list[tuple[float, fl
     edges = np.flatnonzero(np.diff(on.astype(int)))
     bounds = np.r_[0, edges + 1, on.size]
     return [(float(t[a]), float(t[b - 1])) for a, b in itertools.pairwise(bounds) if on[a]]
+
+
+def boundary_differences(body: BodyModel, q: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """The core's finite differences, with valid first and last frames.
+
+    :func:`pipeline.dynamics.finite_differences` sets the first velocity and the last acceleration
+    to zero (its convention for a trajectory that starts and ends at rest). A clip cut out of a motion
+    does not, so one frame is added at each end by constant-acceleration extrapolation on the group,
+    differentiated, and dropped again.
+
+    Returns
+    -------
+    v, a : ndarray, shape (N, nv)
+    """
+    if len(q) < 3:
+        raise InputError(f"boundary_differences: need >= 3 frames, got {len(q)}")
+    d = [pin.difference(body.model, q[k], q[k + 1]) for k in (0, 1, -3, -2)]
+    first = pin.integrate(body.model, q[0], -(2 * d[0] - d[1]))
+    last = pin.integrate(body.model, q[-1], 2 * d[3] - d[2])
+    v, a = finite_differences(body, np.vstack([first, q, last]), dt)
+    return v[1:-1], a[1:-1]

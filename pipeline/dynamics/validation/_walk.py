@@ -14,9 +14,14 @@ from pathlib import Path
 import numpy as np
 
 from pipeline.body import body_data, contact_points, fit_markers, with_contact_points
-from pipeline.dynamics import analysis_availability, dynamics_terms, finite_differences, torque_weights
+from pipeline.dynamics import analysis_availability, dynamics_terms, torque_weights
 from pipeline.dynamics.validation._osim import read_osim
-from pipeline.dynamics.validation._signal import intervals_from_states, lowpass, lowpass_configurations
+from pipeline.dynamics.validation._signal import (
+    boundary_differences,
+    intervals_from_states,
+    lowpass,
+    lowpass_configurations,
+)
 from pipeline.dynamics.validation._solve import com_wrench, force_error_stats, point_contacts, solve_with_fallback
 from pipeline.dynamics.validation._static import calibrate_static
 from pipeline.errors import InputError
@@ -90,7 +95,7 @@ def opensim_walk(folder: Path, *, contact_source: str = "kinematics") -> dict:
         raise InputError(f"{folder}: missing {missing}; expected OpenSim's Gait2354_Simbody example files")
     cal, t, q, ik = _fit(folder)
     model = with_contact_points(cal.body, cal.sole)
-    v, a = finite_differences(model, q, float(np.mean(np.diff(t))))
+    v, a = boundary_differences(model, q, float(np.mean(np.diff(t))))
     plates, plates_raw = read_plates(folder / FILES[2], t), read_plates(folder / FILES[2], t, None)
     plate_states = plates_raw[:, :, 1].T > PLATE_ON_N
     states = plate_states if contact_source == "plates" else _kinematic_states(model, q)

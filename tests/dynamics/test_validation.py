@@ -216,3 +216,12 @@ def test_boundary_differences_exact_for_constant_acceleration(body):
     assert np.allclose(v[:, :3], acc * (t[:, None] - dt / 2) + [0.3, 0, 0])  # backward difference
     with pytest.raises(InputError, match=">= 3 frames"):
         boundary_differences(body, q[:2], dt)
+
+
+def test_calibrate_static_names_missing_markers(tmp_path):
+    from pipeline.dynamics.validation import calibrate_static
+
+    path = tmp_path / "m.osim"
+    path.write_text(OSIM)
+    with pytest.raises(InputError, match=r"missing markers \['R.ASIS'"):
+        calibrate_static({"Top.Head": np.zeros(3)}, read_osim(path), 70.0, ())

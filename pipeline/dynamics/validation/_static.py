@@ -35,6 +35,8 @@ UP = np.array([0.0, 1.0, 0.0])
 ACROMION_ABOVE_SHOULDER_M = 0.045
 MARKER_ABOVE_SKIN_M = 0.01
 AXIS_M = 0.1  # length of the virtual axis points of a segment-orientation target
+_REQUIRED = ("ASIS", "Knee.Lat", "Knee.Med", "Ankle.Lat", "Ankle.Med", "Heel", "Toe.Tip", "Toe.Med", "Toe.Lat")
+_REQUIRED += ("Acromium", "Elbow", "Wrist.Med", "Wrist.Lat")
 _SOLE = {"heel": "Heel", "met1": "Toe.Med", "met5": "Toe.Lat", "toe": "Toe.Tip"}
 
 
@@ -152,6 +154,10 @@ def calibrate_static(
     tracking : tuple[str, ...]
         Markers to calibrate (those of the dynamic trial).
     """
+    required = [S + m for S in ("R.", "L.") for m in _REQUIRED] + ["Top.Head"]
+    missing = [m for m in required if m not in static]
+    if missing:
+        raise InputError(f"static trial: missing markers {missing} (needed for the joint centres and axes)")
     centres = joint_centres(static, osim)
     height = float(static["Top.Head"][1]) - MARKER_ABOVE_SKIN_M
     body = build_body_model(ClimberConfig(mass_kg=mass_kg, height_m=height, segment_lengths=_lengths(centres, static)))
@@ -159,7 +165,8 @@ def calibrate_static(
     targets = MarkerSet(tuple(r[0] for r in rows), tuple(r[1] for r in rows), np.array([r[2] for r in rows]))
     q0 = pin.neutral(body.model)
     q0[:3] = rows[0][3]
-    q0[3:7] = pin.Quaternion(pin.exp3(np.array([0.0, -np.pi / 2, 0.0]))).coeffs()  # facing +x
+    right = static["R.ASIS"] - static["L.ASIS"]
+    q0[3:7] = pin.Quaternion(pin.exp3(np.array([0.0, np.arctan2(-right[2], right[0]), 0.0]))).coeffs()
     fit = fit_markers(body, targets, np.array([[r[3] for r in rows]]), q0, posture_default=1e-6, max_iter=100)
     q = fit.q[0]
     markers = calibrate_markers(body, q, {n: our_body(n, osim) for n in tracking}, static)

@@ -11,7 +11,7 @@ import typer
 from pipeline.cli._console import console
 from pipeline.errors import InputError
 
-__all__ = ["frame", "wall_app"]
+__all__ = ["frame", "sfm", "wall_app"]
 
 wall_app = typer.Typer(help="Wall helpers: read reference points off a frame.", no_args_is_help=True)
 
@@ -45,3 +45,22 @@ def _parse_crop(crop: str | None) -> tuple[int, int, int, int] | None:
         raise InputError(f"--crop {crop!r}: expected four integers x0,y0,x1,y1")
     x0, y0, x1, y1 = (int(p) for p in parts)
     return x0, y0, x1, y1
+
+
+@wall_app.command("sfm")
+def sfm(
+    source: Annotated[Path, typer.Argument(help="A folder of wall photos, or a video of the wall.")],
+    out: Annotated[Path, typer.Option("--out", help="Output folder (wall.json, points.ply, cameras.npz).")],
+    wall: Annotated[Optional[Path], typer.Option(help="wall.yaml whose `sfm` section is used.")] = None,
+) -> None:
+    """Reconstruct a non-planar wall (pycolmap + open3d): faces, holds with normals, PLY point cloud."""
+    from pipeline.config import load_yaml
+    from pipeline.wall import WallConfig, run_sfm
+
+    config = load_yaml(wall, WallConfig).sfm if wall else WallConfig().sfm
+    meta = run_sfm(source, out, config)
+    console.print(
+        f"{len(meta['planes'])} face(s), {len(meta['holds'])} hold(s), {meta['points']['count']} points -> {out}"
+    )
+    if meta["note"]:
+        console.print(f"[yellow]{meta['note']}[/]")

@@ -6,6 +6,7 @@ from pipeline.wall._homography import HomographyFit, apply_homography, fit_homog
 from pipeline.wall._model import PointsOnWall, WallModel, load_wall, map_points
 from pipeline.wall._overlay import grid_frame, pixel_grid_overlay
 from pipeline.wall._references import MarkerDetector, marker_corners_uv
+from pipeline.wall._sfm_run import run_sfm
 from pipeline.wall._stage import run_stage
 
 __all__ = [
@@ -24,6 +25,7 @@ __all__ = [
     "marker_corners_uv",
     "pixel_grid_overlay",
     "plane_to_world",
+    "run_sfm",
     "run_stage",
     "wall_normal",
     "world_to_plane",

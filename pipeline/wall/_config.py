@@ -41,11 +41,13 @@ __all__ = [
     "ARUCO_DICTIONARIES",
     "FrontoParallelConfig",
     "GridConfig",
+    "KnownDistance",
     "MarkerConfig",
     "MarkersConfig",
     "PlaneConfig",
     "ReferencePoint",
     "ReferencesConfig",
+    "SfmConfig",
     "TrackingConfig",
     "WallConfig",
 ]
@@ -207,6 +209,25 @@ class FrontoParallelConfig(StrictModel):
     frame: int = Field(0, ge=0, description="Frame whose image plane defines the wall (moving camera).")
 
 
+class KnownDistance(StrictModel):
+    """A known distance fixing the SfM scale: between the positions of two photos (e.g. tripod spots)."""
+
+    photo_a: str = Field(..., description="File name of the first photo.")
+    photo_b: str = Field(..., description="File name of the second photo.")
+    distance_m: float = Field(..., gt=0.0, description="Distance between the two camera positions, m.")
+
+
+class SfmConfig(StrictModel):
+    """Structure from motion of a non-planar wall (``climbtime wall sfm``)."""
+
+    max_features: int = Field(4096, ge=500, description="SIFT features per photo (pycolmap).")
+    every_n_frames: int = Field(10, ge=1, description="When given a video: use every n-th frame.")
+    known_distance: KnownDistance | None = Field(None, description="Fixes the scale; without it the unit is arbitrary.")
+    max_planes: int = Field(4, ge=1, description="Wall faces to fit (open3d RANSAC).")
+    plane_distance_m: float = Field(0.02, gt=0.0, description="RANSAC inlier distance of a face, m.")
+    hold_min_views: int = Field(3, ge=2, description="A hold must be found in this many photos.")
+
+
 class WallConfig(StrictModel):
     """The wall's geometry and the references that tie images to it."""
 
@@ -217,6 +238,7 @@ class WallConfig(StrictModel):
     grid: GridConfig | None = Field(None, description="A regular grid of holes (e.g. a MoonBoard).")
     references: ReferencesConfig = Field(default_factory=ReferencesConfig, description="Reference points/markers.")
     tracking: TrackingConfig = Field(default_factory=TrackingConfig, description="Camera motion handling.")
+    sfm: SfmConfig = Field(default_factory=SfmConfig, description="Settings of the SfM reconstruction.")
     fronto_parallel: FrontoParallelConfig = Field(
         default_factory=FrontoParallelConfig, description="Settings of the no-reference fallback."
     )

@@ -1,0 +1,75 @@
+"""``climbtime wall sfm``: reconstruct a non-planar wall and write its model (``wall.json``, PLY, cameras)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import open3d as o3d
+
+from pipeline.wall._config import SfmConfig
+from pipeline.wall._model import FORMAT, WALL_JSON
+from pipeline.wall._sfm import Reconstruction, fit_planes, orient_to_wall, reconstruct
+from pipeline.wall._sfm_holds import Hold, detect_holds
+
+__all__ = ["CAMERAS_NPZ", "POINTS_PLY", "run_sfm"]
+
+POINTS_PLY, CAMERAS_NPZ = "points.ply", "cameras.npz"
+
+
+def run_sfm(source: Path, out: Path, config: SfmConfig) -> dict:
+    """Reconstruct the wall seen in ``source`` (photo folder or video) into ``out``; returns the wall.json dict.
+
+    Writes ``out/wall.json`` (type "sfm": planes, holds with normals, scale flag), ``out/points.ply``
+    (the cloud in W, coloured) and ``out/cameras.npz`` (names (N,), world_T_camera (N, 4, 4), K (N, 3, 3)).
+    """
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    known = None if config.known_distance is None else tuple(config.known_distance.model_dump().values())
+    rec = reconstruct(Path(source), out / "colmap", max_features=config.max_features,
+                      every_n_frames=config.every_n_frames, known_distance=known)  # fmt: skip
+    plane_opts = {"max_planes": config.max_planes, "distance_m": config.plane_distance_m}
+    rec = orient_to_wall(rec, fit_planes(rec.points_W, **plane_opts), known)
+    planes = fit_planes(rec.points_W, **plane_opts)
+    photos = Path(source) if Path(source).is_dir() else out / "colmap" / "frames"
+    holds = detect_holds(rec, photos, planes, min_views=config.hold_min_views)
+    _write_cloud(out / POINTS_PLY, rec)
+    _write_cameras(out / CAMERAS_NPZ, rec)
+    meta = _summary(rec, planes, holds)
+    (out / WALL_JSON).write_text(json.dumps(meta, indent=1) + "\n")
+    return meta
+
+
+def _write_cloud(path: Path, rec: Reconstruction) -> None:
+    cloud = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(rec.points_W))
+    cloud.colors = o3d.utility.Vector3dVector(rec.colours / 255.0)
+    o3d.io.write_point_cloud(str(path), cloud, write_ascii=False)
+
+
+def _write_cameras(path: Path, rec: Reconstruction) -> None:
+    names = sorted(rec.world_T_camera)
+    np.savez(path, names=np.array(names), world_T_camera=np.stack([rec.world_T_camera[n] for n in names]),
+             K=np.stack([rec.K[n] for n in names]))  # fmt: skip
+
+
+def _summary(rec: Reconstruction, planes: list, holds: list[Hold]) -> dict:
+    return {
+        "format": FORMAT,
+        "type": "sfm",
+        "approximate": not rec.scale_known,
+        "note": "" if rec.scale_known else "scale unknown: give sfm.known_distance; lengths are in COLMAP units",
+        "planes": [{"normal_W": p.normal.tolist(), "offset_m": p.offset, "inliers": p.inliers} for p in planes],
+        "holds": [
+            {
+                "name": f"h{k}",
+                "xyz_m": h.centre_W.tolist(),
+                "normal_W": h.normal_W.tolist(),
+                "protrusion_m": h.protrusion_m,
+                "views": h.views,
+            }
+            for k, h in enumerate(holds)
+        ],
+        "points": {"file": POINTS_PLY, "count": len(rec.points_W)},
+        "cameras": {"file": CAMERAS_NPZ, "count": len(rec.world_T_camera)},
+    }

@@ -1,0 +1,107 @@
+"""Non-planar wall by SfM on the renderer's dihedral photo sweep: faces, normals and holds against the truth."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pipeline.errors import InputError
+from pipeline.wall import run_sfm
+from pipeline.wall._config import SfmConfig
+from pipeline.wall._sfm import Plane, intersect_planes, wall_up
+
+SCENE = Path(__file__).resolve().parents[2] / "fixtures" / "scenes" / "dihedral_sweep"
+
+
+def _umeyama(src: np.ndarray, dst: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
+    """Similarity dst ~ s R src + t (least squares)."""
+    ms, md = src.mean(0), dst.mean(0)
+    a, b = src - ms, dst - md
+    U, S, Vt = np.linalg.svd(b.T @ a / len(src))
+    D = np.diag([1.0, 1.0, np.sign(np.linalg.det(U @ Vt))])
+    R = U @ D @ Vt
+    s = float((S * np.diag(D)).sum() / ((a**2).sum() / len(src)))
+    return s, R, md - s * R @ ms
+
+
+def _axis_distance(p: np.ndarray, foot: np.ndarray, top: np.ndarray) -> np.ndarray:
+    """Distances (n, H) of points (n, 3) to the hold axes foot -> top (H, 3)."""
+    ab = (top - foot)[None]
+    t = np.clip(((p[:, None] - foot[None]) * ab).sum(-1) / (ab * ab).sum(-1), 0, 1)
+    return np.linalg.norm(p[:, None] - (foot[None] + t[..., None] * ab), axis=-1)
+
+
+@pytest.fixture(scope="module")
+def sfm_result(tmp_path_factory):
+    if not (SCENE / "sweep" / "sweep.npz").is_file():
+        pytest.skip(f"{SCENE}/sweep is absent (scripts/render_fixtures.py re-creates it)")
+    out = tmp_path_factory.mktemp("sfm")
+    meta = run_sfm(SCENE / "sweep", out, SfmConfig(max_features=2048))
+    with np.load(out / "cameras.npz", allow_pickle=False) as cams, np.load(SCENE / "sweep" / "sweep.npz") as sweep:
+        names = json.loads((SCENE / "sweep" / "sweep.json").read_text())["photos"]
+        index = [names.index(str(n)) for n in cams["names"]]
+        truth_centres = np.array(
+            [-R.T @ t for R, t in zip(sweep["camera_R_world"], sweep["camera_t_world"], strict=True)]
+        )
+        alignment = _umeyama(cams["world_T_camera"][:, :3, 3], truth_centres[index])
+    with np.load(SCENE / "truth.npz", allow_pickle=False) as npz:
+        truth = {k: npz[k] for k in ("holds_W", "holds_uv", "wall_grid_normal")}
+    return out, meta, alignment, truth
+
+
+def test_sfm_writes_its_artefacts(sfm_result):
+    out, meta, _, _ = sfm_result
+    assert meta["type"] == "sfm" and meta["approximate"] and "scale unknown" in meta["note"]
+    assert meta["cameras"]["count"] == 24 and meta["points"]["count"] > 1000
+    assert (out / "points.ply").stat().st_size > 10_000
+    assert json.loads((out / "wall.json").read_text()) == meta
+
+
+def test_sfm_faces_and_their_normals_within_3deg(sfm_result):
+    _, meta, (_, R, _), truth = sfm_result
+    assert len(meta["planes"]) == 2  # the dihedral's two faces
+    for plane in meta["planes"]:
+        n = R @ np.asarray(plane["normal_W"])
+        assert np.degrees(np.arccos(np.clip(truth["wall_grid_normal"] @ n, -1, 1))).min() < 3.0
+    assert np.degrees(np.arccos(abs(R[1, 1]))) < 3.0  # our y (gravity, from the fold line) is the truth's
+
+
+def test_sfm_holds_within_3cm_after_scaling(sfm_result):
+    _, meta, (s, R, t), truth = sfm_result
+    found = np.array([h["xyz_m"] for h in meta["holds"]]) * s @ R.T + t
+    uv, phi = truth["holds_uv"], np.radians(25.0)  # the scene's fold: X = (u cos φ, v, |u| sin φ)
+    foot = np.stack([uv[:, 0] * np.cos(phi), uv[:, 1], np.abs(uv[:, 0]) * np.sin(phi)], axis=1)
+    distance = _axis_distance(found, foot, truth["holds_W"])
+    matched = distance.min(axis=1) < 0.03
+    assert matched.mean() >= 0.7, f"{matched.sum()} of {len(found)} detected holds within 3 cm of a true hold"
+    assert (distance.min(axis=0) < 0.03).sum() >= 15  # of the 45 holds, some outside every photo
+    normals = np.array([h["normal_W"] for h in meta["holds"]])[matched] @ R.T
+    assert (normals[:, 2] > 0.85).all()
+
+
+def test_wall_up_from_a_fold_and_from_one_face():
+    a = Plane(np.array([-np.sin(0.4), 0.0, np.cos(0.4)]), 0.0, 100)
+    b = Plane(np.array([np.sin(0.4), 0.0, np.cos(0.4)]), 0.0, 90)
+    assert wall_up([a, b], np.array([0.1, 1.0, 0.0])) == pytest.approx([0, 1, 0])
+    facing = Plane(np.array([0.0, 0.0, 1.0]), 0.0, 100)  # one vertical face: the hint, made parallel to it
+    assert wall_up([facing], np.array([0.0, 1.0, 0.3])) == pytest.approx([0, 1, 0])
+
+
+def test_ray_casting_picks_the_face_where_the_wall_is():
+    left = Plane(np.array([-np.sin(0.4), 0.0, np.cos(0.4)]), 0.0, 1)
+    right = Plane(np.array([np.sin(0.4), 0.0, np.cos(0.4)]), 0.0, 1)
+    u = np.linspace(0.1, 2.0, 20)
+    cloud = np.concatenate([np.stack([-u * np.cos(0.4), 0 * u, u * np.sin(0.4)], 1),
+                            np.stack([u * np.cos(0.4), 0 * u, u * np.sin(0.4)], 1)])  # fmt: skip
+    origin = np.array([0.0, 0.0, 4.0])
+    target = np.array([[1.0 * np.cos(0.4), 0.0, 1.0 * np.sin(0.4)]])
+    hit = intersect_planes(origin, (target - origin) / np.linalg.norm(target - origin), [left, right], cloud)
+    assert hit == pytest.approx(target)
+
+
+def test_sfm_needs_photos(tmp_path):
+    with pytest.raises(InputError, match="at least 3"):
+        run_sfm(tmp_path, tmp_path / "out", SfmConfig())

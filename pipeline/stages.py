@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from pipeline.cache import StageSpec
 from pipeline.contacts import run_stage as _contacts
+from pipeline.dynamics import run_stage as _dynamics
 from pipeline.keyposes import run_stage as _keyposes
 from pipeline.pose2d import run_stage as _pose2d
 from pipeline.timing import run_stage as _timing
@@ -24,7 +25,9 @@ STAGES: tuple[StageSpec, ...] = (
     StageSpec("contacts", inputs=("wall", "pose2d"), sections=("contacts",), version="1", run=_contacts),
     StageSpec("keyposes", inputs=("contacts",), sections=("keyposes", "climber"), version="1", run=_keyposes),
     StageSpec("trajectory", inputs=("keyposes",), sections=("trajectory", "climber"), version="1", run=_trajectory),
-    StageSpec("dynamics", inputs=("trajectory", "contacts"), sections=("dynamics", "climber"), version="0", issue="#3"),
+    StageSpec(
+        "dynamics", inputs=("trajectory", "contacts"), sections=("dynamics", "climber"), version="1", run=_dynamics
+    ),
     StageSpec("timing", inputs=("trajectory",), sections=("timing", "dynamics", "climber"), version="1", run=_timing),
     StageSpec(
         "report", inputs=("video", "contacts", "dynamics", "timing"), sections=("report",), version="0", issue="#8"

@@ -1,6 +1,7 @@
 """Trajectory: the spatial climbing path q(s), s in [0, 1], interpolated from the keyposes (§4.3.3)."""
 
 from pipeline.trajectory._config import TrajectoryConfig
+from pipeline.trajectory._observed import observed_knots, observed_motion
 from pipeline.trajectory._path import Path
 from pipeline.trajectory._quat import slerp, squad
 from pipeline.trajectory._solve import Trajectory, build_trajectory
@@ -12,6 +13,8 @@ __all__ = [
     "TrajectoryConfig",
     "build_trajectory",
     "load_trajectory",
+    "observed_knots",
+    "observed_motion",
     "run_stage",
     "slerp",
     "squad",

@@ -19,3 +19,7 @@ class TrajectoryConfig(StrictModel):
                                        "shortest one enters its shoulder/hip limit cone (fig. 4.37b).")
     ik_iter: int = Field(30, ge=1, description="IK iterations per limb and sample.")
     w_posture: float = Field(0.05, ge=0.0, description="Limb IK: weight of staying close to the spline pose, 1/rad.")
+    observed_fps: float = Field(
+        30.0, gt=0.0, le=240.0, description="Rate of the observed motion (path retimed with the video's contact "
+        "times) written for the dynamics stage, frames/s."
+    )

@@ -5,7 +5,10 @@ Files written:
 - ``route.json`` — the route (copied from the keyposes artefact);
 - ``path.npz`` — ``s`` (n_f,), ``q`` (n_f, nq) the fine samples of q(s), ``s_keys`` (N_keys,),
   ``targets`` (n_f, 4, 3) m, ``distance`` (n_f, 4) m (NaN = no target);
-- ``trajectory.json`` — summary: samples, worst contact distance, longest-path segments per cone joint.
+- ``trajectory.json`` — summary: samples, worst contact distance, longest-path segments per cone joint;
+- ``trajectory.npz`` — only when every contact set has observed times (a route from video): the
+  observed motion, ``t`` (N,) s (video time), ``s`` (N,), ``q`` (N, nq) at ``observed_fps``: the path
+  retimed as the climber did it (:mod:`pipeline.trajectory._observed`), for the dynamics stage.
 """
 
 from __future__ import annotations
@@ -21,6 +24,7 @@ from pipeline.cache import Artefact
 from pipeline.keyposes import Keyposes
 from pipeline.route import Route
 from pipeline.trajectory._config import TrajectoryConfig
+from pipeline.trajectory._observed import observed_motion
 from pipeline.trajectory._path import Path
 from pipeline.trajectory._solve import Trajectory, build_trajectory
 
@@ -48,6 +52,10 @@ def write_trajectory(route: Route, keyposes: Keyposes, config: TrajectoryConfig,
     summary = {"format": "climbtime.trajectory/1", "samples": int(tr.path.s.size),
                "max_contact_distance_m": float(np.nanmax(tr.distance)),
                "longest_path_segments": {j: np.flatnonzero(f).tolist() for j, f in tr.longest.items()}}
+    if all(cs.t_start is not None and cs.t_end is not None for cs in route.contact_sets):
+        t, s, q = observed_motion(route, tr.path, fps=config.observed_fps)
+        np.savez(out / "trajectory.npz", t=t, s=s, q=q)
+        summary["observed_motion"] = {"frames": int(t.size), "t_start": float(t[0]), "t_end": float(t[-1])}
     (out / "trajectory.json").write_text(json.dumps(summary, indent=1) + "\n")
     return tr
 

@@ -41,18 +41,44 @@ def _physics(name: str):
     return route, PathPhysics(body, path, route.hold_positions(), DynamicsConfig())
 
 
+class _Recorder:
+    """Wraps the fast objective: (wall time, value, x) of every call, to time when a cost is reached."""
+
+    def __init__(self, problem: TimingProblem) -> None:
+        self.problem, self.calls, self.t0 = problem, [], time.perf_counter()
+        self.fast = problem.value_and_grad
+
+    def __call__(self, x):
+        v, g = self.fast(x)
+        self.calls.append((time.perf_counter() - self.t0, v, np.array(x)))
+        return v, g
+
+    def time_to(self, target: float) -> float | None:
+        """First time the faithful cost of a call's x was <= target (checked on the fast value first)."""
+        for t, v, x in self.calls:
+            if v <= 1.01 * target and self.problem.breakdown(x).total <= target:
+                return round(t, 3)
+        return None
+
+
 def _compare(problem: TimingProblem, n_x: int, max_evals: int) -> dict:
     out = {}
     for solver in ("reference", "lbfgs"):
         cfg = TimingConfig(solver=solver, max_evals=max_evals)
+        rec = _Recorder(problem)
+        problem.value_and_grad = rec
         t0 = time.perf_counter()
         res = solve_window(problem, np.full(n_x, 0.1), cfg)
         wall = time.perf_counter() - t0
+        problem.value_and_grad = rec.fast
         out["reference" if solver == "reference" else "default"] = {
             "wall_s": round(wall, 3), "cost": problem.breakdown(res.x).total, "T_s": float(res.x.sum()),
             "evals": res.evals, "reason": res.reason}
     out["speedup"] = round(out["reference"]["wall_s"] / out["default"]["wall_s"], 2)
     out["cost_ratio"] = out["default"]["cost"] / out["reference"]["cost"]
+    reach = rec.time_to(out["reference"]["cost"])
+    out["default_time_to_reference_cost_s"] = reach
+    out["speedup_to_reference_cost"] = round(out["reference"]["wall_s"] / reach, 1) if reach else None
     return out
 
 

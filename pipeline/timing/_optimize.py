@@ -62,8 +62,22 @@ def solve_window(problem: TimingProblem, x0: np.ndarray, config: TimingConfig) -
     if config.solver == "reference":
         return adaptive_gradient_descent(problem.cost, x0, fd_step=config.fd_step, stop_step=config.stop_step,
                                          bounds=bounds, max_evals=config.max_evals)
+    k = config.subkeys_per_interval
+    if config.multilevel and k > 1 and problem.n_x // k >= 3:
+        x0 = _coarse_start(problem, x0, k, config)
     x0 = best_scaling(lambda x: problem.value_and_grad(x)[0], x0, bounds)
     return lbfgs(problem.value_and_grad, x0, bounds=bounds, max_iter=config.max_iter, gtol=config.gtol)
+
+
+def _coarse_start(problem: TimingProblem, x0: np.ndarray, k: int, config: TimingConfig) -> np.ndarray:
+    """Solve the same sub-path with one interval per move (k times fewer x and frames), then split
+    each optimal interval into k equal ones: the initial guess of the full problem."""
+    coarse = TimingProblem(problem.physics, problem.n_x // k, max(3, round(problem.n_id / k)),
+                           s_range=(problem.s0, problem.s1), drift_weight=0.0)
+    bounds = (config.x_min_s * k, config.x_max_s * k)
+    xc = best_scaling(lambda x: coarse.value_and_grad(x)[0], x0.reshape(-1, k).sum(1), bounds)
+    res = lbfgs(coarse.value_and_grad, xc, bounds=bounds, max_iter=config.max_iter, gtol=config.gtol)
+    return np.repeat(res.x / k, k)
 
 
 def best_scaling(F, x0: np.ndarray, bounds: tuple[float, float], max_factor: float = 8.0) -> np.ndarray:

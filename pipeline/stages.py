@@ -11,6 +11,7 @@ from pipeline.contacts import run_stage as _contacts
 from pipeline.dynamics import run_stage as _dynamics
 from pipeline.keyposes import run_stage as _keyposes
 from pipeline.pose2d import run_stage as _pose2d
+from pipeline.report import run_stage as _report
 from pipeline.timing import run_stage as _timing
 from pipeline.trajectory import run_stage as _trajectory
 from pipeline.video import run_stage as _video
@@ -30,7 +31,8 @@ STAGES: tuple[StageSpec, ...] = (
     ),
     StageSpec("timing", inputs=("trajectory",), sections=("timing", "dynamics", "climber"), version="1", run=_timing),
     StageSpec(
-        "report", inputs=("video", "contacts", "dynamics", "timing"), sections=("report",), version="0", issue="#8"
+        "report", inputs=("video", "wall", "pose2d", "contacts", "trajectory", "dynamics", "timing"),
+        sections=("report", "dynamics", "climber"), version="1", run=_report,
     ),
 )
 

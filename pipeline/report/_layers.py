@@ -1,0 +1,69 @@
+"""What the overlay video draws, per video frame, from the upstream artefacts."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from pipeline.body import BodyModel, body_data, contact_points
+from pipeline.report._build import Motion
+from pipeline.report._moves import ObservedSets
+from pipeline.report._overlay import ClipLayers, ReplayLayer
+from pipeline.wall import WallModel, world_to_plane
+
+__all__ = ["clip_layers", "move_labels", "replay_layer"]
+
+FORCE_M_PER_N = 0.4 / 500.0  # arrow length on the wall: 0.4 m for 500 N
+
+
+def _to_pixels(wall: WallModel, k: int, xyz: np.ndarray) -> np.ndarray:
+    if not wall.mapped[k]:
+        return np.full((len(xyz), 2), np.nan)
+    uv = world_to_plane(np.nan_to_num(xyz, nan=0.0), wall.tilt_deg)
+    h = np.linalg.inv(wall.wall_H_image[k]) @ np.column_stack([uv, np.ones(len(uv))]).T
+    px = (h[:2] / h[2]).T
+    px[~np.isfinite(xyz).all(axis=1)] = np.nan
+    return px
+
+
+def move_labels(t_video: np.ndarray, observed: ObservedSets) -> tuple[str, ...]:
+    """"set k" while set k is held, "move k→k+1" between, "" before and after."""
+    labels = []
+    for t in t_video:
+        k = int(np.searchsorted(observed.t_start, t, side="right")) - 1
+        if k < 0 or (k == len(observed.names) - 1 and t > observed.t_end[-1]):
+            labels.append("")
+        elif t <= observed.t_end[k]:
+            labels.append(f"set {observed.names[k]}")
+        else:
+            labels.append(f"move {observed.names[k]}→{observed.names[k + 1]}")
+    return tuple(labels)
+
+
+def clip_layers(
+    t_video: np.ndarray, landmarks: np.ndarray, limbs_px: np.ndarray, limb_xyz: np.ndarray, wall: WallModel,
+    holds: np.ndarray, observed: ObservedSets, motion: Motion,
+) -> ClipLayers:
+    """Skeleton, holds, force arrows (observed dynamics, nearest frame) and labels per video frame."""
+    n = len(t_video)
+    nearest = np.clip(np.searchsorted(motion.t, t_video), 0, len(motion.t) - 1)
+    active = (t_video >= motion.t[0]) & (t_video <= motion.t[-1])
+    holds_px = np.stack([_to_pixels(wall, k, holds) for k in range(n)])
+    tips = np.full((n, 4, 2), np.nan)
+    for k in np.flatnonzero(active):
+        f = motion.forces[nearest[k]]
+        strong = np.linalg.norm(f, axis=1) > 20.0
+        tip = np.where(strong[:, None], limb_xyz[k] + f * FORCE_M_PER_N, np.nan)
+        tips[k] = _to_pixels(wall, k, tip)
+    return ClipLayers(landmarks, holds_px, limbs_px[:, :, :2], tips, move_labels(t_video, observed))
+
+
+def replay_layer(body: BodyModel, motion: Motion, holds: np.ndarray, t_offset: float) -> ReplayLayer:
+    """The optimal motion as a stick figure on the wall plane, starting at video time ``t_offset``."""
+    data = body_data(body)
+    joints = []
+    for q in motion.q:
+        pin.forwardKinematics(body.model, data, q)
+        joints.append([data.oMi[j].translation.copy() for j in range(1, body.model.njoints)])
+    bones = tuple((int(body.model.parents[j]) - 1, j - 1) for j in range(2, body.model.njoints))
+    return ReplayLayer(motion.t, np.array(joints), contact_points(body, data, motion.q), bones, holds, t_offset)

@@ -57,7 +57,7 @@ def run_stage(config: WallConfig, climber: ClimberConfig, *, inputs: Mapping[str
     mapping = _solve(config, climber, info, refs, track)
     if not mapping.mapped.any():
         raise EstimationError(f"wall: no frame could be mapped: {mapping.reason[0]}; check wall.yaml references")
-    write_artefact(out, config, info, mapping, refs)
+    write_artefact(out, config, info, mapping, refs, track)
 
 
 def _scan(config: WallConfig, info: VideoInfo, refs: Correspondences) -> tuple[Correspondences, Track | None]:

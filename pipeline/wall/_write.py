@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from pipeline.video._probe import VideoInfo
+from pipeline.wall._chain import Track
 from pipeline.wall._config import WallConfig
 from pipeline.wall._geometry import grid_holes, plane_to_world, wall_normal
 from pipeline.wall._model import FORMAT, MAPPING_NPZ, WALL_JSON
@@ -23,7 +24,7 @@ _APPROX_NOTE = (
 
 
 def write_artefact(
-    out: Path, config: WallConfig, info: VideoInfo, mapping: FrameMapping, refs: Correspondences
+    out: Path, config: WallConfig, info: VideoInfo, mapping: FrameMapping, refs: Correspondences, track: Track | None
 ) -> None:
     """Write ``out/mapping.npz`` and ``out/wall.json`` (see the module docs of ``_stage``)."""
     approximate = config.type == "fronto_parallel"
@@ -33,9 +34,17 @@ def write_artefact(
         reprojection_error_px=mapping.reprojection_error_px, inliers=mapping.inliers,
         anchor_frame=mapping.anchor_frame, tracking_rmse_px=mapping.tracking_rmse_px,
         timestamps_s=np.asarray(info.timestamps_s, float), tilt_deg=np.float64(tilt), approximate=np.bool_(approximate),
+        **_track_arrays(track, info.frames),
     )  # fmt: skip
     meta = _summary(config, info, mapping, refs, approximate, tilt)
     (out / WALL_JSON).write_text(json.dumps(meta, indent=1, allow_nan=False, default=_json_default) + "\n")
+
+
+def _track_arrays(track: Track | None, n: int) -> dict[str, np.ndarray]:
+    """Moving camera: image t -> its segment root's image, and the segment (identity / 0 for a static camera)."""
+    if track is None:
+        return {"root_H_image": np.broadcast_to(np.eye(3), (n, 3, 3)).copy(), "segment": np.zeros(n, int)}
+    return {"root_H_image": track.root_H_image, "segment": track.segment}
 
 
 def _summary(config, info, mapping, refs, approximate, tilt) -> dict:

@@ -10,9 +10,8 @@ from wall_helpers import SIZE, exact_pixels, run_wall, wall_errors_m
 
 from pipeline.body._config import ClimberConfig
 from pipeline.errors import ConfigError, EstimationError, StageNotAvailableError
-from pipeline.video import iter_frames, probe_video
 from pipeline.wall import WallConfig, WallModel, fit_homography, map_points, plane_to_world
-from pipeline.wall._chain import ChainBuilder
+from pipeline.wall._chain import Track
 from pipeline.wall._solve import solve_moving
 from pipeline.wall._synthetic import look_at_wall, make_wall_texture, render_view, write_clip
 
@@ -36,33 +35,38 @@ def test_static_camera_markers_map_wall_within_1cm(static_clip, tmp_path):
     assert len(meta["reference_frames"]) == 50  # markers found in every frame, pooled into one fit
 
 
-def test_panning_camera_drift_within_3cm(pan_clip, tmp_path):
-    uv = np.array([[1.0, 0.8], [3.0, 0.9], [1.2, 3.0], [3.2, 2.8]])  # references in frame 0 only
+@pytest.fixture(scope="module")
+def pan_run(pan_clip, tmp_path_factory):
+    """The stage on the pan with references (4 points) in frame 0 only."""
+    uv = np.array([[1.0, 0.8], [3.0, 0.9], [1.2, 3.0], [3.2, 2.8]])
     config = _points_config(uv, exact_pixels(pan_clip.cameras[0], uv), tracking=FAST_TRACKING)
-    out, model = run_wall(config, pan_clip.path, tmp_path)
+    return run_wall(config, pan_clip.path, tmp_path_factory.mktemp("pan_run"))
+
+
+def test_panning_camera_drift_within_3cm(pan_clip, pan_run):
+    out, model = pan_run
     errors = wall_errors_m(model, pan_clip)
     assert model.mapped.all()
     assert np.nanmax(errors) <= 0.03, f"drift {np.nanmax(errors) * 100:.2f} cm at frame {np.nanargmax(errors)}"
     with np.load(out / "mapping.npz", allow_pickle=False) as npz:
         assert npz["wall_H_image"].shape == (250, 3, 3) and npz["inliers"].shape == (250,)
         assert (npz["anchor_frame"] == 0).all() and (npz["inliers"][1:] >= 25).all()
+        assert (npz["segment"] == 0).all() and npz["root_H_image"][0] == pytest.approx(np.eye(3))
 
 
-def test_reanchoring_bounds_drift(pan_clip):
+def test_reanchoring_bounds_drift(pan_clip, pan_run):
     """References at both ends: every frame uses the nearer one, so errors stay at anchor level."""
-    info = probe_video(pan_clip.path)
-    chain = ChainBuilder(WallConfig(tracking=FAST_TRACKING).tracking, info.frames)
-    for t, _, image in iter_frames(info):
-        chain.push(t, image)
+    with np.load(pan_run[0] / "mapping.npz", allow_pickle=False) as npz:
+        track = Track(npz["root_H_image"], npz["segment"], np.arange(250), npz["inliers"], npz["tracking_rmse_px"])
     uv = np.array([[1.0, 0.8], [3.0, 0.9], [1.2, 3.0], [3.2, 2.8]])
     wall_uv = {0: uv, 249: uv + np.array([3.5, 0.0])}
     ends = {t: fit_homography(exact_pixels(pan_clip.cameras[t], wall_uv[t]), wall_uv[t]) for t in (0, 249)}
-    mapping = solve_moving(chain.result(), ends)
+    mapping = solve_moving(track, ends)
     model = WallModel("planar", False, 0.0, mapping.wall_H_image, mapping.mapped, mapping.reprojection_error_px,
-                      mapping.inliers, np.asarray(info.timestamps_s), {})  # fmt: skip
+                      mapping.inliers, np.arange(250) / 25, {})  # fmt: skip
     errors = wall_errors_m(model, pan_clip)
-    assert set(mapping.anchor_frame) == {0, 249} and mapping.anchor_frame[0] == 0 and mapping.anchor_frame[-1] == 249
-    assert (mapping.anchor_frame[:100] == 0).all() and (mapping.anchor_frame[200:] == 249).all()
+    assert set(mapping.anchor_frame) == {0, 249}
+    assert (mapping.anchor_frame[:100] == 0).all() and (mapping.anchor_frame[150:] == 249).all()
     assert np.nanmax(errors) <= 0.03 and errors[0] < 1e-3 and errors[-1] < 1e-3
 
 

@@ -10,8 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from pipeline.body import LIMBS, BodyModel
-from pipeline.errors import ConfigError, StageNotAvailableError
+from pipeline.body import BodyModel
+from pipeline.errors import ConfigError
 from pipeline.keyposes import KeyposesConfig, solve_keyposes
 from pipeline.route import Route
 from pipeline.synth._motion import ContactInterval, Motion, frame_times
@@ -72,20 +72,16 @@ def _s_of_t(segs: list[Segment], t: np.ndarray) -> np.ndarray:
     return s
 
 
-def _contacts(route: Route, segs: list[Segment], t: np.ndarray, n_keys: int) -> np.ndarray:
-    """Hold id per frame and limb ('' = free) from the time law."""
-    out = np.full((len(t), len(LIMBS)), "", dtype="<U16")
-    sets = [tuple(h or "" for h in cs.holds()) for cs in route.contact_sets]
-    for t0, t1, s0, _s1, kind in segs:
-        k = round(s0 * (n_keys - 1))
-        inside = (t >= t0) & (t < t1) if t1 > t0 else np.zeros(len(t), bool)
-        if kind == "hold":
-            out[inside] = sets[k]
-        else:
-            nxt = sets[min(k + 1, n_keys - 1)]
-            out[inside] = [a if a == b else "" for a, b in zip(sets[k], nxt, strict=True)]
-    out[t >= segs[-1][0]] = sets[-1]
-    return out
+def _contacts(route: Route, s: np.ndarray) -> np.ndarray:
+    """Hold id per frame and limb ('' = free): set k at s = s_k, else the limbs kept from k to k + 1."""
+    n_keys = route.n_keys
+    sets = np.array([[h or "" for h in cs.holds()] for cs in route.contact_sets], dtype="<U16")
+    x = np.clip(s, 0.0, 1.0) * (n_keys - 1)
+    k = np.minimum(np.floor(x + 1e-9).astype(int), n_keys - 1)
+    at_key = np.abs(x - np.rint(x)) < 1e-9
+    nxt = np.minimum(k + 1, n_keys - 1)
+    kept = np.where(sets[k] == sets[nxt], sets[k], "")
+    return np.where(at_key[:, None], sets[np.rint(x).astype(int)], kept)
 
 
 def _intervals(route: Route, segs: list[Segment], first: int, n_keys: int) -> tuple[ContactInterval, ...]:
@@ -93,29 +89,48 @@ def _intervals(route: Route, segs: list[Segment], first: int, n_keys: int) -> tu
     out, arrive = [], 0.0
     for t0, t1, s0, _s1, kind in segs:
         k = round(s0 * (n_keys - 1))
-        if kind == "hold":
-            arrive = t0
-            if k == n_keys - 1:
-                out.append(ContactInterval(first + k, route.contact_sets[k].holds(), t0, t1))
-        elif kind in ("move", "hesitate") and (not out or out[-1].index != first + k):
+        if kind == "hold" and k == n_keys - 1:
+            out.append(ContactInterval(first + k, route.contact_sets[k].holds(), arrive, t1))
+        elif kind != "hold" and (not out or out[-1].index != first + k):
             out.append(ContactInterval(first + k, route.contact_sets[k].holds(), arrive, t0))
+        if kind == "move":
+            arrive = t1
     return tuple(out)
 
 
+def _optimal(sub: Route, body: BodyModel, path, scene: Scene) -> tuple[list[Segment], np.ndarray, np.ndarray]:
+    """The timing optimiser's t(s) (``pipeline.timing``, the route's ``timing:`` section), then a final hold."""
+    from pipeline.dynamics import DynamicsConfig
+    from pipeline.timing import PathPhysics, optimize_timing, s_of_t
+
+    res = optimize_timing(PathPhysics(body, path, sub.hold_positions(), DynamicsConfig()), sub.n_keys, sub.timing)
+    t_keys = np.concatenate([[0.0], np.cumsum(res.move_durations)])
+    ds = 1.0 / (sub.n_keys - 1)
+    segs = [(t_keys[m], t_keys[m + 1], m * ds, (m + 1) * ds, "move") for m in range(sub.n_keys - 1)]
+    segs.append((res.T, res.T + scene.motion.schedule.final_pause_s, 1.0, 1.0, "hold"))
+    t = frame_times(segs[-1][1], scene.video.fps)
+    s = np.where(t < res.T, s_of_t(res.t_subkeys, res.s_subkeys, np.minimum(t, res.T)), 1.0)
+    return segs, t, s
+
+
 def route_motion(scene: Scene, body: BodyModel, surface: WallSurface, route: Route | None) -> Motion:
-    """q(t) of the climber climbing ``route`` (or its ``motion.sets``) with the scene's timing."""
+    """q(t) of the climber climbing ``route`` (or its ``motion.sets``) with the scene's timing.
+
+    ``motion.timing: schedule`` follows ``motion.schedule``; ``optimal`` runs the timing optimiser
+    (``pipeline.timing``, with the route's ``timing:`` section) and holds the last set for
+    ``schedule.final_pause_s``. Contact sets of the optimal timing are held for an instant only.
+    """
     if route is None:
         raise ConfigError(f"scene {scene.name!r}: motion.source 'route' needs holds.route")
     if not surface.is_planar or scene.wall.tilt_deg != 0.0:
         raise ConfigError(f"scene {scene.name!r}: route motion is for vertical planar walls (keyposes assume z = 0)")
-    if scene.motion.timing == "optimal":
-        raise StageNotAvailableError(
-            f"scene {scene.name!r}: motion.timing 'optimal' needs the timing stage's public API; use 'schedule'"
-        )
     sub, first = sub_route(route, scene.motion.sets)
     keys = solve_keyposes(sub, body, KeyposesConfig(strict=False))
     path = build_trajectory(sub, keys, body, TrajectoryConfig()).path
-    segs = schedule_segments(scene, sub.n_keys)
-    t = frame_times(segs[-1][1], scene.video.fps)
-    q = path(_s_of_t(segs, t))
-    return Motion(t, q, _contacts(sub, segs, t, sub.n_keys), _intervals(sub, segs, first, sub.n_keys), "route")
+    if scene.motion.timing == "optimal":
+        segs, t, s = _optimal(sub, body, path, scene)
+    else:
+        segs = schedule_segments(scene, sub.n_keys)
+        t = frame_times(segs[-1][1], scene.video.fps)
+        s = _s_of_t(segs, t)
+    return Motion(t, path(s), _contacts(sub, s), _intervals(sub, segs, first, sub.n_keys), "route")

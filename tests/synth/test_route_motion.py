@@ -10,7 +10,7 @@ import pytest
 from synth_scenes import small_scene
 
 from pipeline.body import build_body_model
-from pipeline.errors import ConfigError, StageNotAvailableError
+from pipeline.errors import ConfigError
 from pipeline.route import load_route
 from pipeline.synth import make_surface
 from pipeline.synth._route_motion import _s_of_t, route_motion, schedule_segments, sub_route
@@ -62,9 +62,22 @@ def test_route_motion_errors():
     with pytest.raises(ConfigError, match=r"motion\.sets"):
         sub_route(route, (3, 9))
     body = build_body_model(route.climber)
-    scene = _scene(timing="optimal")
-    with pytest.raises(StageNotAvailableError, match="optimal"):
-        route_motion(scene, body, make_surface(scene.wall), route)
     bulge = small_scene(holds={"route": str(ROUTE)}, motion={"source": "route"}, wall={"shape": "bulge"})
     with pytest.raises(ConfigError, match="vertical planar walls"):
         route_motion(bulge, body, make_surface(bulge.wall), route)
+
+
+def test_optimal_timing_drives_the_motion(tmp_path: Path):
+    route_file = tmp_path / "route.yaml"
+    text = ROUTE.read_text() + "timing: {x0_s: [0.1], subkeys_per_interval: 2}\n"
+    route_file.write_text(text)
+    scene = small_scene(holds={"route": str(route_file), "extra": 0},
+                        motion={"source": "route", "timing": "optimal", "sets": [0, 2],
+                                "schedule": {"final_pause_s": 0.1}})  # fmt: skip
+    route = load_route(route_file)
+    body = build_body_model(route.climber)
+    motion = route_motion(scene, body, make_surface(scene.wall), route)
+    t_end = motion.intervals[-1].t_start
+    assert [c.index for c in motion.intervals] == [0, 1, 2] and motion.intervals[1].t_start == motion.intervals[1].t_end
+    assert 0.2 < t_end < 5.0 and motion.t[-1] == pytest.approx(t_end + 0.1, abs=0.05)
+    assert (motion.contact_hold[motion.t > t_end] == ["f2", "f1", "h4", "h3"]).all()

@@ -2,6 +2,7 @@
 
 from pipeline.contacts._config import ContactsConfig
 from pipeline.contacts._detect import ContactsResult, detect_contacts
+from pipeline.contacts._evaluate import label_agreement, name_holds, score_sets, set_edit_distance
 from pipeline.contacts._holds import merge_holds
 from pipeline.contacts._sets import ContactSetRow, contact_sets
 from pipeline.contacts._stage import LIMBS, Contacts, load_contacts, map_limbs, run_stage
@@ -16,10 +17,14 @@ __all__ = [
     "Interval",
     "contact_sets",
     "detect_contacts",
+    "label_agreement",
     "limb_intervals",
     "load_contacts",
     "map_limbs",
     "merge_holds",
+    "name_holds",
     "run_stage",
+    "score_sets",
+    "set_edit_distance",
     "smooth_path",
 ]

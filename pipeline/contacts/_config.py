@@ -12,17 +12,34 @@ __all__ = ["ContactsConfig"]
 class ContactsConfig(StrictModel):
     """Stillness detection (with hysteresis), gap bridging, and hold merging (thesis §2.3.2)."""
 
-    speed_on_mps: float = Field(0.15, gt=0, description="A limb point slower than this may be starting a contact.")
-    speed_off_mps: float = Field(0.40, gt=0, description="A contact ends once the point moves faster than this.")
+    speed_on_mps: float = Field(0.50, gt=0, description="A limb point slower than this may be starting a contact.")
+    speed_off_mps: float = Field(0.80, gt=0, description="A contact ends once the point moves faster than this.")
     anchor_radius_m: float = Field(
-        0.05, gt=0, description="A contact also ends when the point strays this far from where it landed."
+        0.15, gt=0, description="A contact also ends when the point strays this far from where it landed."
     )
     min_dwell_s: float = Field(0.25, ge=0, description="Shorter still phases are not contacts.")
-    max_gap_s: float = Field(0.35, ge=0, description="Low-confidence or unmapped gaps up to this long are bridged.")
-    min_confidence: float = Field(0.5, ge=0, le=1, description="Limb points below this confidence are unknown.")
-    smoothing_s: float = Field(0.12, ge=0, description="Width of the moving median applied to limb paths.")
+    max_gap_s: float = Field(0.70, ge=0, description="Low-confidence or unmapped gaps up to this long are bridged.")
+    min_confidence: float = Field(0.2, ge=0, le=1, description="Limb points below this confidence are unknown.")
+    smoothing_s: float = Field(0.30, ge=0, description="Width of the moving median applied to limb paths.")
     hold_merge_radius_m: float = Field(0.10, gt=0, description="Contacts closer than this are the same hold.")
     min_set_s: float = Field(0.0, ge=0, description="Contact sets shorter than this are dropped.")
+    move_fit: bool = Field(True, description="Re-time each move's release and landing by a minimum-jerk fit.")
+    move_fit_margin_s: float = Field(0.3, ge=0, description="Contact time on each side of a move that its fit sees.")
+    move_fit_max_rms: float = Field(0.1, gt=0, description="Worse fits (rms progress residual) keep threshold times.")
+    move_fit_max_shift_s: float = Field(
+        0.1, ge=0, description="A fit may put a release later (a landing earlier) than the thresholds by this much."
+    )
+    move_fit_max_adjust_s: float = Field(
+        0.2, ge=0, description="A fit may put a release earlier (a landing later) than the thresholds by this much."
+    )
+    min_move_m: float = Field(0.05, ge=0, description="Moves shorter than this (re-grips) are not fitted.")
+    bridge_stray_m: float = Field(
+        0.06, ge=0, description="Two contacts on one spot are one if the limb stayed this close in between."
+    )
+    edge_s: float = Field(0.2, ge=0, description="Contacts this close to the clip's start or end are extended to it.")
+    move_overlap_s: float = Field(
+        0.1, ge=0, description="Moves of two limbs overlapping less than this are successive: a set lies between them."
+    )
 
     @model_validator(mode="after")
     def _hysteresis(self) -> ContactsConfig:

@@ -8,8 +8,10 @@ import numpy as np
 
 from pipeline.contacts._config import ContactsConfig
 from pipeline.contacts._holds import merge_holds
+from pipeline.contacts._repair import bridge_same_hold, extend_to_clip_ends
 from pipeline.contacts._sets import ContactSetRow, contact_sets
 from pipeline.contacts._stillness import Interval, limb_intervals, smooth_path
+from pipeline.contacts._timing import refine_moves
 
 __all__ = ["ContactsResult", "detect_contacts"]
 
@@ -36,6 +38,18 @@ class ContactsResult:
     sets: tuple[ContactSetRow, ...]
 
 
+def _limb_contacts(limb: int, t: np.ndarray, path: np.ndarray, config: ContactsConfig) -> list[Interval]:
+    found = limb_intervals(limb, t, path, speed_on=config.speed_on_mps, speed_off=config.speed_off_mps,
+                           radius=config.anchor_radius_m, min_dwell=config.min_dwell_s)  # fmt: skip
+    found = bridge_same_hold(path, found, same_m=config.hold_merge_radius_m, stray_m=config.bridge_stray_m)
+    found = extend_to_clip_ends(t, path, found, edge_s=config.edge_s, radius_m=config.anchor_radius_m)
+    if not config.move_fit:
+        return found
+    return refine_moves(t, path, found, margin_s=config.move_fit_margin_s, min_move_m=config.min_move_m,
+                        max_rms=config.move_fit_max_rms, max_shift_s=config.move_fit_max_shift_s,
+                        max_adjust_s=config.move_fit_max_adjust_s)  # fmt: skip
+
+
 def detect_contacts(t: np.ndarray, xyz: np.ndarray, confidence: np.ndarray, config: ContactsConfig) -> ContactsResult:
     """Contacts of the four limbs from their wall points ``xyz`` (N, 4, 3) m and ``confidence`` (N, 4).
 
@@ -49,12 +63,12 @@ def detect_contacts(t: np.ndarray, xyz: np.ndarray, confidence: np.ndarray, conf
         raise ValueError(f"expected xyz (N, 4, 3) and confidence (N, 4) for N={n}, got {xyz.shape}, {confidence.shape}")
     valid = (confidence >= config.min_confidence) & np.isfinite(xyz).all(axis=2)
     path = np.stack([smooth_path(t, xyz[:, j], valid[:, j], config.smoothing_s, config.max_gap_s) for j in range(4)], 1)
-    intervals = [iv for j in range(4) for iv in limb_intervals(
-        j, t, path[:, j], speed_on=config.speed_on_mps, speed_off=config.speed_off_mps,
-        radius=config.anchor_radius_m, min_dwell=config.min_dwell_s)]
+    intervals = [iv for j in range(4) for iv in _limb_contacts(j, t, path[:, j], config)]
     holds, observations, hold_of = merge_holds(intervals, config.hold_merge_radius_m)
     per_frame = np.full((n, 4), -1, int)
     for iv, h in zip(intervals, hold_of, strict=True):
         per_frame[iv.first : iv.last + 1, iv.limb] = h
-    sets = contact_sets(t, per_frame, min_set_s=config.min_set_s)
+    t_range = (float(t[0]), float(t[-1])) if n else (0.0, 0.0)
+    sets = contact_sets(intervals, hold_of, t_range=t_range, overlap_s=config.move_overlap_s,
+                        min_set_s=config.min_set_s)  # fmt: skip
     return ContactsResult(t, path, per_frame, holds, observations, tuple(intervals), hold_of, tuple(sets))

@@ -62,11 +62,18 @@ def limb_intervals(
             continue
         last = _extend(t, path, speed, k, speed_off, radius)
         interval = _refine(limb, t, path, k, last, radius, floor)
-        if interval.t_end - interval.t_start >= min_dwell:
+        if interval.t_end - interval.t_start >= min_dwell and _holds_still(path, interval, speed_on / 2):
             intervals.append(interval)
             floor = interval.last + 1
         k = max(last, interval.last) + 1
     return intervals
+
+
+def _holds_still(path: np.ndarray, iv: Interval, max_drift_mps: float) -> bool:
+    """A contact does not creep: a point sliding slowly but steadily (net drift faster than
+    ``max_drift_mps`` over the interval) is moving, however still it looks frame to frame."""
+    drift = float(np.linalg.norm(path[iv.last] - path[iv.first]))
+    return drift <= max_drift_mps * max(iv.t_end - iv.t_start, 1e-9)
 
 
 def _speed(t: np.ndarray, path: np.ndarray) -> np.ndarray:

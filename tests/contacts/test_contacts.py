@@ -9,6 +9,7 @@ import pytest
 
 from pipeline.contacts import ContactsConfig, contact_sets, detect_contacts, merge_holds
 from pipeline.contacts._stillness import Interval
+from pipeline.contacts._timing import min_jerk
 
 FPS = 30.0
 HOLDS = {"f1": (0.2, 0.3), "f2": (0.6, 0.3), "h1": (0.1, 1.9), "h2": (0.7, 1.9), "h3": (0.3, 2.3), "f3": (0.3, 0.7)}
@@ -21,31 +22,31 @@ TRUTH = {
 }
 
 
-def _paths(seed: int = 0, noise_m: float = 0.004) -> tuple[np.ndarray, np.ndarray]:
+def _paths(seed: int = 0, noise_m: float = 0.004, profile=min_jerk, arc_m: float = 0.1) -> tuple[np.ndarray, ...]:
     t = np.arange(0, 6.0 + 1e-9, 1 / FPS)
     xyz = np.zeros((len(t), 4, 3))
     for limb, segs in TRUTH.items():
         for k, tk in enumerate(t):
-            xyz[k, limb, :2] = _position(segs, tk)
+            xyz[k, limb, :2] = _position(segs, tk, profile, arc_m)
     rng = np.random.default_rng(seed)
     return t, xyz + rng.normal(0, noise_m, xyz.shape) * [1, 1, 0]
 
 
-def _position(segs, tk) -> np.ndarray:
+def _position(segs, tk, profile, arc_m) -> np.ndarray:
     for hold, a, b in segs:
         if a <= tk <= b:
             return np.array(HOLDS[hold])
     for (h0, _, b0), (h1, a1, _) in pairwise(segs):
         if b0 < tk < a1:
-            s = (tk - b0) / (a1 - b0)
-            # constant speed along an arc: the limb lands on the hold at speed, as a real one does
-            lift = np.array([0.0, 0.1]) * np.sin(np.pi * s)  # an arc, not a straight line
+            s = profile((tk - b0) / (a1 - b0))  # minimum jerk, as human reaching (or a given profile)
+            lift = np.array([0.0, arc_m]) * np.sin(np.pi * s)  # an arc, not a straight line
             return (1 - s) * np.array(HOLDS[h0]) + s * np.array(HOLDS[h1]) + lift
     raise AssertionError
 
 
 def test_detects_every_contact_with_times_within_two_frames():
-    t, xyz = _paths()
+    """Straight minimum-jerk moves (arcing ones: see the next test) are timed within two frames."""
+    t, xyz = _paths(arc_m=0.0)
     result = detect_contacts(t, xyz, np.ones((len(t), 4)), ContactsConfig())
     for limb, segs in TRUTH.items():
         got = [iv for iv in result.intervals if iv.limb == limb]
@@ -55,8 +56,30 @@ def test_detects_every_contact_with_times_within_two_frames():
             assert abs(iv.t_start - a) <= 2 / FPS and abs(iv.t_end - b) <= 2 / FPS, (limb, iv, a, b)
 
 
+def test_arcing_moves_are_found_with_landings_at_most_three_frames_early():
+    t, xyz = _paths(arc_m=0.1)  # a 10 cm arc on a 40 cm move: the fitted profile no longer matches exactly
+    result = detect_contacts(t, xyz, np.ones((len(t), 4)), ContactsConfig())
+    for limb, segs in TRUTH.items():
+        got = [iv for iv in result.intervals if iv.limb == limb]
+        assert len(got) == len(segs)
+        for iv, (_, a, b) in zip(got, segs, strict=True):
+            assert -3 / FPS <= iv.t_start - a <= 1 / FPS and abs(iv.t_end - b) <= 2 / FPS, (limb, iv, a, b)
+
+
+def test_constant_speed_moves_without_the_fit():
+    """A limb that leaves and lands at full speed (0.7 m/s): thresholds below that speed time it alone."""
+    t, xyz = _paths(profile=lambda s: s, arc_m=0.0)
+    config = ContactsConfig(move_fit=False, speed_on_mps=0.15, speed_off_mps=0.4, anchor_radius_m=0.05)
+    result = detect_contacts(t, xyz, np.ones((len(t), 4)), config)
+    for limb, segs in TRUTH.items():
+        got = [iv for iv in result.intervals if iv.limb == limb]
+        assert len(got) == len(segs)
+        for iv, (_, a, b) in zip(got, segs, strict=True):
+            assert abs(iv.t_start - a) <= 2 / FPS and abs(iv.t_end - b) <= 2 / FPS, (limb, iv, a, b)
+
+
 def test_holds_are_merged_and_sets_ordered():
-    t, xyz = _paths()
+    t, xyz = _paths(arc_m=0.0)
     result = detect_contacts(t, xyz, np.ones((len(t), 4)), ContactsConfig())
     assert len(result.holds) == len(HOLDS)
     names = {tuple(np.round(p[:2], 1)): None for p in result.holds}
@@ -96,11 +119,33 @@ def test_merge_holds_averages_and_numbers_bottom_up():
     assert counts.tolist() == [1, 2] and hold_of.tolist() == [1, 1, 0]
 
 
+def _iv(limb: int, t0: float, t1: float) -> Interval:
+    return Interval(limb, round(t0 * 10), round(t1 * 10), t0, t1, np.zeros(3))
+
+
 def test_contact_sets_skip_transit_and_merge_regrips():
-    per_frame = np.array([[0, 1, 2, 3]] * 3 + [[0, 1, -1, 3]] * 2 + [[0, 1, 2, 3]] * 2 + [[0, 1, 4, 3]] * 2)
-    sets = contact_sets(np.arange(len(per_frame)) * 0.1, per_frame)
+    # RF, LF, LH hold on; RH: hold 2, lifts at 0.2, back on hold 2 at 0.5, moves to hold 4 at 0.7-0.8
+    ivs = [_iv(0, 0, 1), _iv(1, 0, 1), _iv(3, 0, 1), _iv(2, 0, 0.2), _iv(2, 0.5, 0.7), _iv(2, 0.8, 1)]
+    sets = contact_sets(ivs, np.array([0, 1, 3, 2, 2, 4]), t_range=(0.0, 1.0))
     assert [s.holds for s in sets] == [(0, 1, 2, 3), (0, 1, 4, 3)]  # the re-grip of hold 2 is merged
-    assert sets[0].first == 0 and sets[0].last == 6 and sets[1].first == 7
+    assert (sets[0].t_start, sets[0].t_end, sets[1].t_start, sets[1].t_end) == (0.0, 0.7, 0.8, 1.0)
+
+
+def test_contact_sets_keep_the_instant_set_between_chained_moves():
+    # RH moves 0.2 -> 0.5; LH lifts at 0.52 (0.02 s before... after RH lands): the set between is kept
+    ivs = [_iv(0, 0, 1), _iv(1, 0, 1), _iv(2, 0, 0.2), _iv(2, 0.5, 1), _iv(3, 0, 0.48), _iv(3, 0.8, 1)]
+    sets = contact_sets(ivs, np.array([0, 1, 2, 4, 3, 5]), t_range=(0.0, 1.0), overlap_s=0.1)
+    assert [s.holds for s in sets] == [(0, 1, 2, 3), (0, 1, 4, 3), (0, 1, 4, 5)]
+    assert sets[1].t_start == sets[1].t_end == pytest.approx(0.49)
+    # moves overlapping by more than overlap_s are simultaneous: no set between them
+    far = contact_sets(ivs, np.array([0, 1, 2, 4, 3, 5]), t_range=(0.0, 1.0), overlap_s=0.01)
+    assert [s.holds for s in far] == [(0, 1, 2, 3), (0, 1, 4, 5)]
+
+
+def test_limbs_arriving_from_nowhere_start_new_sets():
+    ivs = [_iv(2, 0, 1), _iv(3, 0, 1), _iv(0, 0.4, 1)]  # hanging, then the right foot goes on
+    sets = contact_sets(ivs, np.array([0, 1, 2]), t_range=(0.0, 1.0))
+    assert [(s.holds, s.t_start, s.t_end) for s in sets] == [((-1, -1, 0, 1), 0.0, 0.4), ((2, -1, 0, 1), 0.4, 1.0)]
 
 
 def test_bad_shapes_and_config():

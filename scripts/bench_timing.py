@@ -101,6 +101,7 @@ def main(quick: bool) -> dict:
         route, physics[name] = _physics(name)
         n_x, n_id = sample_counts(route.n_keys, 4, 4.0)
         cases[name] = _compare(TimingProblem(physics[name], n_x, n_id), n_x, max_evals)
+        print(name, json.dumps(cases[name]), file=sys.stderr, flush=True)
     report = {"cases": cases}
     if not quick:
         route, ph = _physics("vertical_44")
@@ -108,6 +109,7 @@ def main(quick: bool) -> dict:
         a = 9  # moves B3 .. C2 (sets 10-17), with the foot match and the double move B4-B5
         prob = TimingProblem(ph, 28, 112, s_range=(s_keys[a], s_keys[a + 7]))
         cases["vertical_44_window_B3_C3"] = _compare(prob, 28, max_evals)
+        print("window", json.dumps(cases["vertical_44_window_B3_C3"]), file=sys.stderr, flush=True)
         res = optimize_timing(ph, route.n_keys, TimingConfig(x0_s=(0.1,)))
         report["route44_all_at_once"] = {"wall_s": round(res.wall_s, 2), "cost": res.cost.total, "T_s": res.T,
                                          "evals": res.runs[0]["evals"], "n_x": res.n_x, "n_id": res.n_id}

@@ -52,13 +52,14 @@ def sfm(
     source: Annotated[Path, typer.Argument(help="A folder of wall photos, or a video of the wall.")],
     out: Annotated[Path, typer.Option("--out", help="Output folder (wall.json, points.ply, cameras.npz).")],
     wall: Annotated[Optional[Path], typer.Option(help="wall.yaml whose `sfm` section is used.")] = None,
+    clip: Annotated[Optional[Path], typer.Option(help="Climbing clip to register to the model (mapping.npz).")] = None,
 ) -> None:
     """Reconstruct a non-planar wall (pycolmap + open3d): faces, holds with normals, PLY point cloud."""
     from pipeline.config import load_yaml
     from pipeline.wall import WallConfig, run_sfm
 
     config = load_yaml(wall, WallConfig).sfm if wall else WallConfig().sfm
-    meta = run_sfm(source, out, config)
+    meta = run_sfm(source, out, config, clip=clip)
     console.print(
         f"{len(meta['planes'])} face(s), {len(meta['holds'])} hold(s), {meta['points']['count']} points -> {out}"
     )

@@ -6,6 +6,7 @@ from pipeline.wall._homography import HomographyFit, apply_homography, fit_homog
 from pipeline.wall._model import PointsOnWall, WallModel, load_wall, map_points
 from pipeline.wall._overlay import grid_frame, pixel_grid_overlay
 from pipeline.wall._references import MarkerDetector, marker_corners_uv
+from pipeline.wall._sfm_register import map_points_sfm
 from pipeline.wall._sfm_run import run_sfm
 from pipeline.wall._stage import run_stage
 
@@ -22,6 +23,7 @@ __all__ = [
     "hole_uv",
     "load_wall",
     "map_points",
+    "map_points_sfm",
     "marker_corners_uv",
     "pixel_grid_overlay",
     "plane_to_world",

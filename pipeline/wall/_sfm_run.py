@@ -9,20 +9,24 @@ import numpy as np
 import open3d as o3d
 
 from pipeline.wall._config import SfmConfig
-from pipeline.wall._model import FORMAT, WALL_JSON
+from pipeline.wall._model import FORMAT, MAPPING_NPZ, WALL_JSON
 from pipeline.wall._sfm import Reconstruction, fit_planes, orient_to_wall, reconstruct
 from pipeline.wall._sfm_holds import Hold, detect_holds
+from pipeline.wall._sfm_register import register_clip
 
 __all__ = ["CAMERAS_NPZ", "POINTS_PLY", "run_sfm"]
 
 POINTS_PLY, CAMERAS_NPZ = "points.ply", "cameras.npz"
 
 
-def run_sfm(source: Path, out: Path, config: SfmConfig) -> dict:
+def run_sfm(source: Path, out: Path, config: SfmConfig, *, clip: Path | None = None, stride: int = 1) -> dict:
     """Reconstruct the wall seen in ``source`` (photo folder or video) into ``out``; returns the wall.json dict.
 
     Writes ``out/wall.json`` (type "sfm": planes, holds with normals, scale flag), ``out/points.ply``
     (the cloud in W, coloured) and ``out/cameras.npz`` (names (N,), world_T_camera (N, 4, 4), K (N, 3, 3)).
+    With ``clip``, its frames (every ``stride``-th) are registered to the model and ``out/mapping.npz``
+    holds world_T_camera (N, 4, 4) W (NaN: unregistered), camera_params (N, 5) COLMAP RADIAL
+    [f, cx, cy, k1, k2], mapped (N,) bool, inliers (N,) int.
     """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -37,6 +41,12 @@ def run_sfm(source: Path, out: Path, config: SfmConfig) -> dict:
     _write_cloud(out / POINTS_PLY, rec)
     _write_cameras(out / CAMERAS_NPZ, rec)
     meta = _summary(rec, planes, holds)
+    if clip is not None:
+        reg = register_clip(rec, out / "colmap" / "database.db", Path(clip), max_features=config.max_features,
+                            stride=stride)  # fmt: skip
+        np.savez(out / MAPPING_NPZ, world_T_camera=reg.world_T_camera, camera_params=reg.camera_params,
+                 mapped=reg.registered, inliers=reg.inliers, size=np.array(reg.size))  # fmt: skip
+        meta["clip"] = {"file": MAPPING_NPZ, "frames": len(reg.registered), "registered": int(reg.registered.sum())}
     (out / WALL_JSON).write_text(json.dumps(meta, indent=1) + "\n")
     return meta
 

@@ -5,13 +5,16 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import cv2
 import numpy as np
+import open3d as o3d
 import pytest
 
 from pipeline.errors import InputError
-from pipeline.wall import run_sfm
+from pipeline.wall import map_points_sfm, run_sfm
 from pipeline.wall._config import SfmConfig
 from pipeline.wall._sfm import Plane, intersect_planes, wall_up
+from pipeline.wall._sfm_register import ClipRegistration
 
 SCENE = Path(__file__).resolve().parents[2] / "fixtures" / "scenes" / "dihedral_sweep"
 
@@ -39,7 +42,7 @@ def sfm_result(tmp_path_factory):
     if not (SCENE / "sweep" / "sweep.npz").is_file():
         pytest.skip(f"{SCENE}/sweep is absent (scripts/render_fixtures.py re-creates it)")
     out = tmp_path_factory.mktemp("sfm")
-    meta = run_sfm(SCENE / "sweep", out, SfmConfig(max_features=2048))
+    meta = run_sfm(SCENE / "sweep", out, SfmConfig(max_features=2048), clip=SCENE / "clip.mp4", stride=37)
     with np.load(out / "cameras.npz", allow_pickle=False) as cams, np.load(SCENE / "sweep" / "sweep.npz") as sweep:
         names = json.loads((SCENE / "sweep" / "sweep.json").read_text())["photos"]
         index = [names.index(str(n)) for n in cams["names"]]
@@ -48,7 +51,8 @@ def sfm_result(tmp_path_factory):
         )
         alignment = _umeyama(cams["world_T_camera"][:, :3, 3], truth_centres[index])
     with np.load(SCENE / "truth.npz", allow_pickle=False) as npz:
-        truth = {k: npz[k] for k in ("holds_W", "holds_uv", "wall_grid_normal")}
+        truth = {k: npz[k] for k in ("holds_W", "holds_uv", "wall_grid_normal", "wall_grid_W", "K", "dist",
+                                     "camera_R_world", "camera_t_world")}  # fmt: skip
     return out, meta, alignment, truth
 
 
@@ -105,3 +109,26 @@ def test_ray_casting_picks_the_face_where_the_wall_is():
 def test_sfm_needs_photos(tmp_path):
     with pytest.raises(InputError, match="at least 3"):
         run_sfm(tmp_path, tmp_path / "out", SfmConfig())
+
+
+def test_clip_frames_registered_and_mapped_onto_the_surface(sfm_result):
+    """Frames of the hand-held clip (lens distortion, blur) get a pose; wall points map back by ray casting."""
+    out, meta, (s, R, t), truth = sfm_result
+    assert meta["clip"] == {"file": "mapping.npz", "frames": 75, "registered": 3}
+    with np.load(out / "mapping.npz", allow_pickle=False) as npz:
+        reg = ClipRegistration(npz["world_T_camera"], npz["camera_params"], npz["mapped"], npz["inliers"],
+                               tuple(npz["size"]))  # fmt: skip
+    planes = [Plane(np.asarray(p["normal_W"]), p["offset_m"], p["inliers"]) for p in meta["planes"]]
+    cloud = np.asarray(o3d.io.read_point_cloud(str(out / "points.ply")).points)
+    for frame in (0, 37, 74):
+        centre = s * R @ reg.world_T_camera[frame][:3, 3] + t
+        truth_centre = -truth["camera_R_world"][frame].T @ truth["camera_t_world"][frame]
+        assert np.linalg.norm(centre - truth_centre) < 0.05
+        rvec = cv2.Rodrigues(truth["camera_R_world"][frame])[0]
+        px = cv2.projectPoints(truth["wall_grid_W"], rvec, truth["camera_t_world"][frame], truth["K"], truth["dist"])[0]
+        px = px.reshape(-1, 2)
+        seen = np.all((px >= 0) & (px <= [639, 359]), axis=1)
+        hits = map_points_sfm(reg, frame, px[seen], planes, cloud) * s @ R.T + t
+        error = np.linalg.norm(hits - truth["wall_grid_W"][seen], axis=1)
+        assert np.nanmedian(error) < 0.01 and np.nanpercentile(error, 90) < 0.015
+    assert np.isnan(map_points_sfm(reg, 1, np.zeros((2, 2)), planes, cloud)).all()  # not registered

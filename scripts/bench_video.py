@@ -1,13 +1,19 @@
-"""Benchmark the video front end (decode + pose2d) on a 1080p clip; prints one JSON object.
+"""Benchmark the video front end (decode + pose2d + mapping + contacts) on a 1080p clip; prints one JSON object.
 
 Without ``--clip`` a 1080x1920 (portrait 1080p) H.264 clip is synthesised once into /tmp by
 upscaling the first frames of ``../shared/data/clips/moonboard_bluebird.mp4`` with PyAV.
 
-Printed: ``fps`` (frames per second through decode + pose2d together), ``width``, ``height``,
+Printed: ``fps`` (frames per second through all four parts together), ``width``, ``height``,
 ``frames``, ``threads``, ``stages_ms_per_frame`` (``decode``: decoding + rotation to upright
-BGR; ``pose2d``: tracking, i.e. landmark model every frame + detector when lost; ``total``),
+BGR; ``pose2d``: tracking, i.e. landmark model every frame + detector when lost; ``mapping``:
+limb points onto the wall with each frame's homography (``pipeline.contacts.map_limbs``);
+``contacts``: ``detect_contacts`` on the whole clip, per frame; ``total``),
 ``models_ms_per_call`` (detector and landmark model, median and minimum over frames, warm),
-``detected_rate`` and ``redetections``. Mapping and contacts are not included yet.
+``detected_rate``, ``redetections``, ``contact_sets`` and ``load_1min`` (``os.getloadavg``
+before the run: other processes share the cores).
+
+The wall mapping is the MoonBoard fixture's (``fixtures/walls/moonboard_bluebird.yaml``) with its
+reference pixels scaled to the 1080p clip: a real homography per frame, as the wall stage writes.
 
 Usage::
 
@@ -18,6 +24,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import time
 from fractions import Fraction
 from pathlib import Path
@@ -26,11 +33,16 @@ import av
 import cv2
 import numpy as np
 
+from pipeline.config import load_yaml
+from pipeline.contacts import ContactsConfig, detect_contacts
 from pipeline.pose2d import Pose2dConfig, TrackState, detect_people, estimate_landmarks, load_models, track_step
 from pipeline.pose2d._geometry import roi_from_points
+from pipeline.pose2d._limbs import limb_points
 from pipeline.video import iter_frames, probe_video
+from pipeline.wall import WallConfig, WallModel, fit_homography, hole_uv
 
 SOURCE = Path("../shared/data/clips/moonboard_bluebird.mp4")
+WALL = Path(__file__).resolve().parents[1] / "fixtures" / "walls" / "moonboard_bluebird.yaml"
 
 
 def synthesise_1080p(source: Path, target: Path, frames: int) -> Path:
@@ -74,9 +86,22 @@ def model_timings(models, info, cfg: Pose2dConfig, n: int = 40) -> dict[str, flo
     }
 
 
-def front_end(models, info, cfg: Pose2dConfig) -> dict:
-    """One pass of decode + pose2d tracking over the clip, timing each part per frame."""
-    state, decode, pose, hits, redet = TrackState(), 0.0, 0.0, 0, 0
+def moonboard_wall(info, source_width: int = 360) -> WallModel:
+    """The MoonBoard fixture's homography for a clip upscaled from ``source_width``, every frame."""
+    config, k = load_yaml(WALL, WallConfig), info.width / source_width
+    uv = np.array([hole_uv(config.grid, p.hole) + p.offset_uv_m for p in config.references.points])
+    px = np.array([next(iter(p.pixels.values())) for p in config.references.points]) * k + (k - 1) / 2
+    fit = fit_homography(px, uv)
+    n = info.frames
+    homographies = np.repeat(fit.H[None], n, 0)
+    return WallModel("planar", False, config.plane.tilt_deg, homographies, np.ones(n, bool), np.zeros(n),
+                     np.zeros(n, int), np.asarray(info.timestamps_s, float), {})  # fmt: skip
+
+
+def front_end(models, info, cfg: Pose2dConfig, wall: WallModel) -> dict:
+    """One pass of decode + pose2d + mapping over the clip, then contacts, timing each part per frame."""
+    state, decode, pose, mapping, hits, redet = TrackState(), 0.0, 0.0, 0.0, 0, 0
+    times, limbs, xyz = [], [], []
     frames = iter_frames(info)
     t_start = time.perf_counter()
     while True:
@@ -86,16 +111,27 @@ def front_end(models, info, cfg: Pose2dConfig) -> dict:
         if item is None:
             break
         p = track_step(models, item[2], item[1], state, cfg)
-        decode, pose = decode + t1 - t0, pose + time.perf_counter() - t1
+        t2 = time.perf_counter()
+        limbs.append(limb_points(p.landmarks))
+        xyz.append(wall.map_points(item[0], limbs[-1][:, :2]).xyz)  # as map_limbs does, frame by frame
+        times.append(item[1])
+        t3 = time.perf_counter()
+        decode, pose, mapping = decode + t1 - t0, pose + t2 - t1, mapping + t3 - t2
         hits, redet = hits + p.detected, redet + p.redetected
-    wall = time.perf_counter() - t_start
+    t4 = time.perf_counter()
+    found = detect_contacts(np.array(times), np.array(xyz), np.array(limbs)[:, :, 2], ContactsConfig())
+    contacts = time.perf_counter() - t4
+    total = t4 - t_start + contacts
     n = info.frames
     return {
-        "fps": n / wall,
-        "stages_ms_per_frame": {"decode": 1e3 * decode / n, "pose2d": 1e3 * pose / n, "total": 1e3 * wall / n},
+        "fps": n / total,
+        "stages_ms_per_frame": {"decode": 1e3 * decode / n, "pose2d": 1e3 * pose / n, "mapping": 1e3 * mapping / n,
+                                "contacts": 1e3 * contacts / n, "total": 1e3 * total / n},
         "detected_rate": hits / n,
         "redetections": redet,
-    }
+        "contact_sets": len(found.sets),
+    }  # fmt: skip
+
 
 
 def main() -> None:
@@ -108,7 +144,8 @@ def main() -> None:
     info, cfg = probe_video(clip), Pose2dConfig(threads=args.threads)
     models = load_models(cfg.threads)
     result = {"clip": str(clip), "width": info.width, "height": info.height, "frames": info.frames}
-    result |= {"threads": cfg.threads, **front_end(models, info, cfg)}
+    result |= {"threads": cfg.threads, "load_1min": os.getloadavg()[0]}
+    result |= front_end(models, info, cfg, moonboard_wall(info))
     result["models_ms_per_call"] = model_timings(models, info, cfg)
     print(json.dumps(result, indent=1))
 

@@ -121,9 +121,13 @@ def score_scene(scene: Path, work: Path, contacts: ContactsConfig, hold_radius: 
     truth = [(tuple(s["holds"]), s["t_start"], s["t_end"]) for s in meta["contact_sets"]]
     score = score_sets(detected, truth, fps=float(meta["fps"]))
     score["holds"] = _hold_errors(found.holds, tilt, {h for s in truth for h in s[0] if h}, ids, truth_xyz)
-    score["detected"] = [list(s[0]) for s in detected]
-    score["truth"] = [list(s[0]) for s in truth]
+    score["detected"] = [_row(s) for s in detected]  # RF LF RH LH, "-" none, "?" a hold matching no truth hold
+    score["truth"] = [_row(s) for s in truth]
     return score
+
+
+def _row(s: tuple) -> str:
+    return f"{s[1]:.2f}-{s[2]:.2f} s: " + " ".join("?" if h is None else h or "-" for h in s[0])
 
 
 def _index(holds: np.ndarray, p: np.ndarray) -> int:

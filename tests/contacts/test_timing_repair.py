@@ -1,0 +1,80 @@
+"""Move re-timing by minimum-jerk fits, same-hold bridging, extension to the clip's ends."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from pipeline.contacts._repair import bridge_same_hold, extend_to_clip_ends
+from pipeline.contacts._stillness import Interval
+from pipeline.contacts._timing import fit_min_jerk, min_jerk, refine_moves
+
+FPS = 30.0
+
+
+def _iv(limb, t, first, last, position) -> Interval:
+    return Interval(limb, first, last, float(t[first]), float(t[last]), np.asarray(position, float))
+
+
+def test_min_jerk_profile():
+    tau = np.array([-1.0, 0.0, 0.5, 1.0, 2.0])
+    np.testing.assert_allclose(min_jerk(tau), [0.0, 0.0, 0.5, 1.0, 1.0])
+    assert np.all(np.diff(min_jerk(np.linspace(0, 1, 50))) > 0)
+
+
+def test_fit_min_jerk_recovers_start_and_duration():
+    t = np.arange(0, 2, 1 / FPS)
+    progress = min_jerk((t - 0.7) / 0.55) + np.random.default_rng(0).normal(0, 0.01, len(t))
+    t0, duration, rms = fit_min_jerk(t, progress, t_half=1.0, duration=0.3)
+    assert abs(t0 - 0.7) < 0.5 / FPS and abs(duration - 0.55) < 1 / FPS and rms < 0.02
+
+
+def _move(noise: float = 0.003) -> tuple[np.ndarray, np.ndarray]:
+    """A hand on (0, 1) until 1.0 s, moving to (0.4, 1.3) by 1.6 s (minimum jerk), then still."""
+    t = np.arange(0, 3, 1 / FPS)
+    s = min_jerk((t - 1.0) / 0.6)[:, None]
+    path = np.array([0.0, 1.0, 0.0]) + s * np.array([0.4, 0.3, 0.0])
+    return t, path + np.random.default_rng(1).normal(0, noise, path.shape) * [1, 1, 0]
+
+
+def test_refine_moves_times_release_and_landing():
+    t, path = _move()
+    late = [_iv(2, t, 0, 36, [0, 1, 0]), _iv(2, t, 44, 89, [0.4, 1.3, 0])]  # as thresholds see it: 1.2 s, 1.47 s
+    a, b = refine_moves(t, path, late, margin_s=0.3, min_move_m=0.05, max_rms=0.1, max_shift_s=0.1, max_adjust_s=0.3)
+    assert abs(a.t_end - 1.0) < 1 / FPS and abs(b.t_start - 1.6) < 1 / FPS
+    assert t[a.last] <= a.t_end < t[a.last + 1] and t[b.first - 1] < b.t_start <= t[b.first]  # frames follow
+    kept = refine_moves(t, path, late, margin_s=0.3, min_move_m=0.05, max_rms=0.1, max_shift_s=0.1, max_adjust_s=0.05)
+    assert kept == late  # a fit that moves a time too far is not trusted
+
+
+def test_refine_moves_leaves_short_moves_and_bad_fits():
+    t, path = _move()
+    late = [_iv(2, t, 0, 36, [0, 1, 0]), _iv(2, t, 44, 89, [0.4, 1.3, 0])]
+    assert refine_moves(t, path, late, margin_s=0.3, min_move_m=1.0, max_rms=0.1, max_shift_s=0.1,
+                        max_adjust_s=0.3) == late  # fmt: skip
+    noisy = path + np.random.default_rng(2).normal(0, 0.2, path.shape)
+    assert refine_moves(t, noisy, late, margin_s=0.3, min_move_m=0.05, max_rms=0.05, max_shift_s=0.1,
+                        max_adjust_s=0.3) == late  # fmt: skip
+
+
+def test_bridge_same_hold_joins_a_glitch_but_not_a_real_release():
+    t = np.arange(0, 2, 1 / FPS)
+    path = np.zeros((len(t), 3))
+    path[28:32, 0] = 0.04  # a 4 cm glitch
+    parts = [_iv(0, t, 0, 27, [0, 0, 0]), _iv(0, t, 32, 59, [0, 0, 0])]
+    (joined,) = bridge_same_hold(path, parts, same_m=0.1, stray_m=0.06)
+    assert (joined.first, joined.last) == (0, 59)
+    path[28:32, 0] = 0.12  # the hand really left (12 cm) and came back
+    assert bridge_same_hold(path, parts, same_m=0.1, stray_m=0.06) == parts
+    path[28:32] = np.nan  # unknown in between (a long occlusion): not invented
+    assert bridge_same_hold(path, parts, same_m=0.1, stray_m=0.06) == parts
+
+
+def test_extend_to_clip_ends():
+    t = np.arange(0, 2, 1 / FPS)
+    path = np.zeros((len(t), 3))
+    (iv,) = extend_to_clip_ends(t, path, [_iv(1, t, 3, 55, [0, 0, 0])], edge_s=0.2, radius_m=0.05)
+    assert (iv.first, iv.last, iv.t_start, iv.t_end) == (0, 59, 0.0, pytest.approx(t[-1]))
+    far = [_iv(1, t, 10, 40, [0, 0, 0])]  # 0.33 s from the start: a real arrival
+    assert extend_to_clip_ends(t, path, far, edge_s=0.2, radius_m=0.05) == far
+    assert extend_to_clip_ends(t, path, [], edge_s=0.2, radius_m=0.05) == []

@@ -9,6 +9,7 @@ and each frame's four limb end points (RF, LF, RH, LH) are compared, in pixels, 
 
 A frame counts as found when all four limbs are within ``--px`` (10) pixels. ``*_lr_free`` also
 accepts the climber's left/right swapped as a whole (a pose model seeing a back may swap sides).
+``all_limbs_visible``: share of frames where no limb end point is hidden behind another body part.
 Prints one JSON object. Usage: .venv/bin/python scripts/score_pose_on_fixtures.py [--px 10] [NAME ...]
 """
 
@@ -64,6 +65,7 @@ def score(name: str, models, px: float) -> dict:
         "detected": round(float(detected.mean()), 3),
         "contact": _rates(pred, truth["contacts_px"], px),
         "matched": _rates(pred, matched_truth(truth), px),
+        "all_limbs_visible": round(float(truth["contacts_visible"].all(axis=1).mean()), 3),
     }
 
 

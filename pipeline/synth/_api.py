@@ -8,24 +8,28 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from pipeline.body import BodyModel, body_data, build_body_model, com
+from pipeline.body import BodyModel, body_data, build_body_model, com, forward_kinematics
 from pipeline.progress import track
 from pipeline.route import Route, load_route
 from pipeline.synth._background import WallLook, make_wall_look
 from pipeline.synth._camera import Camera, camera_path
-from pipeline.synth._figure import make_figure
+from pipeline.synth._figure import figure_primitives, make_figure
 from pipeline.synth._holds import HoldInstance, hold_primitives, place_holds
 from pipeline.synth._io import write_mp4
 from pipeline.synth._motion import Motion, test_motion
-from pipeline.synth._render import FrameRenderer, make_renderer, render_frame
+from pipeline.synth._render import FrameRenderer, make_renderer, render_frame_with_ids
 from pipeline.synth._route_motion import route_motion
 from pipeline.synth._scene import Scene
 from pipeline.synth._surface import WallSurface, make_surface
 from pipeline.synth._sweep import write_sweep
 from pipeline.synth._texture import make_texture
-from pipeline.synth._truth import write_truth
+from pipeline.synth._truth import truth_arrays, write_truth
+from pipeline.synth._visibility import visible_points
 
 __all__ = ["RenderResult", "SceneWorld", "build_world", "render_scene"]
+
+#: A truth point belongs to the body parts whose surface is this close (m, for a 1.75 m climber).
+_OWNER_TOL_M = 0.03
 
 
 @dataclass(frozen=True)
@@ -91,10 +95,19 @@ def _blend(body: BodyModel, qa: np.ndarray, qb: np.ndarray, w: float) -> np.ndar
     return pin.interpolate(body.model, qa, qb, float(w))
 
 
-def _frames(world: SceneWorld, renderer: FrameRenderer):
-    seed = world.scene.seed
+def _frames(world: SceneWorld, renderer: FrameRenderer, truth: dict[str, np.ndarray], visible: list):
+    """Yield the clip's frames; append each frame's (landmarks, contacts) visibility to ``visible``."""
+    seed, figure = world.scene.seed, renderer.figure
+    data = body_data(world.body)
+    points_px = np.concatenate([truth["landmarks_px"], truth["contacts_px"]], axis=1)
+    points_W = np.concatenate([truth["landmarks_W"], truth["contacts_W"]], axis=1)
+    tol = _OWNER_TOL_M * figure.scale
     for k in track(range(len(world.cameras)), description=f"rendering {world.scene.name}"):
-        yield render_frame(renderer, world.cameras[k], _subframe_qs(world, k), np.random.default_rng([seed, 505, k]))
+        qs, rng = _subframe_qs(world, k), np.random.default_rng([seed, 505, k])
+        image, ids = render_frame_with_ids(renderer, world.cameras[k], qs, rng)
+        forward_kinematics(world.body, data, world.motion.q[k])
+        visible.append(visible_points(figure_primitives(figure, data), points_W[k], points_px[k], ids, tol))
+        yield image
 
 
 def render_scene(scene: Scene, out: Path) -> RenderResult:
@@ -108,8 +121,12 @@ def render_scene(scene: Scene, out: Path) -> RenderResult:
     figure = make_figure(world.body, scene.appearance)
     cam0 = world.cameras[0]
     renderer = make_renderer(world.look, figure, scene.render, cam0.K, cam0.dist, cam0.size, scene.seed)
-    n = write_mp4(out / "clip.mp4", _frames(world, renderer), fps=scene.video.fps, crf=scene.video.crf,
-                  preset=scene.video.preset)  # fmt: skip
-    write_truth(out, scene, world.motion, figure, world.cameras, world.surface, world.holds)
+    truth, visible = truth_arrays(world.motion, figure, world.cameras, world.surface, world.holds), []
+    n = write_mp4(out / "clip.mp4", _frames(world, renderer, truth, visible), fps=scene.video.fps,
+                  crf=scene.video.crf, preset=scene.video.preset)  # fmt: skip
+    n_l = truth["landmarks_px"].shape[1]
+    truth["landmarks_visible"] = np.array(visible)[:, :n_l]
+    truth["contacts_visible"] = np.array(visible)[:, n_l:]
+    write_truth(out, scene, world.motion, figure, world.holds, truth)
     sweep = write_sweep(out / "sweep", scene.sweep, world.look, scene.render, scene.seed) if scene.sweep.views else []
     return RenderResult(out / "clip.mp4", out / "truth.npz", out / "truth.json", tuple(sweep), n)

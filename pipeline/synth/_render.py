@@ -19,7 +19,7 @@ from pipeline.synth._figure import Figure, figure_primitives
 from pipeline.synth._raycast import Canvas, draw_primitives
 from pipeline.synth._scene import RenderSpec
 
-__all__ = ["FrameRenderer", "make_renderer", "render_frame"]
+__all__ = ["FrameRenderer", "make_renderer", "render_frame", "render_frame_with_ids"]
 
 
 @dataclass
@@ -100,22 +100,32 @@ def render_frame(r: FrameRenderer, camera: Camera, qs: list[np.ndarray], noise_r
 
     ``qs`` empty: the wall alone. ``noise_rng`` None: no sensor noise.
     """
-    acc = None
+    return render_frame_with_ids(r, camera, qs, noise_rng)[0]
+
+
+def render_frame_with_ids(r: FrameRenderer, camera: Camera, qs: list[np.ndarray],
+                          noise_rng: np.random.Generator | None) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+    """:func:`render_frame` and the id buffer (h, w) int16 of the middle sub-frame (0 wall, else primitive group)."""
+    acc, ids = None, None
     if r.figure is not None and "data" not in r.cache:
         r.cache["data"] = body_data(r.figure.body)
     data = r.cache.get("data")
-    for q in qs or [None]:
+    for n, q in enumerate(qs or [None]):
         canvas = _background(r, camera)
         if q is not None:
             forward_kinematics(r.figure.body, data, q)
             draw_primitives(canvas, figure_primitives(r.figure, data), camera.R, camera.t, r.look.light_W,
                             r.look.ambient)  # fmt: skip
         acc = canvas.colour if acc is None else acc + canvas.colour
+        ids = canvas.ids if n == len(qs) // 2 or ids is None else ids
     image = acc if len(qs) <= 1 else acc / len(qs)
-    if r.spec.supersample > 1:
+    s = r.spec.supersample
+    if s > 1:
         image = cv2.resize(image, r.canvas_size, interpolation=cv2.INTER_AREA)
+        ids = np.ascontiguousarray(ids[s // 2 :: s, s // 2 :: s])
     if r.lens_map is not None:
         image = cv2.remap(image, r.lens_map[0], r.lens_map[1], cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+        ids = cv2.remap(ids, r.lens_map[0], r.lens_map[1], cv2.INTER_NEAREST, borderMode=cv2.BORDER_REPLICATE)
     if noise_rng is not None and r.spec.noise_sigma > 0:
         image = cv2.scaleAdd(_noise(r, image.shape, noise_rng), float(r.spec.noise_sigma), image)
-    return cv2.convertScaleAbs(image)  # rounds and saturates to uint8
+    return cv2.convertScaleAbs(image), ids  # rounds and saturates to uint8

@@ -134,10 +134,8 @@ def _metadata(scene: Scene, motion: Motion, figure: Figure, holds: list[HoldInst
     }
 
 
-def write_truth(out: Path, scene: Scene, motion: Motion, figure: Figure, cameras: list[Camera],
-                surface: WallSurface, holds: list[HoldInstance]) -> dict[str, np.ndarray]:  # fmt: skip
-    """Write ``truth.npz`` and ``truth.json`` into ``out``; returns the arrays."""
-    arrays = truth_arrays(motion, figure, cameras, surface, holds)
+def write_truth(out: Path, scene: Scene, motion: Motion, figure: Figure, holds: list[HoldInstance],
+                arrays: dict[str, np.ndarray]) -> None:  # fmt: skip
+    """Write ``arrays`` (:func:`truth_arrays` + visibility) as ``truth.npz``, the metadata as ``truth.json``."""
     write_npz(out / "truth.npz", arrays)
     write_json(out / "truth.json", _metadata(scene, motion, figure, holds, len(motion.t)))
-    return arrays

@@ -108,3 +108,26 @@ def test_texture_panels_and_markers():
     assert ids is not None and ids.ravel().tolist() == [3]
     centre = (np.array([0.6, 1.2, 1.0]) @ texture_H_plane(spec).T)[:2]
     np.testing.assert_allclose(corners_px[0][0].mean(axis=0), centre, atol=1.0)
+
+
+def test_a_point_behind_another_body_part_is_not_visible():
+    from pipeline.synth._raycast import Canvas, Primitive, draw_primitives
+    from pipeline.synth._visibility import surface_distance, visible_points
+
+    back = Primitive("ellipsoid", np.array([0.0, 0.0, 0.0]), np.array([0.1, 0.1, 0.1]), np.ones(3), 1)
+    front = Primitive("capsule", np.array([-0.3, 0.0, 0.3]), np.array([0.05] * 3), np.ones(3), 2,
+                      b=np.array([0.0, 0.0, 0.3]))  # fmt: skip
+    assert surface_distance(back, np.zeros((1, 3)))[0] == pytest.approx(-0.1)
+    assert surface_distance(front, np.array([[0.0, 0.1, 0.3]]))[0] == pytest.approx(0.05)
+    R, t = look_at(np.array([0.0, 0.0, 3.0]), np.zeros(3))
+    K = intrinsics(200, 200, 40.0)
+    rays = np.stack(np.meshgrid(np.arange(200.0), np.arange(200.0)), axis=2)
+    rays = np.concatenate([(rays - K[:2, 2]) / K[0, 0], np.ones((200, 200, 1))], axis=2)
+    rays = (rays / np.linalg.norm(rays, axis=2, keepdims=True)).astype(np.float32)
+    canvas = Canvas(np.zeros((200, 200, 3), np.float32), np.full((200, 200), np.inf), np.zeros((200, 200), np.int16),
+                    rays, K)  # fmt: skip
+    draw_primitives(canvas, [back, front], R, t, np.array([0.0, 0.0, 1.0]), 0.5)
+    cam = Camera(K, R, t, np.zeros(5), (200, 200))
+    points = np.array([[0.0, 0.0, 0.05], [0.06, 0.06, 0.05], [5.0, 0.0, 0.0]])
+    seen = visible_points([back, front], points, project(cam, points), canvas.ids, 0.03)
+    assert seen.tolist() == [False, True, False]  # behind the capsule; beside it; off the image

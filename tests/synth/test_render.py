@@ -96,6 +96,8 @@ def test_truth_files_have_the_documented_shapes(tmp_path: Path, scene):
     assert truth["q"].shape == (n, 63) and truth["landmarks_px"].shape == (n, n_l, 2) and n_l == 21
     assert truth["holds_px"].shape == (n, n_h, 2) and truth["contacts_px"].shape == (n, 4, 2)
     assert truth["image_H_wall"].shape == (n, 3, 3) and meta["limbs"] == ["RF", "LF", "RH", "LH"]
+    assert truth["landmarks_visible"].shape == (n, n_l) and truth["contacts_visible"].shape == (n, 4)
+    assert truth["landmarks_visible"].dtype == bool and 0.5 < truth["contacts_visible"].mean() <= 1.0
     uv = np.column_stack([truth["panel_corners_uv"], np.ones(len(truth["panel_corners_uv"]))])
     mapped = uv @ truth["image_H_wall"][2].T
     np.testing.assert_allclose(mapped[:, :2] / mapped[:, 2:], truth["panel_corners_px"][2], atol=1e-6)

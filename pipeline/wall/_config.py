@@ -31,6 +31,7 @@ Example ``wall.yaml``::
 from __future__ import annotations
 
 import re
+from pathlib import Path
 from typing import Literal
 
 from pydantic import Field, field_validator, model_validator
@@ -220,7 +221,10 @@ class KnownDistance(StrictModel):
 class SfmConfig(StrictModel):
     """Structure from motion of a non-planar wall (``climbtime wall sfm``)."""
 
+    photos: Path | None = Field(None, description="Folder of wall photos; default: the clip's own frames.")
     max_features: int = Field(4096, ge=500, description="SIFT features per photo (pycolmap).")
+    clip_stride: int = Field(1, ge=1, description="Register every n-th clip frame (others stay unmapped).")
+    clip_hfov_deg: float = Field(65.0, gt=10.0, lt=170.0, description="First guess of the clip camera's field of view.")
     every_n_frames: int = Field(10, ge=1, description="When given a video: use every n-th frame.")
     known_distance: KnownDistance | None = Field(None, description="Fixes the scale; without it the unit is arbitrary.")
     max_planes: int = Field(4, ge=1, description="Wall faces to fit (open3d RANSAC).")

@@ -12,8 +12,10 @@ from pipeline.cache import Artefact
 from pipeline.errors import ArtefactError
 from pipeline.wall._geometry import plane_to_world, wall_normal
 from pipeline.wall._homography import apply_homography
+from pipeline.wall._sfm import Plane
+from pipeline.wall._sfm_register import ClipRegistration, map_points_sfm
 
-__all__ = ["FORMAT", "MAPPING_NPZ", "WALL_JSON", "PointsOnWall", "WallModel", "load_wall", "map_points"]
+__all__ = ["FORMAT", "MAPPING_NPZ", "WALL_JSON", "PointsOnWall", "SfmSurface", "WallModel", "load_wall", "map_points"]
 
 WALL_JSON, MAPPING_NPZ, FORMAT = "wall.json", "mapping.npz", "climbtime.wall/1"
 
@@ -32,12 +34,21 @@ class PointsOnWall(NamedTuple):
 
 
 @dataclass(frozen=True)
+class SfmSurface:
+    """An SfM wall: its faces, its point cloud (P, 3) W, and the clip's per-frame camera poses."""
+
+    planes: list[Plane]
+    cloud: np.ndarray
+    registration: ClipRegistration
+
+
+@dataclass(frozen=True)
 class WallModel:
     """A planar wall and its per-frame homographies (N frames).
 
     Attributes
     ----------
-    type : "planar" or "fronto_parallel"
+    type : "planar", "fronto_parallel" or "sfm"
     approximate : bool
         True when no reference tied the images to the wall (fronto-parallel fallback).
     tilt_deg : float
@@ -51,7 +62,9 @@ class WallModel:
         Reference inliers (anchor frames) or feature inliers of the frame's tracking link.
     timestamps_s : (N,) float
     holds : dict[str, (3,) array]
-        Known holds (grid holes), name -> position in W, m.
+        Known holds (grid holes, or SfM holds), name -> position in W, m.
+    surface : SfmSurface or None
+        SfM walls only (then ``wall_H_image`` is NaN and points are ray-cast onto the faces).
     """
 
     type: str
@@ -63,10 +76,13 @@ class WallModel:
     inliers: np.ndarray
     timestamps_s: np.ndarray
     holds: dict[str, np.ndarray]
+    surface: SfmSurface | None = None
 
     @property
     def normal(self) -> np.ndarray:
-        """Unit wall normal (3,) in W, out of the wall."""
+        """Unit wall normal (3,) in W, out of the wall (SfM: the largest face's)."""
+        if self.surface is not None:
+            return max(self.surface.planes, key=lambda p: p.inliers).normal
         return wall_normal(self.tilt_deg)
 
     def map_points(self, frame_index: int, pixels: np.ndarray) -> PointsOnWall:
@@ -95,6 +111,9 @@ def map_points(model: WallModel, frame_index: int, pixels: np.ndarray) -> Points
         raise ValueError(f'Parameter "pixels" must have shape (N, 2), got {pixels.shape}')
     if not model.mapped[frame_index]:
         return PointsOnWall(np.full((len(pixels), 3), np.nan), False, model.approximate)
+    if model.surface is not None:
+        xyz = map_points_sfm(model.surface.registration, frame_index, pixels, model.surface.planes, model.surface.cloud)
+        return PointsOnWall(xyz, True, model.approximate)
     uv = apply_homography(model.wall_H_image[frame_index], pixels)
     return PointsOnWall(plane_to_world(uv, model.tilt_deg), True, model.approximate)
 
@@ -107,8 +126,26 @@ def load_wall(artefact: Artefact) -> WallModel:
             f"{artefact.path}/{WALL_JSON}: format {meta.get('format')!r}, expected {FORMAT!r}; re-run wall"
         )
     if meta["type"] == "sfm":
-        raise ArtefactError(f"{artefact.path}: SfM wall models are not loadable yet (issue #6 item 4)")
+        return _load_sfm(artefact, meta)
     with np.load(artefact.file(MAPPING_NPZ), allow_pickle=False) as npz:
         arrays = {k: npz[k] for k in ("wall_H_image", "mapped", "reprojection_error_px", "inliers", "timestamps_s")}
     holds = {h["name"]: np.asarray(h["xyz_m"], float) for h in meta.get("holds", [])}
     return WallModel(meta["type"], bool(meta["approximate"]), float(meta["plane"]["tilt_deg"]), holds=holds, **arrays)
+
+
+def _load_sfm(artefact: Artefact, meta: dict) -> WallModel:
+    import open3d as o3d
+
+    with np.load(artefact.file(MAPPING_NPZ), allow_pickle=False) as npz:
+        a = {k: npz[k] for k in npz.files}
+    registration = ClipRegistration(
+        a["world_T_camera"], a["camera_params"], a["mapped"], a["inliers"], tuple(a["size"])
+    )
+    planes = [Plane(np.asarray(p["normal_W"]), float(p["offset_m"]), int(p["inliers"])) for p in meta["planes"]]
+    cloud = np.asarray(o3d.io.read_point_cloud(str(artefact.file(meta["points"]["file"]))).points)
+    n = len(a["mapped"])
+    holds = {h["name"]: np.asarray(h["xyz_m"], float) for h in meta.get("holds", [])}
+    return WallModel(
+        "sfm", bool(meta["approximate"]), float("nan"), np.full((n, 3, 3), np.nan), a["mapped"], np.full(n, np.nan),
+        a["inliers"], a["timestamps_s"], holds, SfmSurface(planes, cloud, registration),
+    )  # fmt: skip

@@ -8,10 +8,10 @@ casting their rays onto the model's faces (:func:`pipeline.wall._sfm.intersect_p
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
-import av
 import cv2
 import numpy as np
 import pycolmap
@@ -50,10 +50,12 @@ def point_bank(rec: Reconstruction, database: Path) -> tuple[np.ndarray, np.ndar
 
 
 def register_clip(
-    rec: Reconstruction, database: Path, video: Path, *, hfov_deg: float = 65.0, min_inliers: int = 40,
+    rec: Reconstruction, database: Path, frames: Iterable[np.ndarray], *, hfov_deg: float = 65.0, min_inliers: int = 40,
     max_features: int = 4096, stride: int = 1,
 ) -> ClipRegistration:  # fmt: skip
-    """Absolute pose of every ``stride``-th frame of ``video`` in the model (others stay unregistered).
+    """Absolute pose of every ``stride``-th of the clip's ``frames`` (grey (h, w) uint8, upright) in the model.
+
+    Frames off the stride stay unregistered.
 
     ``hfov_deg`` is the initial guess of the clip camera's horizontal field of view (the focal length
     and two radial distortion terms are refined per frame).
@@ -64,14 +66,12 @@ def register_clip(
     extractor = pycolmap.FeatureExtractor.create(options, device=pycolmap.Device.cpu)
     matcher = cv2.BFMatcher(cv2.NORM_L2)
     poses, params, inliers = [], [], []
-    with av.open(str(video)) as container:
-        for index, frame in enumerate(container.decode(video=0)):
-            gray = frame.to_ndarray(format="gray")
-            if index % stride:
-                poses.append(np.full((4, 4), np.nan)), params.append(np.full(5, np.nan)), inliers.append(0)
-                continue
-            pose, camera, n = _register(gray, xyz, desc, extractor, matcher, hfov_deg, min_inliers)
-            poses.append(pose), params.append(camera), inliers.append(n)
+    for index, gray in enumerate(frames):
+        if index % stride:
+            poses.append(np.full((4, 4), np.nan)), params.append(np.full(5, np.nan)), inliers.append(0)
+            continue
+        pose, camera, n = _register(gray, xyz, desc, extractor, matcher, hfov_deg, min_inliers)
+        poses.append(pose), params.append(camera), inliers.append(n)
     size = (gray.shape[1], gray.shape[0])
     registered = np.array([np.isfinite(p).all() for p in poses])
     return ClipRegistration(np.stack(poses), np.stack(params), registered, np.array(inliers), size)

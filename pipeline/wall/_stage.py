@@ -17,13 +17,14 @@ from rich.progress import track as progress
 
 from pipeline.body._config import ClimberConfig
 from pipeline.cache import Artefact
-from pipeline.errors import ConfigError, EstimationError, StageNotAvailableError
+from pipeline.errors import ConfigError, EstimationError
 from pipeline.video import iter_frames, load_video
 from pipeline.video._probe import VideoInfo
 from pipeline.wall._chain import ChainBuilder, Track
 from pipeline.wall._config import WallConfig
 from pipeline.wall._homography import HomographyFit
 from pipeline.wall._references import Correspondences, MarkerDetector, point_references
+from pipeline.wall._sfm_run import run_sfm
 from pipeline.wall._solve import (
     FrameMapping,
     fit_anchors,
@@ -40,18 +41,19 @@ __all__ = ["run_stage"]
 def run_stage(config: WallConfig, climber: ClimberConfig, *, inputs: Mapping[str, Artefact], out: Path) -> None:
     """Map every frame of ``inputs["video"]`` onto the wall; write ``out/wall.json`` and ``out/mapping.npz``.
 
+    ``type: sfm`` reconstructs the wall from ``sfm.photos`` (or the clip's frames) and registers the clip
+    to it (see :func:`pipeline.wall.run_sfm` for its files).
+
     Raises
     ------
-    StageNotAvailableError
-        For ``type: sfm`` (not built yet).
     EstimationError
         When no frame at all can be mapped (bad references): the message says which and why.
     """
-    if config.type == "sfm":
-        raise StageNotAvailableError(
-            "wall type 'sfm' is not built yet (issue #6 item 4); use planar or fronto_parallel"
-        )
     info = load_video(inputs["video"])
+    if config.type == "sfm":
+        clip = Path(info.source_path)
+        run_sfm(config.sfm.photos or clip, out, config.sfm, clip=clip)
+        return
     refs = point_references(config, info.timestamps_s)
     refs, track = _scan(config, info, refs)
     mapping = _solve(config, climber, info, refs, track)

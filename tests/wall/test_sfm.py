@@ -7,14 +7,13 @@ from pathlib import Path
 
 import cv2
 import numpy as np
-import open3d as o3d
 import pytest
+from wall_helpers import run_wall
 
 from pipeline.errors import InputError
-from pipeline.wall import map_points_sfm, run_sfm
+from pipeline.wall import WallConfig, map_points, run_sfm
 from pipeline.wall._config import SfmConfig
 from pipeline.wall._sfm import Plane, intersect_planes, wall_up
-from pipeline.wall._sfm_register import ClipRegistration
 
 SCENE = Path(__file__).resolve().parents[2] / "fixtures" / "scenes" / "dihedral_sweep"
 
@@ -41,8 +40,9 @@ def _axis_distance(p: np.ndarray, foot: np.ndarray, top: np.ndarray) -> np.ndarr
 def sfm_result(tmp_path_factory):
     if not (SCENE / "sweep" / "sweep.npz").is_file():
         pytest.skip(f"{SCENE}/sweep is absent (scripts/render_fixtures.py re-creates it)")
-    out = tmp_path_factory.mktemp("sfm")
-    meta = run_sfm(SCENE / "sweep", out, SfmConfig(max_features=2048), clip=SCENE / "clip.mp4", stride=37)
+    config = WallConfig(type="sfm", sfm={"photos": SCENE / "sweep", "max_features": 2048, "clip_stride": 37})
+    out, model = run_wall(config, SCENE / "clip.mp4", tmp_path_factory.mktemp("sfm"))
+    meta = json.loads((out / "wall.json").read_text())
     with np.load(out / "cameras.npz", allow_pickle=False) as cams, np.load(SCENE / "sweep" / "sweep.npz") as sweep:
         names = json.loads((SCENE / "sweep" / "sweep.json").read_text())["photos"]
         index = [names.index(str(n)) for n in cams["names"]]
@@ -53,11 +53,11 @@ def sfm_result(tmp_path_factory):
     with np.load(SCENE / "truth.npz", allow_pickle=False) as npz:
         truth = {k: npz[k] for k in ("holds_W", "holds_uv", "wall_grid_normal", "wall_grid_W", "K", "dist",
                                      "camera_R_world", "camera_t_world")}  # fmt: skip
-    return out, meta, alignment, truth
+    return out, meta, alignment, truth, model
 
 
 def test_sfm_writes_its_artefacts(sfm_result):
-    out, meta, _, _ = sfm_result
+    out, meta, _, _, _ = sfm_result
     assert meta["type"] == "sfm" and meta["approximate"] and "scale unknown" in meta["note"]
     assert meta["cameras"]["count"] == 24 and meta["points"]["count"] > 1000
     assert (out / "points.ply").stat().st_size > 10_000
@@ -65,7 +65,7 @@ def test_sfm_writes_its_artefacts(sfm_result):
 
 
 def test_sfm_faces_and_their_normals_within_3deg(sfm_result):
-    _, meta, (_, R, _), truth = sfm_result
+    _, meta, (_, R, _), truth, _ = sfm_result
     assert len(meta["planes"]) == 2  # the dihedral's two faces
     for plane in meta["planes"]:
         n = R @ np.asarray(plane["normal_W"])
@@ -74,7 +74,7 @@ def test_sfm_faces_and_their_normals_within_3deg(sfm_result):
 
 
 def test_sfm_holds_within_3cm_after_scaling(sfm_result):
-    _, meta, (s, R, t), truth = sfm_result
+    _, meta, (s, R, t), truth, _ = sfm_result
     found = np.array([h["xyz_m"] for h in meta["holds"]]) * s @ R.T + t
     uv, phi = truth["holds_uv"], np.radians(25.0)  # the scene's fold: X = (u cos φ, v, |u| sin φ)
     foot = np.stack([uv[:, 0] * np.cos(phi), uv[:, 1], np.abs(uv[:, 0]) * np.sin(phi)], axis=1)
@@ -113,22 +113,21 @@ def test_sfm_needs_photos(tmp_path):
 
 def test_clip_frames_registered_and_mapped_onto_the_surface(sfm_result):
     """Frames of the hand-held clip (lens distortion, blur) get a pose; wall points map back by ray casting."""
-    out, meta, (s, R, t), truth = sfm_result
+    _, meta, (s, R, t), truth, model = sfm_result
     assert meta["clip"] == {"file": "mapping.npz", "frames": 75, "registered": 3}
-    with np.load(out / "mapping.npz", allow_pickle=False) as npz:
-        reg = ClipRegistration(npz["world_T_camera"], npz["camera_params"], npz["mapped"], npz["inliers"],
-                               tuple(npz["size"]))  # fmt: skip
-    planes = [Plane(np.asarray(p["normal_W"]), p["offset_m"], p["inliers"]) for p in meta["planes"]]
-    cloud = np.asarray(o3d.io.read_point_cloud(str(out / "points.ply")).points)
+    assert model.type == "sfm" and model.approximate and np.flatnonzero(model.mapped).tolist() == [0, 37, 74]
     for frame in (0, 37, 74):
-        centre = s * R @ reg.world_T_camera[frame][:3, 3] + t
+        centre = s * R @ model.surface.registration.world_T_camera[frame][:3, 3] + t
         truth_centre = -truth["camera_R_world"][frame].T @ truth["camera_t_world"][frame]
         assert np.linalg.norm(centre - truth_centre) < 0.05
         rvec = cv2.Rodrigues(truth["camera_R_world"][frame])[0]
         px = cv2.projectPoints(truth["wall_grid_W"], rvec, truth["camera_t_world"][frame], truth["K"], truth["dist"])[0]
         px = px.reshape(-1, 2)
         seen = np.all((px >= 0) & (px <= [639, 359]), axis=1)
-        hits = map_points_sfm(reg, frame, px[seen], planes, cloud) * s @ R.T + t
+        points = map_points(model, frame, px[seen])
+        assert points.mapped and points.approximate  # scale unknown without sfm.known_distance
+        hits = points.xyz * s @ R.T + t
         error = np.linalg.norm(hits - truth["wall_grid_W"][seen], axis=1)
         assert np.nanmedian(error) < 0.01 and np.nanpercentile(error, 90) < 0.015
-    assert np.isnan(map_points_sfm(reg, 1, np.zeros((2, 2)), planes, cloud)).all()  # not registered
+    points = map_points(model, 1, np.zeros((2, 2)))
+    assert not points.mapped and np.isnan(points.xyz).all()  # not registered (off the stride)

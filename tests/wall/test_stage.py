@@ -9,7 +9,7 @@ import pytest
 from wall_helpers import SIZE, exact_pixels, run_wall, wall_errors_m
 
 from pipeline.body._config import ClimberConfig
-from pipeline.errors import ConfigError, EstimationError, StageNotAvailableError
+from pipeline.errors import ConfigError, EstimationError
 from pipeline.wall import WallConfig, WallModel, fit_homography, map_points, plane_to_world
 from pipeline.wall._chain import Track
 from pipeline.wall._solve import solve_moving
@@ -115,6 +115,7 @@ def test_bad_references_raise_estimation_error(static_clip, tmp_path):
         run_wall(_points_config(uv, uv * 100 + 5), static_clip.path, tmp_path)
 
 
-def test_sfm_is_not_available_yet(static_clip, tmp_path):
-    with pytest.raises(StageNotAvailableError, match="sfm"):
-        run_wall(WallConfig(type="sfm"), static_clip.path, tmp_path)
+def test_sfm_of_a_static_clip_fails_clearly(static_clip, tmp_path):
+    """SfM needs viewpoints that differ: from one tripod position there is nothing to reconstruct."""
+    with pytest.raises(EstimationError, match="SfM registered fewer than 3 photos"):
+        run_wall(WallConfig(type="sfm", sfm={"every_n_frames": 10}), static_clip.path, tmp_path)

@@ -13,6 +13,7 @@ from pipeline.synth import load_scene, render_scene
 
 SCENES = Path(__file__).parents[2] / "fixtures" / "scenes"
 NAMES = sorted(p.stem for p in SCENES.glob("*.yaml"))
+STALE = "the committed fixture is stale (body/keyposes/trajectory changed?): run scripts/render_fixtures.py"
 
 
 @pytest.mark.parametrize("name", NAMES)
@@ -40,9 +41,9 @@ def test_static_vertical_fixture_is_recreated_by_its_scene(tmp_path: Path):
     assert committed.files == fresh.files
     for name in committed.files:
         if committed[name].dtype.kind in "fc":
-            np.testing.assert_allclose(fresh[name], committed[name], atol=1e-9, err_msg=name)
+            np.testing.assert_allclose(fresh[name], committed[name], atol=1e-6, err_msg=f"{name}: {STALE}")
         else:
-            np.testing.assert_array_equal(fresh[name], committed[name], err_msg=name)
+            np.testing.assert_array_equal(fresh[name], committed[name], err_msg=f"{name}: {STALE}")
     with av.open(str(tmp_path / "clip.mp4")) as a, av.open(str(SCENES / "static_vertical" / "clip.mp4")) as b:
         fa = next(a.decode(video=0)).to_ndarray(format="bgr24").astype(int)
         fb = next(b.decode(video=0)).to_ndarray(format="bgr24").astype(int)

@@ -9,8 +9,11 @@ Same run, same problems, same faithful cost (eq. 4.28 with pipeline.dynamics, N_
 - ``init_spread``: default solver on ``boulder_dyno`` from x0 = 0.03, 0.1, 0.15 s: mean over the
   intervals of the standard deviation across initialisations, before and after (ms).
 
-Usage: ``python scripts/bench_timing.py [--quick]`` (``--quick``: boulders only, reference capped
-at 3000 evaluations). Prints one JSON object.
+The reference is capped at ``--ref-evals`` cost evaluations (default 5000; the thesis' budget is
+1e5, which takes hours here on some cases); its ``reason`` says whether it stopped on its own.
+
+Usage: ``python scripts/bench_timing.py [--quick] [--ref-evals N]`` (``--quick``: boulders only).
+Prints one JSON object.
 """
 
 from __future__ import annotations
@@ -93,9 +96,8 @@ def _init_spread(physics, n_keys: int) -> dict:
             "reduction_pct": round(100.0 * (1.0 - after / before), 1), "T_s": xs.sum(1).round(3).tolist()}
 
 
-def main(quick: bool) -> dict:
+def main(quick: bool, max_evals: int) -> dict:
     torch.set_num_threads(1)
-    max_evals = 3000 if quick else 100_000
     cases, physics = {}, {}
     for name in ("boulder_dyno", "boulder_deadpoint"):
         route, physics[name] = _physics(name)
@@ -118,4 +120,6 @@ def main(quick: bool) -> dict:
 
 
 if __name__ == "__main__":
-    print(json.dumps(main("--quick" in sys.argv), indent=1))
+    args = sys.argv[1:]
+    n_ref = int(args[args.index("--ref-evals") + 1]) if "--ref-evals" in args else 5000
+    print(json.dumps(main("--quick" in args, n_ref), indent=1))

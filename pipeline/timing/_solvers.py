@@ -136,8 +136,13 @@ def lbfgs(
     bounds: tuple[float, float] = (1e-3, 5.0),
     max_iter: int = 500,
     gtol: float = 1e-7,
+    restarts: int = 2,
 ) -> SolveResult:
-    """Bounded quasi-Newton (scipy L-BFGS-B) on a value-and-exact-gradient objective."""
+    """Bounded quasi-Newton (scipy L-BFGS-B) on a value-and-exact-gradient objective.
+
+    ``restarts``: after an abnormal line-search stop (the exact gradient jumps where a frame's QP
+    active set changes), L-BFGS is restarted from its best point with an empty memory.
+    """
     t0 = time.perf_counter()
     log: list[dict] = []
     x0 = np.clip(np.asarray(x0, float), *bounds)
@@ -148,16 +153,24 @@ def lbfgs(
         v, g = FG(x)
         return v * scale, g * scale
 
-    res = minimize(
-        fun,
-        x0,
-        jac=True,
-        method="L-BFGS-B",
-        bounds=[bounds] * x0.size,
-        options={"maxiter": max_iter, "ftol": 1e-12, "gtol": gtol, "maxcor": 30},
-        callback=lambda xk: log.append({"iter": len(log), "x_sum": float(np.sum(xk))}),
-    )
+    res, nfev, nit = None, 1, 0
+    for _ in range(restarts + 1):  # a line-search failure at a kink: restart with a fresh memory
+        prev = res
+        res = minimize(
+            fun,
+            x0 if prev is None else prev.x,
+            jac=True,
+            method="L-BFGS-B",
+            bounds=[bounds] * x0.size,
+            options={"maxiter": max_iter - nit, "ftol": 1e-12, "gtol": gtol, "maxcor": 30},
+            callback=lambda xk: log.append({"iter": len(log), "x_sum": float(np.sum(xk))}),
+        )
+        nfev, nit = nfev + int(res.nfev), nit + int(res.nit)
+        if prev is not None and res.fun >= prev.fun * (1 - 1e-9):
+            res = prev
+            break
+        if "ABNORMAL" not in str(res.message) or nit >= max_iter:
+            break
     return SolveResult(
-        res.x, float(res.fun / scale), int(res.nfev) + 1, int(res.nit), time.perf_counter() - t0,
-        bool(res.success), str(res.message), log,
+        res.x, float(res.fun / scale), nfev, nit, time.perf_counter() - t0, bool(res.success), str(res.message), log,
     )

@@ -40,6 +40,7 @@ from pipeline.config._base import StrictModel
 
 __all__ = [
     "ARUCO_DICTIONARIES",
+    "CharucoConfig",
     "FrontoParallelConfig",
     "GridConfig",
     "KnownDistance",
@@ -167,11 +168,35 @@ class MarkersConfig(StrictModel):
         return value
 
 
+class CharucoConfig(StrictModel):
+    """A ChArUco board stuck flat on the wall (cv2.aruco.CharucoBoard); its inner chessboard corners are references.
+
+    Board coordinates are OpenCV's (x right, y down from the printed board's top-left corner);
+    on the wall the board's top-left corner is at ``top_left_uv_m``, upright unless rotated.
+    """
+
+    dictionary: Literal[ARUCO_DICTIONARIES] = Field("DICT_4X4_50", description="cv2.aruco predefined dictionary.")
+    squares: tuple[int, int] = Field(..., description="Squares along x and y (columns, rows).")
+    square_m: float = Field(..., gt=0.0, description="Side of a chessboard square, m.")
+    marker_m: float = Field(..., gt=0.0, description="Side of a marker inside a square, m.")
+    top_left_uv_m: tuple[float, float] = Field(
+        ..., description="Wall-plane coordinates of the board's top-left corner."
+    )
+    rotation_deg: float = Field(0.0, description="In-plane rotation, counter-clockwise, degrees.")
+
+    @model_validator(mode="after")
+    def _sizes(self) -> CharucoConfig:
+        if self.marker_m >= self.square_m or min(self.squares) < 2:
+            raise ValueError("a ChArUco board needs >= 2 x 2 squares and marker_m < square_m")
+        return self
+
+
 class ReferencesConfig(StrictModel):
-    """What ties images to the wall: hand-given points and/or markers."""
+    """What ties images to the wall: hand-given points, ArUco markers and/or a ChArUco board."""
 
     points: list[ReferencePoint] = Field(default_factory=list, description="Points with known wall coords.")
     markers: MarkersConfig | None = Field(None, description="ArUco markers on the wall.")
+    charuco: CharucoConfig | None = Field(None, description="A ChArUco board on the wall.")
 
 
 class TrackingConfig(StrictModel):
@@ -252,7 +277,8 @@ class WallConfig(StrictModel):
         holes = [p.hole for p in self.references.points if p.hole is not None]
         if holes and self.grid is None:
             raise ValueError(f"reference points name grid holes ({holes[0]}, ...) but no grid is given")
-        has_refs = bool(self.references.points) or bool(self.references.markers and self.references.markers.items)
+        refs = self.references
+        has_refs = bool(refs.points) or bool(refs.markers and refs.markers.items) or refs.charuco is not None
         if self.type == "planar" and not has_refs:
             raise ValueError("type 'planar' needs references (points or markers); use type: fronto_parallel without")
         return self

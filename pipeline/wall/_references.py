@@ -8,10 +8,19 @@ import cv2
 import numpy as np
 
 from pipeline.errors import ConfigError
-from pipeline.wall._config import MarkerConfig, MarkersConfig, WallConfig
+from pipeline.wall._config import CharucoConfig, MarkerConfig, MarkersConfig, WallConfig
 from pipeline.wall._geometry import hole_uv
 
-__all__ = ["Correspondences", "MarkerDetector", "marker_corners_uv", "point_references", "resolve_frame"]
+__all__ = [
+    "CharucoDetector",
+    "Correspondences",
+    "MarkerDetector",
+    "charuco_board",
+    "charuco_corners_uv",
+    "marker_corners_uv",
+    "point_references",
+    "resolve_frame",
+]
 
 # frame index -> (pixels (n, 2), wall-plane coordinates (n, 2) m)
 Correspondences = dict[int, tuple[np.ndarray, np.ndarray]]
@@ -69,3 +78,34 @@ class MarkerDetector:
         if not found:
             return np.zeros((0, 2)), np.zeros((0, 2))
         return np.vstack([c for c, _ in found]).astype(float), np.vstack([uv for _, uv in found])
+
+
+def charuco_board(config: CharucoConfig) -> cv2.aruco.CharucoBoard:
+    """The OpenCV board of a :class:`CharucoConfig`."""
+    dictionary = cv2.aruco.getPredefinedDictionary(getattr(cv2.aruco, config.dictionary))
+    return cv2.aruco.CharucoBoard(tuple(config.squares), config.square_m, config.marker_m, dictionary)
+
+
+def charuco_corners_uv(config: CharucoConfig) -> np.ndarray:
+    """Wall-plane coordinates (M, 2) m of the board's inner corners, in charuco id order."""
+    xy = charuco_board(config).getChessboardCorners()[:, :2].astype(float)
+    local = np.stack([xy[:, 0], -xy[:, 1]], axis=1)  # board y points down, wall v up
+    a = np.radians(config.rotation_deg)
+    rot = np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
+    return local @ rot.T + np.asarray(config.top_left_uv_m, float)
+
+
+class CharucoDetector:
+    """Detects the configured ChArUco board's inner corners in images (cv2.aruco.CharucoDetector)."""
+
+    def __init__(self, config: CharucoConfig) -> None:
+        self._detector = cv2.aruco.CharucoDetector(charuco_board(config))
+        self._uv = charuco_corners_uv(config)
+
+    def __call__(self, image: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Pixels (k, 2) and wall-plane coords (k, 2) of the board corners found in ``image``."""
+        gray = image if image.ndim == 2 else cv2.cvtColor(image, cv2.COLOR_BGR2GRAY)
+        corners, ids, _, _ = self._detector.detectBoard(gray)
+        if ids is None or len(ids) < 4:
+            return np.zeros((0, 2)), np.zeros((0, 2))
+        return corners.reshape(-1, 2).astype(float), self._uv[ids.ravel()]

@@ -23,7 +23,7 @@ from pipeline.video._probe import VideoInfo
 from pipeline.wall._chain import ChainBuilder, Track
 from pipeline.wall._config import WallConfig
 from pipeline.wall._homography import HomographyFit
-from pipeline.wall._references import Correspondences, MarkerDetector, point_references
+from pipeline.wall._references import CharucoDetector, Correspondences, MarkerDetector, point_references
 from pipeline.wall._sfm_run import run_sfm
 from pipeline.wall._solve import (
     FrameMapping,
@@ -64,19 +64,27 @@ def run_stage(config: WallConfig, climber: ClimberConfig, *, inputs: Mapping[str
 
 def _scan(config: WallConfig, info: VideoInfo, refs: Correspondences) -> tuple[Correspondences, Track | None]:
     """One decoding pass: detect markers and/or track features, only when needed."""
-    markers = config.references.markers
-    detector = MarkerDetector(markers) if markers and markers.items else None
+    detectors = _detectors(config)
     moving = config.tracking.camera == "moving"
-    if detector is None and not moving:
+    if not detectors and not moving:
         return refs, None
     chain = ChainBuilder(config.tracking, info.frames)
     refs = {t: (px.copy(), uv.copy()) for t, (px, uv) in refs.items()}
     for t, _, image in progress(iter_frames(info), total=info.frames, description="wall: frames", transient=True):
-        if detector is not None:
-            _add(refs, t, *detector(image))
+        for detect in detectors:
+            _add(refs, t, *detect(image))
         if moving:
             chain.push(t, image)
     return refs, chain.result() if moving else None
+
+
+def _detectors(config: WallConfig) -> list:
+    refs, found = config.references, []
+    if refs.markers and refs.markers.items:
+        found.append(MarkerDetector(refs.markers))
+    if refs.charuco is not None:
+        found.append(CharucoDetector(refs.charuco))
+    return found
 
 
 def _add(refs: Correspondences, t: int, px: np.ndarray, uv: np.ndarray) -> None:

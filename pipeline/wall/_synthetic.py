@@ -16,7 +16,7 @@ import av
 import cv2
 import numpy as np
 
-from pipeline.wall._config import MarkerConfig
+from pipeline.wall._config import CharucoConfig, MarkerConfig
 
 __all__ = ["Camera", "WallTexture", "look_at_wall", "make_wall_texture", "render_view", "write_clip"]
 
@@ -67,9 +67,9 @@ def look_at_wall(
 
 def make_wall_texture(
     width_m: float, height_m: float, *, ppm: float = 200.0, seed: int = 0, markers: Iterable[MarkerConfig] = (),
-    dictionary: str = "DICT_4X4_50",
+    dictionary: str = "DICT_4X4_50", charuco: CharucoConfig | None = None,
 ) -> WallTexture:  # fmt: skip
-    """Plywood-like texture: multi-scale noise, wood grain, 1.22 x 2.44 m panel joints, holds, markers."""
+    """Plywood-like texture: noise, wood grain, 1.22 x 2.44 m panel joints, holds, markers, a ChArUco board."""
     rng = np.random.default_rng(seed)
     w, h = round(width_m * ppm), round(height_m * ppm)
     base = 0.7 * _fbm(rng, h, w) + 0.12 * _grain(rng, h, w) + 0.1
@@ -80,6 +80,8 @@ def make_wall_texture(
     texture = WallTexture(image, ppm)
     for marker in markers:
         _draw_marker(texture, marker, dictionary)
+    if charuco is not None:
+        _draw_charuco(texture, charuco)
     return texture
 
 
@@ -153,6 +155,29 @@ def _draw_marker(texture: WallTexture, marker: MarkerConfig, dictionary: str) ->
     src = np.array([[0, 0], [side, 0], [side, side], [0, side]], np.float32) + border - 0.5
     corners = marker_corners_uv(marker)
     dst = (np.hstack([corners, np.ones((4, 1))]) @ texture.texture_H_plane.T)[:, :2].astype(np.float32)
+    M = cv2.getPerspectiveTransform(src, dst)
+    h, w = texture.image.shape[:2]
+    warped = cv2.warpPerspective(tile, M, (w, h), flags=cv2.INTER_AREA, borderValue=0)
+    area = cv2.warpPerspective(np.full_like(tile, 255), M, (w, h), flags=cv2.INTER_NEAREST, borderValue=0) > 0
+    texture.image[area] = warped[area, None]
+
+
+def _draw_charuco(texture: WallTexture, config: CharucoConfig) -> None:
+    """Paint a ChArUco board (with a white margin) at its wall position."""
+    from pipeline.wall._references import charuco_board
+
+    nx, ny = config.squares
+    px_per_square = max(8, round(config.square_m * texture.ppm)) * 2
+    board = charuco_board(config).generateImage((nx * px_per_square, ny * px_per_square), marginSize=0)
+    border = px_per_square // 2
+    tile = cv2.copyMakeBorder(board, border, border, border, border, cv2.BORDER_CONSTANT, value=255)
+    w_b, h_b = nx * px_per_square, ny * px_per_square
+    src = np.array([[0, 0], [w_b, 0], [w_b, h_b], [0, h_b]], np.float32) + border - 0.5
+    a = np.radians(config.rotation_deg)
+    rot = np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
+    local = np.array([[0, 0], [nx, 0], [nx, -ny], [0, -ny]], float) * config.square_m
+    uv = local @ rot.T + np.asarray(config.top_left_uv_m, float)
+    dst = (np.hstack([uv, np.ones((4, 1))]) @ texture.texture_H_plane.T)[:, :2].astype(np.float32)
     M = cv2.getPerspectiveTransform(src, dst)
     h, w = texture.image.shape[:2]
     warped = cv2.warpPerspective(tile, M, (w, h), flags=cv2.INTER_AREA, borderValue=0)

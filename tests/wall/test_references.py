@@ -8,8 +8,8 @@ from wall_helpers import MARKERS
 
 from pipeline.errors import ConfigError
 from pipeline.wall import MarkerDetector, WallConfig, apply_homography, marker_corners_uv
-from pipeline.wall._config import MarkerConfig, MarkersConfig
-from pipeline.wall._references import point_references, resolve_frame
+from pipeline.wall._config import CharucoConfig, MarkerConfig, MarkersConfig
+from pipeline.wall._references import CharucoDetector, charuco_corners_uv, point_references, resolve_frame
 from pipeline.wall._synthetic import look_at_wall, make_wall_texture, render_view
 
 TIMES = [k / 25 for k in range(100)]
@@ -55,3 +55,26 @@ def test_markers_detected_at_their_true_pixels():
 def test_no_markers_found_is_empty():
     px, uv = MarkerDetector(MarkersConfig(items=MARKERS))(np.full((120, 160, 3), 128, np.uint8))
     assert px.shape == (0, 2) and uv.shape == (0, 2)
+
+
+CHARUCO = CharucoConfig(squares=(5, 4), square_m=0.2, marker_m=0.15, top_left_uv_m=(1.0, 2.4))
+
+
+def test_charuco_corners_on_the_wall():
+    uv = charuco_corners_uv(CHARUCO)
+    assert uv.shape == (12, 2)
+    assert uv[0] == pytest.approx([1.2, 2.2]) and uv[-1] == pytest.approx([1.8, 1.8])  # top-left inner, bottom-right
+
+
+def test_charuco_detected_at_true_pixels():
+    texture = make_wall_texture(4.0, 3.2, ppm=150, seed=3, charuco=CHARUCO)
+    camera = look_at_wall([2.0, 1.6, 3.5], yaw_deg=10, pitch_deg=5, f_px=420, size=(480, 360))
+    px, uv = CharucoDetector(CHARUCO)(render_view(texture, camera))
+    assert len(px) == 12
+    assert np.abs(px - apply_homography(camera.image_H_plane(0.0), uv)).max() < 0.5
+    assert CharucoDetector(CHARUCO)(np.full((100, 100), 128, np.uint8))[0].shape == (0, 2)
+
+
+def test_charuco_config_is_checked():
+    with pytest.raises(ValueError, match="marker_m < square_m"):
+        CharucoConfig(squares=(5, 4), square_m=0.1, marker_m=0.2, top_left_uv_m=(0, 0))

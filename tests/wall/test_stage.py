@@ -12,6 +12,7 @@ from pipeline.body._config import ClimberConfig
 from pipeline.errors import ConfigError, EstimationError
 from pipeline.wall import WallConfig, WallModel, fit_homography, map_points, plane_to_world
 from pipeline.wall._chain import Track
+from pipeline.wall._config import CharucoConfig
 from pipeline.wall._solve import solve_moving
 from pipeline.wall._synthetic import look_at_wall, make_wall_texture, render_view, write_clip
 
@@ -119,3 +120,15 @@ def test_sfm_of_a_static_clip_fails_clearly(static_clip, tmp_path):
     """SfM needs viewpoints that differ: from one tripod position there is nothing to reconstruct."""
     with pytest.raises(EstimationError, match="SfM registered fewer than 3 photos"):
         run_wall(WallConfig(type="sfm", sfm={"every_n_frames": 10}), static_clip.path, tmp_path)
+
+
+def test_static_camera_charuco_board(tmp_path):
+    """A 1 x 0.8 m ChArUco board alone ties a static camera to the wall: within 1 cm up to 0.3 m around it."""
+    board = {"squares": [5, 4], "square_m": 0.2, "marker_m": 0.15, "top_left_uv_m": [1.0, 2.4]}
+    camera = look_at_wall([2.0, 1.6, 3.5], yaw_deg=10, pitch_deg=5, f_px=420, size=SIZE)
+    texture = make_wall_texture(4.0, 3.2, ppm=150, seed=3, charuco=CharucoConfig(**board))
+    write_clip(tmp_path / "c.mp4", [render_view(texture, camera)] * 10)
+    _, model = run_wall(WallConfig(type="planar", references={"charuco": board}), tmp_path / "c.mp4", tmp_path)
+    uv = np.stack(np.meshgrid(np.linspace(0.7, 2.3, 9), np.linspace(1.3, 2.7, 9)), -1).reshape(-1, 2)  # board ± 0.3 m
+    xyz = map_points(model, 5, exact_pixels(camera, uv)).xyz
+    assert model.mapped.all() and np.abs(xyz[:, :2] - uv).max() < 0.01 and np.abs(xyz[:, 2]).max() < 1e-9

@@ -40,7 +40,17 @@ def _axis_distance(p: np.ndarray, foot: np.ndarray, top: np.ndarray) -> np.ndarr
 def sfm_result(tmp_path_factory):
     if not (SCENE / "sweep" / "sweep.npz").is_file():
         pytest.skip(f"{SCENE}/sweep is absent (scripts/render_fixtures.py re-creates it)")
-    config = WallConfig(type="sfm", sfm={"photos": SCENE / "sweep", "max_features": 2048, "clip_stride": 37})
+    with np.load(SCENE / "sweep" / "sweep.npz") as sweep:  # the tape-measured distance between two photo spots
+        a, b = (-sweep["camera_R_world"][k].T @ sweep["camera_t_world"][k] for k in (0, 23))
+    known = {"photo_a": "photo_000.jpg", "photo_b": "photo_023.jpg", "distance_m": float(np.linalg.norm(a - b))}
+    sfm = {
+        "photos": SCENE / "sweep",
+        "max_features": 2048,
+        "clip_stride": 37,
+        "known_distance": known,
+        "hold_min_views": 4,
+    }
+    config = WallConfig(type="sfm", sfm=sfm)
     out, model = run_wall(config, SCENE / "clip.mp4", tmp_path_factory.mktemp("sfm"))
     meta = json.loads((out / "wall.json").read_text())
     with np.load(out / "cameras.npz", allow_pickle=False) as cams, np.load(SCENE / "sweep" / "sweep.npz") as sweep:
@@ -58,7 +68,7 @@ def sfm_result(tmp_path_factory):
 
 def test_sfm_writes_its_artefacts(sfm_result):
     out, meta, _, _, _ = sfm_result
-    assert meta["type"] == "sfm" and meta["approximate"] and "scale unknown" in meta["note"]
+    assert meta["type"] == "sfm" and not meta["approximate"] and meta["note"] == ""
     assert meta["cameras"]["count"] == 24 and meta["points"]["count"] > 1000
     assert (out / "points.ply").stat().st_size > 10_000
     assert json.loads((out / "wall.json").read_text()) == meta
@@ -73,6 +83,11 @@ def test_sfm_faces_and_their_normals_within_3deg(sfm_result):
     assert np.degrees(np.arccos(abs(R[1, 1]))) < 3.0  # our y (gravity, from the fold line) is the truth's
 
 
+def test_sfm_scale_from_a_known_distance(sfm_result):
+    _, _, (s, _, _), _, _ = sfm_result
+    assert s == pytest.approx(1.0, abs=0.01)  # metres already: the alignment to the truth needs no scaling
+
+
 def test_sfm_holds_within_3cm_after_scaling(sfm_result):
     _, meta, (s, R, t), truth, _ = sfm_result
     found = np.array([h["xyz_m"] for h in meta["holds"]]) * s @ R.T + t
@@ -80,8 +95,9 @@ def test_sfm_holds_within_3cm_after_scaling(sfm_result):
     foot = np.stack([uv[:, 0] * np.cos(phi), uv[:, 1], np.abs(uv[:, 0]) * np.sin(phi)], axis=1)
     distance = _axis_distance(found, foot, truth["holds_W"])
     matched = distance.min(axis=1) < 0.03
-    assert matched.mean() >= 0.7, f"{matched.sum()} of {len(found)} detected holds within 3 cm of a true hold"
-    assert (distance.min(axis=0) < 0.03).sum() >= 15  # of the 45 holds, some outside every photo
+    assert matched.mean() >= 0.6, f"{matched.sum()} of {len(found)} detected holds within 3 cm of a true hold"
+    assert np.median(distance.min(axis=1)) < 0.02
+    assert (distance.min(axis=0) < 0.03).sum() >= 30  # of the 45 holds (some are outside every photo)
     normals = np.array([h["normal_W"] for h in meta["holds"]])[matched] @ R.T
     assert (normals[:, 2] > 0.85).all()
 
@@ -115,7 +131,7 @@ def test_clip_frames_registered_and_mapped_onto_the_surface(sfm_result):
     """Frames of the hand-held clip (lens distortion, blur) get a pose; wall points map back by ray casting."""
     _, meta, (s, R, t), truth, model = sfm_result
     assert meta["clip"] == {"file": "mapping.npz", "frames": 75, "registered": 3}
-    assert model.type == "sfm" and model.approximate and np.flatnonzero(model.mapped).tolist() == [0, 37, 74]
+    assert model.type == "sfm" and not model.approximate and np.flatnonzero(model.mapped).tolist() == [0, 37, 74]
     for frame in (0, 37, 74):
         centre = s * R @ model.surface.registration.world_T_camera[frame][:3, 3] + t
         truth_centre = -truth["camera_R_world"][frame].T @ truth["camera_t_world"][frame]
@@ -125,7 +141,7 @@ def test_clip_frames_registered_and_mapped_onto_the_surface(sfm_result):
         px = px.reshape(-1, 2)
         seen = np.all((px >= 0) & (px <= [639, 359]), axis=1)
         points = map_points(model, frame, px[seen])
-        assert points.mapped and points.approximate  # scale unknown without sfm.known_distance
+        assert points.mapped and not points.approximate
         hits = points.xyz * s @ R.T + t
         error = np.linalg.norm(hits - truth["wall_grid_W"][seen], axis=1)
         assert np.nanmedian(error) < 0.01 and np.nanpercentile(error, 90) < 0.015

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 import yaml
 
@@ -52,3 +54,11 @@ def test_bad_wall_yaml_names_the_problem(tmp_path, data, message):
 def test_custom_grid():
     grid = WallConfig(grid={"preset": "custom", "columns": "ABC", "rows": 4, "spacing_m": [0.25, 0.3]}).grid
     assert grid.spacing_m == (0.25, 0.3)
+
+
+@pytest.mark.parametrize(
+    "path", ["configs/wall.example.yaml", "fixtures/walls/moonboard_bluebird.yaml", "fixtures/demo/wall.yaml"]
+)
+def test_shipped_wall_yamls_validate(path):
+    config = load_yaml(Path(__file__).resolve().parents[2] / path, WallConfig)
+    assert config.type == "planar" and (config.references.points or config.references.markers)

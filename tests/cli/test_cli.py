@@ -1,8 +1,12 @@
-"""The CLI, end to end on tiny data, asserting on the artefacts it writes."""
+"""The CLI, end to end on the bundled demo, asserting on the artefacts it writes.
+
+The whole pipeline runs once (module fixture); the other commands reuse that run folder.
+"""
 
 from __future__ import annotations
 
 import json
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -11,13 +15,26 @@ import pytest
 from typer.testing import CliRunner
 
 from pipeline.cli import app
+from pipeline.stages import STAGES
 
 ROOT = Path(__file__).parents[2]
+DEMO = ROOT / "fixtures" / "demo"
 runner = CliRunner()
 
 
 def _climbtime(*args: str) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-m", "pipeline", *args], capture_output=True, text=True, cwd=ROOT)
+
+
+def _demo_inputs() -> list[str]:
+    return [str(DEMO / "clip.mp4"), "--wall", str(DEMO / "wall.yaml"), "--climber", str(DEMO / "climber.yaml"),
+            "--config", str(DEMO / "run.yaml")]
+
+
+@pytest.fixture(scope="module")
+def demo_run(tmp_path_factory) -> tuple[Path, subprocess.CompletedProcess]:
+    out = tmp_path_factory.mktemp("demo") / "run"
+    return out, _climbtime("demo", "--out", str(out))
 
 
 @pytest.mark.parametrize("command", [[], ["run"], ["stage"], ["status"], ["demo"], ["config", "show"]])
@@ -26,34 +43,45 @@ def test_help(command):
     assert result.exit_code == 0 and "Usage" in result.output
 
 
-def test_demo_twice_then_status(tmp_path: Path):
-    first = _climbtime("demo", "--out", str(tmp_path / "demo"))
+def test_demo_runs_every_stage_and_ends_with_the_report(demo_run):
+    out, first = demo_run
     assert first.returncode == 0, first.stderr
-    assert "computed  video" in first.stderr
-    video = json.loads((tmp_path / "demo" / "video" / "video.json").read_text())
+    for spec in STAGES:
+        assert f"computed  {spec.name}" in first.stderr, spec.name
+    video = json.loads((out / "video" / "video.json").read_text())
     assert video["frames"] == 75 and video["width"] == 640
-    second = _climbtime("demo", "--out", str(tmp_path / "demo"))
-    assert "cached    video" in second.stderr and "computed" not in second.stderr
-    status = _climbtime("status", str(tmp_path / "demo"))
-    assert status.returncode == 0 and "cached" in status.stderr
+    assert (out / "report" / "index.html").is_file()
+    report = json.loads((out / "report" / "report.json").read_text())
+    assert report["moves"] and report["totals"]["optimal_s"] > 0
 
 
-def test_run_stops_nonzero_at_an_unbuilt_stage(tmp_path: Path):
-    demo = ROOT / "fixtures" / "demo"
-    wall = str(demo / "wall.yaml")
-    result = _climbtime("run", str(demo / "clip.mp4"), "--wall", wall, "--out", str(tmp_path / "run"))
-    if result.returncode == 0:
-        pytest.skip("every stage has been built: nothing left to refuse")
-    assert result.returncode == 2 and "have not been built yet" in result.stderr
-    assert (tmp_path / "run" / "video" / "video.json").is_file()
+def test_second_run_recomputes_nothing_and_status_says_so(demo_run):
+    out, _ = demo_run
+    again = _climbtime("run", *_demo_inputs(), "--out", str(out))
+    assert again.returncode == 0, again.stderr
+    assert "computed" not in again.stderr and again.stderr.count("cached") == len(STAGES)
+    status = _climbtime("status", str(out))
+    assert status.returncode == 0 and status.stderr.count("cached") == len(STAGES)
 
 
-def test_stage_command_and_force(tmp_path: Path):
-    clip = ROOT / "fixtures" / "demo" / "clip.mp4"
-    _climbtime("run", str(clip), "--out", str(tmp_path / "run"))
-    again = _climbtime("stage", "video", "--run", str(tmp_path / "run"))
-    assert again.returncode == 0 and "cached    video" in again.stderr
-    forced = _climbtime("stage", "video", "--run", str(tmp_path / "run"), "--force")
+def test_one_changed_setting_recomputes_that_stage_and_later_only(demo_run, tmp_path):
+    out, _ = demo_run
+    config = tmp_path / "run.yaml"
+    config.write_text((DEMO / "run.yaml").read_text() + "report:\n  plot_dpi: 72\n")
+    inputs = _demo_inputs()
+    inputs[inputs.index("--config") + 1] = str(config)
+    changed = _climbtime("run", *inputs, "--out", str(out))
+    assert changed.returncode == 0, changed.stderr
+    assert "computed  report" in changed.stderr and changed.stderr.count("computed") == 1
+    manifest = json.loads((out / "report" / "manifest.json").read_text())
+    assert manifest["config"]["report"]["plot_dpi"] == 72
+
+
+def test_stage_command_and_force(demo_run):
+    out, _ = demo_run
+    again = _climbtime("stage", "contacts", "--run", str(out))
+    assert again.returncode == 0 and "cached    contacts" in again.stderr and "computed" not in again.stderr
+    forced = _climbtime("stage", "video", "--run", str(out), "--force")
     assert "computed  video" in forced.stderr
 
 
@@ -69,6 +97,7 @@ def test_bad_inputs_exit_nonzero_with_a_clear_message(tmp_path: Path):
     assert unknown.returncode == 2 and "valid stages: video" in unknown.stderr
     not_a_run = _climbtime("status", str(tmp_path))
     assert not_a_run.returncode == 2 and "not a run folder" in not_a_run.stderr
+    shutil.rmtree(tmp_path / "run2", ignore_errors=True)
 
 
 def test_config_show_prints_every_section():

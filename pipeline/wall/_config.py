@@ -133,6 +133,14 @@ class ReferencePoint(StrictModel):
             raise ValueError("offset_uv_m applies to a hole; add it to wall_uv_m instead")
         return self
 
+    @field_validator("pixels", mode="before")
+    @classmethod
+    def _digit_keys_are_frames(cls, value: object) -> object:
+        # A run folder stores its config as JSON-compatible YAML, where a frame index 12 becomes "12".
+        if isinstance(value, dict):
+            return {int(k) if isinstance(k, str) and k.isdigit() else k: v for k, v in value.items()}
+        return value
+
     @field_validator("pixels")
     @classmethod
     def _keys(cls, value: dict[int | str, Pixel]) -> dict[int | str, Pixel]:

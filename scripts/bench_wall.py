@@ -8,8 +8,9 @@ Usage: .venv/bin/python scripts/bench_wall.py [--skip-sfm]
 - scene_static_vertical / scene_overhang: the renderer's scenes (fixtures/scenes), errors (cm) of the
   visible wall-grid points mapped with map_points.
 - moonboard: held-out grid holes of the real clip re-projected with the 5 hand-typed points (px).
-- sfm_dihedral: face normal errors (deg) and holds within 3 cm of a true hold's axis after a similarity
-  alignment on the camera centres.
+- sfm_dihedral: scale from a known distance between two photo spots, face normal errors (deg), holds
+  within 3 cm of a true hold's axis (foot to top) after a similarity alignment on the camera centres,
+  and wall points of 3 registered clip frames mapped by ray casting (cm).
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ import tempfile
 import time
 from pathlib import Path
 
+import cv2
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -31,8 +33,7 @@ from test_synth_scenes import SCENES, _overhang_config, _truth, _visible_grid  #
 from wall_helpers import MARKERS, SIZE, exact_pixels, render_clip, run_wall, wall_errors_m  # noqa: E402
 
 from pipeline.config import load_yaml  # noqa: E402
-from pipeline.wall import WallConfig, apply_homography, map_points, run_sfm  # noqa: E402
-from pipeline.wall._config import SfmConfig  # noqa: E402
+from pipeline.wall import WallConfig, apply_homography, map_points  # noqa: E402
 from pipeline.wall._synthetic import look_at_wall  # noqa: E402
 
 
@@ -100,12 +101,21 @@ def moonboard(tmp: Path) -> dict:
 
 
 def sfm(tmp: Path) -> dict:
-    start = time.perf_counter()
-    meta = run_sfm(SCENE / "sweep", tmp / "sfm", SfmConfig(max_features=2048))
-    elapsed = time.perf_counter() - start
-    with np.load(tmp / "sfm" / "cameras.npz") as cams, np.load(SCENE / "sweep" / "sweep.npz") as sweep:
-        names = json.loads((SCENE / "sweep" / "sweep.json").read_text())["photos"]
+    with np.load(SCENE / "sweep" / "sweep.npz") as sweep:
         centres = np.array([-R.T @ t for R, t in zip(sweep["camera_R_world"], sweep["camera_t_world"], strict=True)])
+    known = {
+        "photo_a": "photo_000.jpg",
+        "photo_b": "photo_023.jpg",
+        "distance_m": float(np.linalg.norm(centres[0] - centres[23])),
+    }
+    config = WallConfig(type="sfm", sfm={"photos": SCENE / "sweep", "max_features": 2048, "clip_stride": 37,
+                                         "known_distance": known, "hold_min_views": 4})  # fmt: skip
+    start = time.perf_counter()
+    out, model = run_wall(config, SCENE / "clip.mp4", tmp / "sfm")
+    elapsed = time.perf_counter() - start
+    meta = json.loads((out / "wall.json").read_text())
+    with np.load(out / "cameras.npz") as cams:
+        names = json.loads((SCENE / "sweep" / "sweep.json").read_text())["photos"]
         s, R, t = _umeyama(cams["world_T_camera"][:, :3, 3], centres[[names.index(str(n)) for n in cams["names"]]])
     truth = np.load(SCENE / "truth.npz")
     normals = [np.degrees(np.arccos(np.clip(truth["wall_grid_normal"] @ (R @ p["normal_W"]), -1, 1))).min()
@@ -115,11 +125,27 @@ def sfm(tmp: Path) -> dict:
     foot = np.stack([uv[:, 0] * np.cos(phi), uv[:, 1], np.abs(uv[:, 0]) * np.sin(phi)], axis=1)
     d = _axis_distance(found, foot, truth["holds_W"])
     return {
-        "faces": len(meta["planes"]), "normal_error_deg": [round(float(a), 3) for a in normals],
+        "scale_vs_truth": round(s, 4), "faces": len(meta["planes"]),
+        "normal_error_deg": [round(float(a), 3) for a in normals],
         "holds_detected": len(found), "detected_within_3cm": int((d.min(1) < 0.03).sum()),
         "true_holds_found_within_3cm": int((d.min(0) < 0.03).sum()), "true_holds": len(foot),
-        "median_hold_error_cm": round(float(np.median(d.min(1)) * 100), 2), "seconds": round(elapsed, 1),
+        "median_hold_error_cm": round(float(np.median(d.min(1)) * 100), 2),
+        "clip_wall_points": _clip_errors(model, truth, s, R, t), "seconds": round(elapsed, 1),
     }  # fmt: skip
+
+
+def _clip_errors(model, truth, s, R, t) -> dict:
+    errors = []
+    for frame in np.flatnonzero(model.mapped):
+        rvec = cv2.Rodrigues(truth["camera_R_world"][frame])[0]
+        px = cv2.projectPoints(truth["wall_grid_W"], rvec, truth["camera_t_world"][frame], truth["K"], truth["dist"])[0]
+        px = px.reshape(-1, 2)
+        seen = np.all((px >= 0) & (px <= [639, 359]), axis=1)
+        hits = map_points(model, int(frame), px[seen]).xyz * s @ R.T + t
+        errors.append(np.linalg.norm(hits - truth["wall_grid_W"][seen], axis=1))
+    e = np.concatenate(errors) * 100
+    return {"frames": int(model.mapped.sum()), "median_cm": round(float(np.nanmedian(e)), 2),
+            "p90_cm": round(float(np.nanpercentile(e, 90)), 2), "max_cm": round(float(np.nanmax(e)), 2)}  # fmt: skip
 
 
 def main() -> None:

@@ -69,6 +69,7 @@ def fit_homography(
     if _degenerate(wall_uv) or _degenerate(image_px):
         return HomographyFit(False, "reference points are (nearly) collinear; spread them over the wall")
     method = cv2.RANSAC if n > 4 else 0
+    cv2.setRNGSeed(0)  # RANSAC draws: the same references give the same homography
     image_H_wall, mask = cv2.findHomography(wall_uv, image_px, method, ransacReprojThreshold=ransac_px)
     if image_H_wall is None or not np.all(np.isfinite(image_H_wall)):
         return HomographyFit(False, "no homography fits these points")

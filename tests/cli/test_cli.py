@@ -117,3 +117,16 @@ def test_climber_box_option_sets_the_pose2d_hint():
         with_climber_box(PipelineConfig(), "1,2,3")
     with pytest.raises(ConfigError, match="x1 > x0"):
         with_climber_box(PipelineConfig(), "300,380,40,880")
+
+
+def test_demo_report_loads_in_headless_chromium(demo_run, tmp_path):
+    from browser import chromium, load_page
+
+    if chromium() is None:
+        pytest.skip("Debian chromium is not installed (scripts/setup.sh installs it)")
+    out, _ = demo_run
+    dom, console, shot = load_page(out / "report" / "index.html", tmp_path)
+    assert console == [], console
+    assert 'data-images-ok="yes"' in dom and 'data-video-ready="yes"' in dom
+    assert '<table id="moves">' in dom and "assets/timing.png" in dom and "assets/overlay.mp4" in dom
+    assert shot.is_file() and shot.stat().st_size > 10_000

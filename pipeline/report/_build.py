@@ -50,6 +50,7 @@ class ReportData:
     video: VideoInfo | None = None
     clip_layers: ClipLayers | None = None
     replay: ReplayLayer | None = None
+    wall_image: tuple[np.ndarray, tuple[float, float, float, float]] | None = None
     notes: tuple[str, ...] = field(default_factory=tuple)
 
 
@@ -80,7 +81,9 @@ def _figures(assets: Path, data: ReportData, rows: list[MoveRow], dpi: int) -> d
             figs[f"Forces and torques ({label})"] = plot_forces_torques(
                 motion.t, motion.forces, motion.torques, motion.in_contact, assets / f"forces_{label}.png",
                 title=f"{label} motion", dpi=dpi)
-    figs["Hold map"] = plot_hold_map(data.holds, list(data.observed.holds), assets / "holds.png", dpi=dpi)
+    image, extent = data.wall_image if data.wall_image is not None else (None, None)
+    figs["Hold map"] = plot_hold_map(data.holds, list(data.observed.holds), assets / "holds.png", dpi=dpi,
+                                     wall_image=image, extent=extent)
     paths = {"optimal": data.optimal.com}
     if data.observed_motion is not None:
         paths["observed"] = data.observed_motion.com

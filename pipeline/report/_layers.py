@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import cv2
 import numpy as np
 import pinocchio as pin
 
@@ -11,7 +12,9 @@ from pipeline.report._moves import ObservedSets
 from pipeline.report._overlay import ClipLayers, ReplayLayer
 from pipeline.wall import WallModel, world_to_plane
 
-__all__ = ["clip_layers", "move_labels", "replay_layer"]
+__all__ = ["clip_layers", "move_labels", "replay_layer", "wall_image"]
+
+WALL_PX_PER_M = 150.0
 
 FORCE_M_PER_N = 0.4 / 500.0  # arrow length on the wall: 0.4 m for 500 N
 
@@ -67,3 +70,25 @@ def replay_layer(body: BodyModel, motion: Motion, holds: np.ndarray, t_offset: f
         joints.append([data.oMi[j].translation.copy() for j in range(1, body.model.njoints)])
     bones = tuple((int(body.model.parents[j]) - 1, j - 1) for j in range(2, body.model.njoints))
     return ReplayLayer(motion.t, np.array(joints), contact_points(body, data, motion.q), bones, holds, t_offset)
+
+
+def wall_image(
+    frame: np.ndarray, wall: WallModel, k: int, holds: np.ndarray, margin_m: float = 0.6
+) -> tuple[np.ndarray, tuple[float, float, float, float]] | None:
+    """Frame ``k`` rectified onto the wall around the holds: (RGB image, extent (x0, x1, y0, y1) m).
+
+    The image is in wall-plane coordinates (u, v); its vertical extent is scaled by cos(tilt) so it
+    lines up with the holds' wall-frame (x, y). None when the frame is unmapped.
+    """
+    if not wall.mapped[k]:
+        return None
+    uv = world_to_plane(holds, wall.tilt_deg)
+    (u0, v0), (u1, v1) = uv.min(axis=0) - margin_m, uv.max(axis=0) + margin_m
+    us = np.arange(u0, u1, 1.0 / WALL_PX_PER_M)
+    vs = np.arange(v1, v0, -1.0 / WALL_PX_PER_M)  # top row = highest v
+    grid_u, grid_v = np.meshgrid(us, vs)
+    plane = np.stack([grid_u, grid_v, np.ones_like(grid_u)], axis=-1) @ np.linalg.inv(wall.wall_H_image[k]).T
+    map_x, map_y = (plane[..., :2] / plane[..., 2:]).astype(np.float32).transpose(2, 0, 1)
+    rect = cv2.remap(frame, map_x, map_y, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=(255, 255, 255))
+    c = float(np.cos(np.radians(wall.tilt_deg)))
+    return cv2.cvtColor(rect, cv2.COLOR_BGR2RGB), (float(u0), float(u1), float(v0) * c, float(v1) * c)

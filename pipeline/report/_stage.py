@@ -19,13 +19,13 @@ from pipeline.dynamics import DynamicsConfig, load_dynamics
 from pipeline.pose2d import load_pose2d
 from pipeline.report._build import Motion, ReportData, build_report
 from pipeline.report._config import ReportConfig
-from pipeline.report._layers import clip_layers, replay_layer
+from pipeline.report._layers import clip_layers, replay_layer, wall_image
 from pipeline.report._moves import ObservedSets
 from pipeline.report._optimal import move_energy, optimal_motion
 from pipeline.route import Route
 from pipeline.timing import load_timing
 from pipeline.trajectory import load_trajectory
-from pipeline.video import load_video
+from pipeline.video import load_video, read_frame
 from pipeline.wall import load_wall
 
 __all__ = ["observed_sets", "run_stage"]
@@ -72,7 +72,9 @@ def _video_parts(inputs, observed, holds, seen, optimal, body, config: ReportCon
     contacts = load_contacts(inputs["contacts"])
     n = min(video.frames, len(pose.t))
     layers = clip_layers(pose.t[:n], pose.landmarks[:n], pose.limbs[:n], contacts.path[:n], wall, holds, observed, seen)
-    return {"video": video, "clip_layers": layers, "replay": replay_layer(body, optimal, holds, observed.t_start[0])}
+    k = int(np.argmin(np.abs(pose.t[:n] - observed.t_start[0])))  # the climb's first set: wall in view
+    return {"video": video, "clip_layers": layers, "replay": replay_layer(body, optimal, holds, observed.t_start[0]),
+            "wall_image": wall_image(read_frame(video, k), wall, k, holds)}
 
 
 def _notes(inputs) -> tuple[str, ...]:

@@ -236,7 +236,8 @@ class FrontoParallelConfig(StrictModel):
 
     The scale is ``climber.height_m / climber_height_px``. Give ``climber_height_px`` (read it
     off ``climbtime wall frame``: top of the head to the heel of a straight-standing climber) or
-    let the stage take it from the pose2d artefact when one is given.
+    leave it out: the stage then takes the scale from the pose2d artefact (body segment lengths in
+    pixels vs the body model's; a lower bound on px/m because of foreshortening).
     """
 
     climber_height_px: float | None = Field(None, gt=0.0, description="Climber's standing height in pixels.")

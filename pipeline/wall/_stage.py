@@ -18,8 +18,10 @@ from rich.progress import track as progress
 from pipeline.body._config import ClimberConfig
 from pipeline.cache import Artefact
 from pipeline.errors import ConfigError, EstimationError
+from pipeline.pose2d import load_pose2d
 from pipeline.video import iter_frames, load_video
 from pipeline.video._probe import VideoInfo
+from pipeline.wall._body_scale import body_scale, reference_lengths
 from pipeline.wall._chain import ChainBuilder, Track
 from pipeline.wall._config import WallConfig
 from pipeline.wall._homography import HomographyFit
@@ -41,6 +43,8 @@ __all__ = ["run_stage"]
 def run_stage(config: WallConfig, climber: ClimberConfig, *, inputs: Mapping[str, Artefact], out: Path) -> None:
     """Map every frame of ``inputs["video"]`` onto the wall; write ``out/wall.json`` and ``out/mapping.npz``.
 
+    ``type: fronto_parallel`` without ``fronto_parallel.climber_height_px`` takes its scale from the
+    climber's 2D pose in ``inputs["pose2d"]`` (segment lengths vs the body model's; see ``_body_scale``).
     ``type: sfm`` reconstructs the wall from ``sfm.photos`` (or the clip's frames) and registers the clip
     to it (see :func:`pipeline.wall.run_sfm` for its files).
 
@@ -48,6 +52,8 @@ def run_stage(config: WallConfig, climber: ClimberConfig, *, inputs: Mapping[str
     ------
     EstimationError
         When no frame at all can be mapped (bad references): the message says which and why.
+    ConfigError
+        Fronto-parallel fallback with neither ``climber_height_px`` nor a usable pose.
     """
     info = load_video(inputs["video"])
     if config.type == "sfm":
@@ -55,11 +61,12 @@ def run_stage(config: WallConfig, climber: ClimberConfig, *, inputs: Mapping[str
         run_sfm(config.sfm.photos or clip, out, config.sfm, clip=clip)
         return
     refs = point_references(config, info.timestamps_s)
+    scale = _fronto_scale(config, climber, inputs) if config.type == "fronto_parallel" else None
     refs, track = _scan(config, info, refs)
-    mapping = _solve(config, climber, info, refs, track)
+    mapping = _solve(config, info, refs, track, scale)
     if not mapping.mapped.any():
         raise EstimationError(f"wall: no frame could be mapped: {mapping.reason[0]}; check wall.yaml references")
-    write_artefact(out, config, info, mapping, refs, track)
+    write_artefact(out, config, info, mapping, refs, track, scale=scale)
 
 
 def _scan(config: WallConfig, info: VideoInfo, refs: Correspondences) -> tuple[Correspondences, Track | None]:
@@ -94,11 +101,12 @@ def _add(refs: Correspondences, t: int, px: np.ndarray, uv: np.ndarray) -> None:
 
 
 def _solve(
-    config: WallConfig, climber: ClimberConfig, info: VideoInfo, refs: Correspondences, track: Track | None
+    config: WallConfig, info: VideoInfo, refs: Correspondences, track: Track | None, scale: dict | None
 ) -> FrameMapping:
     opts = {"ransac_px": config.tracking.ransac_px, "max_rmse_px": config.tracking.max_reprojection_px}
-    if config.type == "fronto_parallel":
-        frame, fit = config.fronto_parallel.frame, _fronto_fit(config, climber, info)
+    if scale is not None:
+        H = fronto_parallel_homography(info.width, info.height, scale["metres_per_px"])
+        frame, fit = config.fronto_parallel.frame, HomographyFit(True, "", H, float("nan"), np.zeros(0, bool))
         return (
             solve_moving(track, {frame: fit})
             if track is not None
@@ -109,12 +117,29 @@ def _solve(
     return solve_moving(track, fit_anchors(refs, **opts))
 
 
-def _fronto_fit(config: WallConfig, climber: ClimberConfig, info: VideoInfo) -> HomographyFit:
+def _fronto_scale(config: WallConfig, climber: ClimberConfig, inputs: Mapping[str, Artefact]) -> dict:
+    """Scale of the fallback (recorded in wall.json): the given ``climber_height_px``, else the 2D pose's."""
     height_px = config.fronto_parallel.climber_height_px
-    if height_px is None:
-        raise ConfigError(
-            "wall.yaml: type fronto_parallel needs fronto_parallel.climber_height_px (the climber's standing "
-            "height in pixels; read it off `climbtime wall frame VIDEO --at T`), or give references"
-        )
-    H = fronto_parallel_homography(info.width, info.height, climber.height_m / height_px)
-    return HomographyFit(True, "", H, float("nan"), np.zeros(0, bool))
+    if height_px is not None:
+        return {"scale_source": "climber_height_px", "climber_height_px": height_px,
+                "px_per_m": height_px / climber.height_m, "metres_per_px": climber.height_m / height_px}  # fmt: skip
+    hint = (
+        "give fronto_parallel.climber_height_px in wall.yaml (the climber's standing height in pixels; read it "
+        "off `climbtime wall frame VIDEO --at T`), or give references"
+    )
+    if "pose2d" not in inputs:
+        raise ConfigError(f"wall.yaml: type fronto_parallel without a pose2d artefact to take the scale from: {hint}")
+    scale = body_scale(_pose_landmarks(inputs["pose2d"]), reference_lengths(climber))
+    if not scale:
+        raise ConfigError(f"wall.yaml: type fronto_parallel: no scale from the 2D pose ({scale.reason}): {hint}")
+    return {"scale_source": "pose", "climber_height_px": scale.px_per_m * climber.height_m,
+            "px_per_m": scale.px_per_m, "metres_per_px": 1.0 / scale.px_per_m, "frames_used": scale.frames_used,
+            "per_segment_px_per_m": scale.per_segment}  # fmt: skip
+
+
+def _pose_landmarks(artefact: Artefact) -> np.ndarray:
+    """(N, 33, 3) landmarks of the detected frames (NaN elsewhere)."""
+    pose = load_pose2d(artefact)
+    landmarks = pose.landmarks.astype(float).copy()
+    landmarks[~pose.detected.astype(bool)] = np.nan
+    return landmarks

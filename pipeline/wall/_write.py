@@ -21,12 +21,27 @@ _APPROX_NOTE = (
     "APPROXIMATE: no references; the wall is taken as the image plane of frame {frame}, scaled by the "
     "climber's height. Distances are rough (perspective ignored), positions are relative."
 )
+_POSE_NOTE = (
+    " The scale comes from the 2D pose's segment lengths (see scale): foreshortening makes it a lower bound "
+    "on px/m, so wall distances tend to come out too long."
+)
 
 
 def write_artefact(
-    out: Path, config: WallConfig, info: VideoInfo, mapping: FrameMapping, refs: Correspondences, track: Track | None
+    out: Path,
+    config: WallConfig,
+    info: VideoInfo,
+    mapping: FrameMapping,
+    refs: Correspondences,
+    track: Track | None,
+    *,
+    scale: dict | None = None,
 ) -> None:
-    """Write ``out/mapping.npz`` and ``out/wall.json`` (see the module docs of ``_stage``)."""
+    """Write ``out/mapping.npz`` and ``out/wall.json`` (see the module docs of ``_stage``).
+
+    ``scale``: how the fronto-parallel fallback got its scale (``scale_source``, ``px_per_m``, ...),
+    written as ``wall.json``'s ``scale`` (null for other types).
+    """
     approximate = config.type == "fronto_parallel"
     tilt = 0.0 if approximate else config.plane.tilt_deg
     np.savez(
@@ -37,6 +52,9 @@ def write_artefact(
         **_track_arrays(track, info.frames),
     )  # fmt: skip
     meta = _summary(config, info, mapping, refs, approximate, tilt)
+    meta["scale"] = scale
+    if scale is not None and scale["scale_source"] == "pose":
+        meta["note"] += _POSE_NOTE
     (out / WALL_JSON).write_text(json.dumps(meta, indent=1, allow_nan=False, default=_json_default) + "\n")
 
 

@@ -6,6 +6,7 @@ import sys
 
 import typer
 import yaml
+from rich.markup import escape
 
 from pipeline.cli import _dynamics, _optimize, _pipeline_cmds, _render, _wall
 from pipeline.cli._console import console
@@ -46,5 +47,5 @@ def main() -> None:
     try:
         app()
     except ClimbTimeError as exc:
-        console.print(f"[bold red]error:[/] {exc}")
+        console.print(f"[bold red]error:[/] {escape(str(exc))}")
         sys.exit(2)

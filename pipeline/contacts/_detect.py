@@ -71,4 +71,11 @@ def detect_contacts(t: np.ndarray, xyz: np.ndarray, confidence: np.ndarray, conf
     t_range = (float(t[0]), float(t[-1])) if n else (0.0, 0.0)
     sets = contact_sets(intervals, hold_of, t_range=t_range, overlap_s=config.move_overlap_s,
                         min_set_s=config.min_set_s)  # fmt: skip
-    return ContactsResult(t, path, per_frame, holds, observations, tuple(intervals), hold_of, tuple(sets))
+    return ContactsResult(t, path, per_frame, holds, observations, tuple(intervals), hold_of, _on_the_wall(sets))
+
+
+def _on_the_wall(sets) -> tuple:
+    """Sets without the ones before the first and after the last hold: the climber on the ground."""
+    touching = [k for k, s in enumerate(sets) if any(h >= 0 for h in s.holds)]
+    return tuple(sets[touching[0] : touching[-1] + 1]) if touching else ()
+

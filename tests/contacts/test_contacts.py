@@ -153,3 +153,14 @@ def test_bad_shapes_and_config():
         detect_contacts(np.zeros(3), np.zeros((3, 4, 2)), np.zeros((3, 4)), ContactsConfig())
     with pytest.raises(ValueError, match="hysteresis"):
         ContactsConfig(speed_on_mps=0.5, speed_off_mps=0.2)
+
+
+def test_sets_before_the_first_and_after_the_last_hold_are_dropped():
+    from pipeline.contacts._detect import _on_the_wall
+    from pipeline.contacts._sets import ContactSetRow
+
+    free, on = (-1, -1, -1, -1), (0, 1, -1, -1)
+    sets = [ContactSetRow(free, 0.0, 0.5), ContactSetRow(on, 1.0, 2.0), ContactSetRow(free, 2.1, 2.2),
+            ContactSetRow((0, 1, 2, -1), 2.5, 3.0), ContactSetRow(free, 3.5, 4.0)]
+    assert [s.t_start for s in _on_the_wall(sets)] == [1.0, 2.1, 2.5]
+    assert _on_the_wall([ContactSetRow(free, 0.0, 1.0)]) == ()

@@ -87,13 +87,10 @@ def kkt_forces(
     ht, hr = h[:, n_root:], h[:, :n_root]
     H = Jt @ (w_tau[:, None] * Jt.transpose(1, 2)) + torch.diag_embed(w_f)
     Ga = G * active[:, :, None].to(G.dtype)
-    K = h.new_zeros(n, nf + n_root + m, nf + n_root + m)
-    K[:, :nf, :nf] = H
-    K[:, :nf, nf : nf + n_root] = Jr
-    K[:, nf : nf + n_root, :nf] = Jr.transpose(1, 2)
-    K[:, :nf, nf + n_root :] = Ga.transpose(1, 2)
-    K[:, nf + n_root :, :nf] = Ga
-    K[:, nf + n_root :, nf + n_root :] = torch.diag_embed((~active).to(G.dtype))
+    eye = torch.diag_embed((~active).to(G.dtype))
+    K = torch.cat([torch.cat([H, Jr, Ga.transpose(1, 2)], 2),
+                   torch.cat([Jr.transpose(1, 2), h.new_zeros(n, n_root, n_root + m)], 2),
+                   torch.cat([Ga, h.new_zeros(n, m, n_root), eye], 2)], 1)
     rhs = torch.cat([(Jt @ (w_tau * ht)[:, :, None])[:, :, 0], hr, h.new_zeros(n, m)], 1)
     sol = torch.linalg.solve(K, rhs)
     f, mu = sol[:, :nf], sol[:, nf + n_root :]

@@ -16,7 +16,7 @@ import torch
 from pipeline.timing._cost import CostBreakdown, availability, contact_weights, cost_terms, total_cost
 from pipeline.timing._kkt import independent_active_rows, kkt_forces, optimality_violated
 from pipeline.timing._sampling import resample, torch_resample
-from pipeline.timing._tables import PathTables
+from pipeline.timing._tables import PathTables, StackedSplines
 
 __all__ = ["FramePhysics", "FrameTerms", "TimingProblem"]
 
@@ -69,7 +69,7 @@ class TimingProblem:
         self.physics, self.n_x, self.n_id = physics, n_x, n_id
         self.s0, self.s1 = float(s_range[0]), float(s_range[1])
         self.drift = drift_weight if n_id <= n_x else 0.0
-        self._splines = physics.tables.splines()
+        self._splines = StackedSplines(physics.tables)
         self._holds = torch.from_numpy(np.asarray(physics.holds, float))
         self._w_tau = torch.from_numpy(np.asarray(physics.w_tau, float))
         self._ref2 = 1.0
@@ -117,42 +117,39 @@ class TimingProblem:
     def _terms(self, xt: torch.Tensor):
         s_unit, dt = torch_resample(xt, self.n_id)
         s = self.s0 + (self.s1 - self.s0) * s_unit
-        sp = self._splines
-        v, a = _differences(sp["phi"](s), dt)
+        tab = self._splines(s)
+        v, a = _differences(tab["phi"], dt)
         sd = torch.cat([s.new_zeros(1), s[1:] - s[:-1]]) / dt
-        h = (sp["M"](s) @ a[:, :, None])[:, :, 0] + sp["c_cor"](s) * (sd**2)[:, None] + sp["g"](s)
-        J, p = sp["J"](s), sp["p"](s)
+        h = (tab["M"] @ a[:, :, None])[:, :, 0] + tab["c_cor"] * (sd**2)[:, None] + tab["g"]
+        J, p = tab["J"], tab["p"]
         v = torch.cat([p.new_zeros(1, *p.shape[1:]), (p[1:] - p[:-1]) / dt], 0)
         d = torch.sqrt(((p[:, :, None, :] - self._holds) ** 2).sum(-1) + 1e-12).amin(-1)
         alpha = availability(d, torch.sqrt((v**2).sum(-1) + 1e-12))
         w_f = contact_weights(alpha).repeat_interleave(3, 1)
-        G = self.physics.cones(p.detach().numpy())
-        hn, Jn, wn = h.detach().numpy(), J.detach().numpy(), w_f.detach().numpy()
-        G2, act2 = self._active_rows(hn, Jn, wn, G)
-        f, tau, _ = kkt_forces(h, J, w_f, self._w_tau, torch.from_numpy(G2), torch.from_numpy(act2),
-                               n_root=self.physics.n_root)
+        f, tau = self._kkt(h, J, w_f, self.physics.cones(p.detach().numpy()))
         tt, tf = cost_terms(tau, f, alpha, dt, self._w_tau)
         return tt, tf, dt
 
-    def _active_rows(self, h, J, w_f, G):
-        """Independent active facet rows per frame: the cached active set where it is still optimal
-        (checked on the KKT conditions), the dynamics core's QP solution elsewhere."""
-        n = h.shape[0]
+    def _kkt(self, h, J, w_f, G):
+        """Forces and torques (differentiable) on the active sets: the cached ones where they are
+        still optimal (checked on the KKT conditions), the dynamics core's QP solution elsewhere."""
+        hn, Jn, wn = h.detach().numpy(), J.detach().numpy(), w_f.detach().numpy()
         active = self._active if self._active is not None and self._active.shape == G.shape[:2] else None
         if active is None:
-            active = self.physics.active_sets(h, J, w_f, G)
+            active = self.physics.active_sets(hn, Jn, wn, G)
         G2, act2 = independent_active_rows(G, active)
-        with torch.no_grad():
-            f, _, mu = kkt_forces(*(torch.from_numpy(a) for a in (h, J, w_f, self.physics.w_tau, G2, act2)),
-                                  n_root=self.physics.n_root)
-        bad = optimality_violated(G, active, act2 & (G2 != G).any(-1), f.numpy(), mu.numpy())
+        f, tau, mu = kkt_forces(h, J, w_f, self._w_tau, torch.from_numpy(G2), torch.from_numpy(act2),
+                                n_root=self.physics.n_root)
+        bad = optimality_violated(G, active, act2 & (G2 != G).any(-1), f.detach().numpy(), mu.detach().numpy())
         if bad.any():
             active = active.copy()
-            active[bad] = self.physics.active_sets(h[bad], J[bad], w_f[bad], G[bad])
+            active[bad] = self.physics.active_sets(hn[bad], Jn[bad], wn[bad], G[bad])
+            self.n_resolved += int(bad.sum())
             G2, act2 = independent_active_rows(G, active)
+            f, tau, _ = kkt_forces(h, J, w_f, self._w_tau, torch.from_numpy(G2), torch.from_numpy(act2),
+                                   n_root=self.physics.n_root)
         self._active = active
-        self.n_resolved += int(bad.sum()) if n else 0
-        return G2, act2
+        return f, tau
 
     def _drift_np(self, x: np.ndarray) -> float:
         return float(self.drift * self._ref2 * np.sum(np.diff(x) ** 2) / np.mean(x) ** 2 / x.size)

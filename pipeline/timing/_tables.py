@@ -17,7 +17,7 @@ import numpy as np
 import torch
 from scipy.interpolate import CubicSpline
 
-__all__ = ["PathTables", "SplineTable"]
+__all__ = ["PathTables", "SplineTable", "StackedSplines"]
 
 
 class SplineTable:
@@ -80,3 +80,55 @@ class PathTables:
     def splines(self) -> dict[str, SplineTable]:
         """One :class:`SplineTable` per table."""
         return {k: SplineTable(self.s, getattr(self, k)) for k in ("M", "c_cor", "g", "J", "p", "phi")}
+
+
+class StackedSplines:
+    """All the tables of one path as a single flat cubic spline, evaluated once per call.
+
+    Same values as one :class:`SplineTable` per table (each column is its own spline), but one
+    gather and one polynomial evaluation; the gradient in s is the analytic derivative of the
+    pieces (a custom autograd function), so autograd never traces the (N, D) intermediates.
+
+    Parameters
+    ----------
+    tables : PathTables
+    names : tuple of str
+        Attributes of ``tables`` stacked, in order.
+    """
+
+    def __init__(self, tables: PathTables, names=("M", "c_cor", "g", "J", "p", "phi")) -> None:
+        vals = [getattr(tables, k) for k in names]
+        self.shapes = {k: v.shape[1:] for k, v in zip(names, vals, strict=True)}
+        flat = np.concatenate([v.reshape(v.shape[0], -1) for v in vals], 1)
+        self._cols = torch.from_numpy(np.flatnonzero((flat != 0).any(0)))  # zero columns stay zero
+        self._flat = SplineTable(tables.s, flat[:, self._cols.numpy()])
+        self._width = flat.shape[1]
+        c = self._flat.c.numpy()
+        self._c = torch.from_numpy(np.ascontiguousarray(c.transpose(1, 0, 2)))  # (n_f - 1, 4, nnz)
+        self._dc = torch.from_numpy(np.ascontiguousarray(np.stack([3 * c[0], 2 * c[1], c[2]], 1)))
+
+    def __call__(self, s: torch.Tensor) -> dict[str, torch.Tensor]:
+        """Every table at ``s`` (N,): name -> (N, *shape); differentiable in ``s``."""
+        out = _SplineEval.apply(s, self._flat.s, self._c, self._dc, self._cols, self._width)
+        parts = torch.split(out, [int(np.prod(shape)) for shape in self.shapes.values()], 1)
+        return {k: v.reshape(-1, *shape) for (k, shape), v in zip(self.shapes.items(), parts, strict=True)}
+
+
+class _SplineEval(torch.autograd.Function):
+    """Piecewise cubic (N, D) at s (N,) and its s-derivative for the backward pass."""
+
+    @staticmethod
+    def forward(ctx, s, grid, c, dc, cols, width):
+        i = torch.clamp(torch.searchsorted(grid, s.detach(), right=True) - 1, 0, grid.numel() - 2)
+        u = (s.detach() - grid[i])[:, None]
+        ci = c.index_select(0, i)
+        ctx.save_for_backward(u, dc.index_select(0, i), cols)
+        out = s.new_zeros(s.numel(), width)
+        out[:, cols] = ((ci[:, 0] * u + ci[:, 1]) * u + ci[:, 2]) * u + ci[:, 3]
+        return out
+
+    @staticmethod
+    def backward(ctx, grad):
+        u, di, cols = ctx.saved_tensors
+        ds = (di[:, 0] * u + di[:, 1]) * u + di[:, 2]
+        return (grad[:, cols] * ds).sum(1), None, None, None, None, None

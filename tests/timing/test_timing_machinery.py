@@ -12,7 +12,7 @@ from pipeline.timing._kkt import independent_active_rows, kkt_forces
 from pipeline.timing._problem import TimingProblem
 from pipeline.timing._sampling import resample, sample_counts, subkey_grid, torch_resample
 from pipeline.timing._solvers import adaptive_gradient_descent, lbfgs
-from pipeline.timing._tables import SplineTable
+from pipeline.timing._tables import SplineTable, StackedSplines
 
 torch.set_num_threads(1)
 
@@ -68,6 +68,34 @@ def test_spline_table_interpolates_and_checks():
     assert np.allclose(tab(q).numpy(), np.stack([np.sin(q.numpy()), q.numpy() ** 2], 1), atol=1e-6)
     with pytest.raises(ValueError, match="strictly increasing"):
         SplineTable(s[::-1], np.zeros((21, 2)))
+
+
+def test_stacked_splines_equal_one_spline_per_table(toy_physics):
+    tables = toy_physics(seed=1).tables  # c_cor is all zeros: exercises the skipped zero columns
+    stacked, single = StackedSplines(tables), tables.splines()
+    s = torch.tensor(np.random.default_rng(1).uniform(0, 1, 9), requires_grad=True)
+    out = stacked(s)
+    w = {k: torch.from_numpy(np.random.default_rng(2).normal(size=v.shape)) for k, v in out.items()}
+    (g1,) = torch.autograd.grad(sum((w[k] * v).sum() for k, v in out.items()), s)
+    (g2,) = torch.autograd.grad(sum((w[k] * single[k](s)).sum() for k in out), s)
+    for k, v in out.items():
+        assert v.shape == (9, *getattr(tables, k).shape[1:])
+        assert torch.allclose(v, single[k](s), rtol=1e-12, atol=1e-12)
+    assert torch.allclose(g1, g2, rtol=1e-10, atol=0.0)
+    with pytest.raises(AttributeError, match="nope"):
+        StackedSplines(tables, names=("M", "nope"))
+
+
+def test_fast_cost_equals_the_per_table_evaluation(toy_physics):
+    """The optimised evaluation (stacked splines, one KKT solve when the active sets hold) gives
+    the value and gradient of the previous one (one autograd-traced spline per table)."""
+    toy, rng = toy_physics(seed=4), np.random.default_rng(4)
+    new, old = TimingProblem(toy, 12, 48), TimingProblem(toy, 12, 48)
+    single = toy.tables.splines()
+    old._splines = lambda s: {k: sp(s) for k, sp in single.items()}
+    for x in [rng.uniform(0.05, 0.15, 12) for _ in range(4)]:
+        (v1, g1), (v2, g2) = new.value_and_grad(x), old.value_and_grad(x)
+        assert abs(v1 - v2) <= 1e-9 * abs(v2) and np.abs(g1 - g2).max() <= 1e-9 * np.abs(g2).max()
 
 
 def test_kkt_matches_qp_and_gradient(toy_physics):

@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import torch
 from scipy.optimize import minimize_scalar
+from threadpoolctl import threadpool_limits
 
 from pipeline.timing._config import TimingConfig
 from pipeline.timing._cost import CostBreakdown
@@ -105,6 +106,11 @@ def optimize_timing(physics: FramePhysics, n_keys: int, config: TimingConfig) ->
     the windows where it is one of the three central moves (§4.4.3).
     """
     torch.set_num_threads(1)  # tiny batched kernels: threads only add overhead on shared cores
+    with threadpool_limits(1):  # the same for numpy's BLAS (QP solves): 1.2-1.3x faster on 2 cores
+        return _optimize_timing(physics, n_keys, config)
+
+
+def _optimize_timing(physics: FramePhysics, n_keys: int, config: TimingConfig) -> TimingResult:
     t0 = time.perf_counter()
     k = config.subkeys_per_interval
     n_x, n_id = sample_counts(n_keys, k, config.id_frames_per_x)

@@ -10,7 +10,7 @@ from pipeline.body import BodyModel, body_data, contact_points
 from pipeline.report._build import Motion
 from pipeline.report._moves import ObservedSets
 from pipeline.report._overlay import ClipLayers, ReplayLayer
-from pipeline.wall import WallModel, world_to_plane
+from pipeline.wall import WallModel, apply_homography, world_to_plane
 
 __all__ = ["clip_layers", "move_labels", "replay_layer", "wall_image"]
 
@@ -23,8 +23,7 @@ def _to_pixels(wall: WallModel, k: int, xyz: np.ndarray) -> np.ndarray:
     if not wall.mapped[k]:
         return np.full((len(xyz), 2), np.nan)
     uv = world_to_plane(np.nan_to_num(xyz, nan=0.0), wall.tilt_deg)
-    h = np.linalg.inv(wall.wall_H_image[k]) @ np.column_stack([uv, np.ones(len(uv))]).T
-    px = (h[:2] / h[2]).T
+    px = apply_homography(np.linalg.inv(wall.wall_H_image[k]), uv)
     px[~np.isfinite(xyz).all(axis=1)] = np.nan
     return px
 

@@ -9,11 +9,14 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
+from contextlib import contextmanager
 from pathlib import Path
 
+import cv2
 import numpy as np
 from rich.progress import track as progress
+from threadpoolctl import threadpool_limits
 
 from pipeline.body._config import ClimberConfig
 from pipeline.cache import Artefact
@@ -40,6 +43,20 @@ from pipeline.wall._write import write_artefact
 __all__ = ["run_stage"]
 
 
+@contextmanager
+def _single_threaded() -> Iterator[None]:
+    # Multi-threaded BLAS and OpenCV reductions differ in the last bits from run to run, and the
+    # tracker's keyframe decisions amplify that into different mappings: one thread keeps the
+    # artefact reproducible (same clip -> same mapping).
+    previous = cv2.getNumThreads()
+    cv2.setNumThreads(1)
+    try:
+        with threadpool_limits(limits=1):
+            yield
+    finally:
+        cv2.setNumThreads(previous)
+
+
 def run_stage(config: WallConfig, climber: ClimberConfig, *, inputs: Mapping[str, Artefact], out: Path) -> None:
     """Map every frame of ``inputs["video"]`` onto the wall; write ``out/wall.json`` and ``out/mapping.npz``.
 
@@ -62,8 +79,9 @@ def run_stage(config: WallConfig, climber: ClimberConfig, *, inputs: Mapping[str
         return
     refs = point_references(config, info.timestamps_s)
     scale = _fronto_scale(config, climber, inputs) if config.type == "fronto_parallel" else None
-    refs, track = _scan(config, info, refs)
-    mapping = _solve(config, info, refs, track, scale)
+    with _single_threaded():
+        refs, track = _scan(config, info, refs)
+        mapping = _solve(config, info, refs, track, scale)
     if not mapping.mapped.any():
         raise EstimationError(f"wall: no frame could be mapped: {mapping.reason[0]}; check wall.yaml references")
     write_artefact(out, config, info, mapping, refs, track, scale=scale)

@@ -81,7 +81,7 @@ def run_stage(config: WallConfig, climber: ClimberConfig, *, inputs: Mapping[str
     scale = _fronto_scale(config, climber, inputs) if config.type == "fronto_parallel" else None
     with _single_threaded():
         refs, track = _scan(config, info, refs)
-        mapping = _solve(config, info, refs, track, scale)
+    mapping = _solve(config, info, refs, track, scale)
     if not mapping.mapped.any():
         raise EstimationError(f"wall: no frame could be mapped: {mapping.reason[0]}; check wall.yaml references")
     write_artefact(out, config, info, mapping, refs, track, scale=scale)

@@ -2,16 +2,15 @@
 
 The QP itself is solved by :mod:`pipeline.dynamics`; given the facets it found active, the optimum
 is the solution of one linear KKT system, so forces and torques are smooth functions of
-(h, J, W_k) for a fixed active set and autograd through a batched ``torch.linalg.solve`` gives the
-exact gradient of the timing cost (piecewise: it changes where the active set changes).
+(h, J, W_k) for a fixed active set; ``_adjoint`` differentiates through that system (piecewise:
+the gradient changes where the active set changes).
 """
 
 from __future__ import annotations
 
 import numpy as np
-import torch
 
-__all__ = ["independent_active_rows", "kkt_forces", "optimality_violated"]
+__all__ = ["ActiveSetQP", "cone_rays", "independent_active_rows", "kkt_solve", "optimality_violated"]
 
 
 def independent_active_rows(G: np.ndarray, active: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -46,63 +45,128 @@ def _n_active_per_contact(contact: np.ndarray, active: np.ndarray) -> np.ndarray
     return np.stack([(active & (contact == i)).sum(1) for i in range(n_c)], 1)
 
 
-def kkt_forces(
-    h: torch.Tensor,
-    J: torch.Tensor,
-    w_f: torch.Tensor,
-    w_tau: torch.Tensor,
-    G: torch.Tensor,
-    active: torch.Tensor,
-    *,
-    n_root: int = 6,
-) -> tuple[torch.Tensor, torch.Tensor]:
-    """Forces and torques of the frame QPs restricted to their active facets (batched).
+def kkt_solve(h: np.ndarray, J: np.ndarray, w_f: np.ndarray, w_tau: np.ndarray, G: np.ndarray,
+              active: np.ndarray, n_root: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Frame QPs on their active facets: ``(K, f, lam, mu)``.
 
-    min_f (h_tau - J_tau^T f)^T W_tau (h_tau - J_tau^T f) + f^T diag(w_f) f
-    s.t. J_r^T f = h_r and G_j f = 0 for every active facet j.
-
-    Parameters
-    ----------
-    h : Tensor, shape (N, nv)
-        Generalised forces M a + C (root part first), per frame.
-    J : Tensor, shape (N, 3 n_c, nv)
-        Stacked contact Jacobians (linear, world-aligned), per frame.
-    w_f : Tensor, shape (N, 3 n_c)
-        Diagonal of W_k per frame.
-    w_tau : Tensor, shape (nv - n_root,)
-        Diagonal of W_tau.
-    G : Tensor, shape (N, m, 3 n_c)
-        Friction-cone facet rows (F f <= 0), per frame.
-    active : Tensor of bool, shape (N, m)
-        Facets active at the optimum (from the QP solver).
-
-    Returns
-    -------
-    (f, tau, mu) : Tensors of shapes (N, 3 n_c), (N, nv - n_root) and (N, m): forces, torques and
-        the multipliers of the active rows (>= 0 at a true optimum; 0 on inactive rows).
+    min_f (h_t - J_t^T f)^T W_tau (h_t - J_t^T f) + f^T diag(w_f) f  s.t.  J_r^T f = h_r,
+    G_j f = 0 on the active facets. K (N, n, n) is the (symmetric) KKT matrix, kept for the adjoint.
     """
     n, nf, _ = J.shape
     m = G.shape[1]
     Jr, Jt = J[:, :, :n_root], J[:, :, n_root:]
-    ht, hr = h[:, n_root:], h[:, :n_root]
-    H = Jt @ (w_tau[:, None] * Jt.transpose(1, 2)) + torch.diag_embed(w_f)
-    Ga = G * active[:, :, None].to(G.dtype)
-    eye = torch.diag_embed((~active).to(G.dtype))
-    K = torch.cat([torch.cat([H, Jr, Ga.transpose(1, 2)], 2),
-                   torch.cat([Jr.transpose(1, 2), h.new_zeros(n, n_root, n_root + m)], 2),
-                   torch.cat([Ga, h.new_zeros(n, m, n_root), eye], 2)], 1)
-    rhs = torch.cat([(Jt @ (w_tau * ht)[:, :, None])[:, :, 0], hr, h.new_zeros(n, m)], 1)
-    sol = torch.linalg.solve(K, rhs)
-    f, mu = sol[:, :nf], sol[:, nf + n_root :]
-    tau = ht - (Jt.transpose(1, 2) @ f[:, :, None])[:, :, 0]
-    return f, tau, mu
+    K = np.zeros((n, nf + n_root + m, nf + n_root + m))
+    K[:, :nf, :nf] = np.einsum("kfi,i,kgi->kfg", Jt, w_tau, Jt)
+    K[:, np.arange(nf), np.arange(nf)] += w_f
+    K[:, :nf, nf : nf + n_root] = Jr
+    K[:, nf : nf + n_root, :nf] = Jr.transpose(0, 2, 1)
+    Ga = G * active[:, :, None]
+    K[:, :nf, nf + n_root :] = Ga.transpose(0, 2, 1)
+    K[:, nf + n_root :, :nf] = Ga
+    idx = nf + n_root + np.arange(m)
+    K[:, idx, idx] = ~active
+    rhs = np.zeros((n, nf + n_root + m))
+    rhs[:, :nf] = np.einsum("kfi,i,ki->kf", Jt, w_tau, h[:, n_root:])
+    rhs[:, nf : nf + n_root] = h[:, :n_root]
+    sol = np.linalg.solve(K, rhs[:, :, None])[:, :, 0]
+    return K, sol[:, :nf], sol[:, nf : nf + n_root], sol[:, nf + n_root :]
 
 
 def optimality_violated(G: np.ndarray, active: np.ndarray, replaced: np.ndarray, f: np.ndarray,
-                        mu: np.ndarray) -> np.ndarray:
-    """Frames (N,) bool where an assumed active set is not optimal: an inactive facet violated, a
-    negative multiplier on an active facet, or a contact at the cone apex (not checked: re-solve)."""
+                        mu: np.ndarray, rays: dict[int, np.ndarray] | None = None) -> np.ndarray:
+    """Frames (N,) bool where an assumed active set is not optimal.
+
+    Violations: an inactive facet with G f > 0, a negative multiplier on an active facet, or a
+    contact held at its cone apex (rows ``replaced`` by f_i = 0) whose multiplier vector nu is not
+    in the polar cone (some extreme ray r of the cone with nu . r > 0: the force would rather leave
+    the apex). ``rays``: contact -> (n_r, 3) extreme rays (:func:`cone_rays`); without them every
+    apex frame counts as violated.
+    """
     scale = 1e-6 * (1.0 + np.abs(f).max(1, keepdims=True))
     primal = ((np.einsum("kpm,km->kp", G, f) > scale) & ~active).any(1)
-    dual = ((mu < -1e-9 * (1.0 + np.abs(mu).max(1, keepdims=True))) & active & ~replaced).any(1)
-    return primal | dual | replaced.any(1)
+    mu_scale = 1e-9 * (1.0 + np.abs(mu).max(1, keepdims=True))
+    dual = ((mu < -mu_scale) & active & ~replaced).any(1)
+    if rays is None:
+        return primal | dual | replaced.any(1)
+    apex = np.zeros_like(primal)
+    contact = np.abs(G[0]).argmax(-1) // 3
+    for i, r in rays.items():
+        rows = np.flatnonzero(contact == i)[:3]
+        held = replaced[:, rows[0]]
+        nu = mu[:, rows]
+        apex |= held & ((nu @ r.T).max(1) > 1e3 * mu_scale[:, 0])
+    return primal | dual | apex
+
+
+def cone_rays(G: np.ndarray) -> dict[int, np.ndarray]:
+    """Extreme rays (unit, (n_r, 3)) of each contact's polyhedral cone ``{f : G f <= 0}``.
+
+    ``G`` (m, 3 n_c): facet rows, each touching one contact's three columns; contacts without
+    facets (bilateral) are absent from the result.
+    """
+    contact = np.abs(G).argmax(-1) // 3
+    out = {}
+    for i in np.unique(contact):
+        g = np.stack([G[j, 3 * i : 3 * i + 3] for j in np.flatnonzero(contact == i)])
+        cand = [c * sgn for a in range(len(g)) for b in range(a + 1, len(g)) for sgn in (1.0, -1.0)
+                if np.linalg.norm(c := np.cross(g[a], g[b])) > 1e-9]
+        ok = [r / np.linalg.norm(r) for r in cand if (g @ r <= 1e-9 * np.linalg.norm(r)).all()]
+        if ok:
+            out[int(i)] = np.unique(np.round(np.array(ok), 12), axis=0)
+    return out
+
+
+class ActiveSetQP:
+    """Frame QPs through cached active sets: KKT solves, optimality checks, re-solves where needed.
+
+    Parameters
+    ----------
+    G : ndarray, shape (m, 3 n_c)
+        Friction-cone facet rows (the same on every frame).
+    w_tau : ndarray, shape (nv - n_root,)
+    n_root : int
+    resolve : callable
+        ``resolve(h, J, w_f, G) -> active (n, m)``: the dynamics core's QP on the frames given.
+    """
+
+    def __init__(self, G: np.ndarray, w_tau: np.ndarray, n_root: int, resolve) -> None:
+        self.G, self.w_tau, self.n_root, self.resolve = G, w_tau, n_root, resolve
+        self.rays = cone_rays(G)
+        self.active: np.ndarray | None = None
+        self.n_resolved = 0
+        self.repair_rounds = 4
+
+    def __call__(self, h: np.ndarray, J: np.ndarray, w_f: np.ndarray):
+        """``(K, f, lam, mu)`` of every frame (see :func:`kkt_solve`)."""
+        G = np.broadcast_to(self.G, (h.shape[0], *self.G.shape))
+        active = self.active if self.active is not None and self.active.shape == G.shape[:2] else None
+        active = self.resolve(h, J, w_f, G) if active is None else active.copy()
+        out = self._solve(h, J, w_f, G, active)
+        for attempt in range(self.repair_rounds + 1):
+            bad = out[-1]
+            if not bad.any():
+                break
+            if attempt < self.repair_rounds:  # cheap: swap the offending facets and solve the KKT again
+                active[bad] = self._swap(G[bad], active[bad], out[1][bad], out[3][bad])
+            else:  # still not optimal: the dynamics core's QP decides
+                active[bad] = self.resolve(h[bad], J[bad], w_f[bad], G[bad])
+                self.n_resolved += int(bad.sum())
+            sub = self._solve(h[bad], J[bad], w_f[bad], G[bad], active[bad])
+            for full, part in zip(out, sub, strict=True):
+                full[bad] = part
+        self.active = active
+        return out[:-1]
+
+    @staticmethod
+    def _swap(G: np.ndarray, active: np.ndarray, f: np.ndarray, mu: np.ndarray) -> np.ndarray:
+        """One primal-dual active-set step: violated facets join, facets with negative multipliers leave."""
+        scale = 1e-6 * (1.0 + np.abs(f).max(1, keepdims=True))
+        add = (np.einsum("kpm,km->kp", G, f) > scale) & ~active
+        drop = (mu < -1e-9 * (1.0 + np.abs(mu).max(1, keepdims=True))) & active
+        return (active | add) & ~drop
+
+    def _solve(self, h, J, w_f, G, active):
+        G2, act2 = independent_active_rows(G, active)
+        K, f, lam, mu = kkt_solve(h, J, w_f, self.w_tau, G2, act2, self.n_root)
+        bad = optimality_violated(G, active, act2 & (G2 != G).any(-1), f, mu, self.rays)
+        return K, f, lam, mu, bad

@@ -13,10 +13,11 @@ from typing import Protocol
 import numpy as np
 import torch
 
-from pipeline.timing._cost import CostBreakdown, availability, contact_weights, cost_terms, total_cost
-from pipeline.timing._kkt import independent_active_rows, kkt_forces, optimality_violated
+from pipeline.timing._adjoint import FrameState, TableSplines, cost_backward, cost_forward
+from pipeline.timing._cost import CostBreakdown, cost_terms, total_cost
+from pipeline.timing._kkt import ActiveSetQP
 from pipeline.timing._sampling import resample, torch_resample
-from pipeline.timing._tables import PathTables, StackedSplines
+from pipeline.timing._tables import PathTables
 
 __all__ = ["FramePhysics", "FrameTerms", "TimingProblem"]
 
@@ -69,14 +70,14 @@ class TimingProblem:
         self.physics, self.n_x, self.n_id = physics, n_x, n_id
         self.s0, self.s1 = float(s_range[0]), float(s_range[1])
         self.drift = drift_weight if n_id <= n_x else 0.0
-        self._splines = StackedSplines(physics.tables)
-        self._holds = torch.from_numpy(np.asarray(physics.holds, float))
-        self._w_tau = torch.from_numpy(np.asarray(physics.w_tau, float))
+        self._splines = TableSplines(physics.tables)
+        self._holds = np.asarray(physics.holds, float)
+        self._w_tau = np.asarray(physics.w_tau, float)
+        self._qp = ActiveSetQP(physics.cones(np.zeros((1, 4, 3)))[0], self._w_tau, physics.n_root,
+                               physics.active_sets)
         self._ref2 = 1.0
         self.n_faithful = 0
         self.n_fast = 0
-        self.n_resolved = 0
-        self._active = None
 
     def set_drift_scale(self, x0: np.ndarray) -> None:
         """Scale the drift regulariser by the cost at ``x0`` (so its weight is relative)."""
@@ -97,11 +98,11 @@ class TimingProblem:
 
     # -- fast twin with exact gradients --------------------------------------------------------------
     def value_and_grad(self, x: np.ndarray) -> tuple[float, np.ndarray]:
-        """Objective on the affine time-law model and its exact gradient (autograd + active-set KKT)."""
+        """Objective on the affine time-law model and its exact gradient (hand-written adjoint)."""
         self.n_fast += 1
         xt = torch.tensor(np.asarray(x, float), requires_grad=True)
-        tt, tf, _ = self._terms(xt)
-        val2 = (tt**2).sum() + (tf**2).sum()
+        s_unit, dt = torch_resample(xt, self.n_id)
+        val2 = _FrameCost.apply(self.s0 + (self.s1 - self.s0) * s_unit, dt, self)
         if self.drift:
             val2 = val2 + self._drift_t(xt)
         val = torch.sqrt(val2)
@@ -110,46 +111,17 @@ class TimingProblem:
 
     def fast_breakdown(self, x: np.ndarray) -> CostBreakdown:
         """Eq. 4.28 on the affine model (to compare with :meth:`breakdown`)."""
-        with torch.no_grad():
-            tt, tf, _ = self._terms(torch.tensor(np.asarray(x, float)))
-        return total_cost(tt.numpy(), tf.numpy())
+        ts = resample(x, self.n_id)
+        st = self._forward(self.s0 + (self.s1 - self.s0) * ts.s_id, ts.dt)
+        return total_cost(st.tt, st.tf)
 
-    def _terms(self, xt: torch.Tensor):
-        s_unit, dt = torch_resample(xt, self.n_id)
-        s = self.s0 + (self.s1 - self.s0) * s_unit
-        tab = self._splines(s)
-        v, a = _differences(tab["phi"], dt)
-        sd = torch.cat([s.new_zeros(1), s[1:] - s[:-1]]) / dt
-        h = (tab["M"] @ a[:, :, None])[:, :, 0] + tab["c_cor"] * (sd**2)[:, None] + tab["g"]
-        J, p = tab["J"], tab["p"]
-        v = torch.cat([p.new_zeros(1, *p.shape[1:]), (p[1:] - p[:-1]) / dt], 0)
-        d = torch.sqrt(((p[:, :, None, :] - self._holds) ** 2).sum(-1) + 1e-12).amin(-1)
-        alpha = availability(d, torch.sqrt((v**2).sum(-1) + 1e-12))
-        w_f = contact_weights(alpha).repeat_interleave(3, 1)
-        f, tau = self._kkt(h, J, w_f, self.physics.cones(p.detach().numpy()))
-        tt, tf = cost_terms(tau, f, alpha, dt, self._w_tau)
-        return tt, tf, dt
+    @property
+    def n_resolved(self) -> int:
+        """Frame QPs re-solved by the dynamics core because a cached active set was not optimal."""
+        return self._qp.n_resolved
 
-    def _kkt(self, h, J, w_f, G):
-        """Forces and torques (differentiable) on the active sets: the cached ones where they are
-        still optimal (checked on the KKT conditions), the dynamics core's QP solution elsewhere."""
-        hn, Jn, wn = h.detach().numpy(), J.detach().numpy(), w_f.detach().numpy()
-        active = self._active if self._active is not None and self._active.shape == G.shape[:2] else None
-        if active is None:
-            active = self.physics.active_sets(hn, Jn, wn, G)
-        G2, act2 = independent_active_rows(G, active)
-        f, tau, mu = kkt_forces(h, J, w_f, self._w_tau, torch.from_numpy(G2), torch.from_numpy(act2),
-                                n_root=self.physics.n_root)
-        bad = optimality_violated(G, active, act2 & (G2 != G).any(-1), f.detach().numpy(), mu.detach().numpy())
-        if bad.any():
-            active = active.copy()
-            active[bad] = self.physics.active_sets(hn[bad], Jn[bad], wn[bad], G[bad])
-            self.n_resolved += int(bad.sum())
-            G2, act2 = independent_active_rows(G, active)
-            f, tau, _ = kkt_forces(h, J, w_f, self._w_tau, torch.from_numpy(G2), torch.from_numpy(act2),
-                                   n_root=self.physics.n_root)
-        self._active = active
-        return f, tau
+    def _forward(self, s: np.ndarray, dt: float) -> FrameState:
+        return cost_forward(self._splines, s, dt, self._holds, self._w_tau, self.physics.n_root, self._qp)
 
     def _drift_np(self, x: np.ndarray) -> float:
         return float(self.drift * self._ref2 * np.sum(np.diff(x) ** 2) / np.mean(x) ** 2 / x.size)
@@ -158,8 +130,18 @@ class TimingProblem:
         return self.drift * self._ref2 * ((x[1:] - x[:-1]) ** 2).sum() / x.mean() ** 2 / x.numel()
 
 
-def _differences(phi: torch.Tensor, dt: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-    """The reference's finite differences in the path chart: backward v (v_0 = 0), central a (a_{N-1} = 0)."""
-    v = torch.cat([phi.new_zeros(1, phi.shape[1]), (phi[1:] - phi[:-1]) / dt])
-    a = torch.cat([(v[1:] - v[:-1]) / dt, phi.new_zeros(1, phi.shape[1])])
-    return v, a
+
+class _FrameCost(torch.autograd.Function):
+    """c^2 = |tt|^2 + |tf|^2 of the frames at (s, dt), with the adjoint of ``_adjoint`` as backward."""
+
+    @staticmethod
+    def forward(ctx, s, dt, problem):
+        st = problem._forward(s.detach().numpy(), float(dt))
+        ctx.state, ctx.problem = st, problem
+        return s.new_tensor(float((st.tt**2).sum() + (st.tf**2).sum()))
+
+    @staticmethod
+    def backward(ctx, grad):
+        p = ctx.problem
+        g_s, g_dt = cost_backward(ctx.state, p._holds, p._w_tau, p.physics.n_root)
+        return grad * torch.from_numpy(g_s), grad * g_dt, None

@@ -6,7 +6,7 @@ gravity g(s), contact Jacobians and points, and a Euclidean chart of the path, t
 ``phi(s) = sum of pinocchio.difference`` between successive grid configurations. The fast cost
 then reproduces the reference's finite differences exactly in the chart (v = dphi / dt,
 a = d2phi / dt^2) and h = M a + c_cor s'^2 + g, affine in the time law (§4.3.1). The sample points
-s_k(x) move with x, hence cubic-spline interpolation, differentiable in s.
+s_k(x) move with x, hence cubic-spline interpolation with its s-derivative for the gradient.
 """
 
 from __future__ import annotations
@@ -14,39 +14,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import torch
 from scipy.interpolate import CubicSpline
 
-__all__ = ["PathTables", "SplineTable", "StackedSplines"]
-
-
-class SplineTable:
-    """A cubic spline of an array-valued function of s, evaluated on torch tensors.
-
-    Parameters
-    ----------
-    s : ndarray, shape (n_f,)
-        Strictly increasing grid.
-    values : ndarray, shape (n_f, *shape)
-        Samples.
-    """
-
-    def __init__(self, s: np.ndarray, values: np.ndarray) -> None:
-        s = np.asarray(s, float)
-        if s.ndim != 1 or s.size < 4 or np.any(np.diff(s) <= 0):
-            raise ValueError(f"Parameter 's' must be a strictly increasing grid of >= 4 points, got {s.shape}")
-        if values.shape[0] != s.size:
-            raise ValueError(f"Parameter 'values' must have {s.size} rows, got shape {values.shape}")
-        self.s = torch.from_numpy(s)
-        self.c = torch.from_numpy(np.ascontiguousarray(CubicSpline(s, values, axis=0).c))
-        self.shape = values.shape[1:]
-
-    def __call__(self, s: torch.Tensor) -> torch.Tensor:
-        """Values at ``s`` (shape (N,)), shape (N, *shape); differentiable in ``s``."""
-        i = torch.clamp(torch.searchsorted(self.s, s.detach(), right=True) - 1, 0, self.s.numel() - 2)
-        u = (s - self.s[i]).reshape(-1, *([1] * len(self.shape)))
-        c = self.c[:, i]
-        return ((c[0] * u + c[1]) * u + c[2]) * u + c[3]
+__all__ = ["PathTables", "TableSplines"]
 
 
 @dataclass(frozen=True)
@@ -77,58 +47,50 @@ class PathTables:
     p: np.ndarray
     phi: np.ndarray
 
-    def splines(self) -> dict[str, SplineTable]:
-        """One :class:`SplineTable` per table."""
-        return {k: SplineTable(self.s, getattr(self, k)) for k in ("M", "c_cor", "g", "J", "p", "phi")}
 
+class TableSplines:
+    """Cubic splines of every path table, evaluated with their s-derivative (numpy).
 
-class StackedSplines:
-    """All the tables of one path as a single flat cubic spline, evaluated once per call.
-
-    Same values as one :class:`SplineTable` per table (each column is its own spline), but one
-    gather and one polynomial evaluation; the gradient in s is the analytic derivative of the
-    pieces (a custom autograd function), so autograd never traces the (N, D) intermediates.
-
-    Parameters
-    ----------
-    tables : PathTables
-    names : tuple of str
-        Attributes of ``tables`` stacked, in order.
+    Only the columns that are nonzero somewhere on the path are interpolated, and of the
+    symmetric mass matrix only its upper triangle (mirrored on output).
     """
 
-    def __init__(self, tables: PathTables, names=("M", "c_cor", "g", "J", "p", "phi")) -> None:
-        vals = [getattr(tables, k) for k in names]
-        self.shapes = {k: v.shape[1:] for k, v in zip(names, vals, strict=True)}
+    NAMES = ("M", "c_cor", "g", "J", "p", "phi")
+
+    def __init__(self, tables: PathTables) -> None:
+        grid = np.asarray(tables.s, float)
+        if grid.ndim != 1 or grid.size < 4 or np.any(np.diff(grid) <= 0):
+            raise ValueError(f"PathTables.s must be a strictly increasing grid of >= 4 points, got {grid.shape}")
+        vals = [getattr(tables, k) for k in self.NAMES]
+        self.shapes = [v.shape[1:] for v in vals]
+        self.sizes = [int(np.prod(sh)) for sh in self.shapes]
         flat = np.concatenate([v.reshape(v.shape[0], -1) for v in vals], 1)
-        self._cols = torch.from_numpy(np.flatnonzero((flat != 0).any(0)))  # zero columns stay zero
-        self._flat = SplineTable(tables.s, flat[:, self._cols.numpy()])
-        self._width = flat.shape[1]
-        c = self._flat.c.numpy()
-        self._c = torch.from_numpy(np.ascontiguousarray(c.transpose(1, 0, 2)))  # (n_f - 1, 4, nnz)
-        self._dc = torch.from_numpy(np.ascontiguousarray(np.stack([3 * c[0], 2 * c[1], c[2]], 1)))
+        self.width = flat.shape[1]
+        nv = vals[0].shape[1]
+        lower = np.zeros(self.width, bool)
+        lower[: nv * nv] = np.tril(np.ones((nv, nv), bool), -1).ravel()
+        self.cols = np.flatnonzero((flat != 0).any(0) & ~lower)
+        mirror = np.arange(nv * nv).reshape(nv, nv).T.ravel()  # column of M[j, i] for column of M[i, j]
+        upper_off = self.cols[(self.cols < nv * nv) & (self.cols != mirror[np.minimum(self.cols, nv * nv - 1)])]
+        self.mirror_src = np.searchsorted(self.cols, upper_off)
+        self.mirror_dst = mirror[upper_off]
+        c = CubicSpline(tables.s, flat[:, self.cols], axis=0).c  # (4, n_f - 1, nnz)
+        self.grid = np.asarray(tables.s, float)
+        self.c = np.ascontiguousarray(c.transpose(1, 0, 2))
 
-    def __call__(self, s: torch.Tensor) -> dict[str, torch.Tensor]:
-        """Every table at ``s`` (N,): name -> (N, *shape); differentiable in ``s``."""
-        out = _SplineEval.apply(s, self._flat.s, self._c, self._dc, self._cols, self._width)
-        parts = torch.split(out, [int(np.prod(shape)) for shape in self.shapes.values()], 1)
-        return {k: v.reshape(-1, *shape) for (k, shape), v in zip(self.shapes.items(), parts, strict=True)}
+    def __call__(self, s: np.ndarray) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
+        """Values and s-derivatives at ``s`` (N,): two dicts name -> (N, *shape)."""
+        i = np.clip(np.searchsorted(self.grid, s, side="right") - 1, 0, self.grid.size - 2)
+        u = s - self.grid[i]
+        U = np.zeros((s.size, 2, 4))
+        U[:, 0] = np.stack([u**3, u**2, u, np.ones_like(u)], 1)
+        U[:, 1, :3] = np.stack([3.0 * u**2, 2.0 * u, np.ones_like(u)], 1)
+        vd = U @ self.c[i]  # (N, 2, nnz): values and derivatives
+        full = np.zeros((s.size, 2, self.width))
+        full[:, :, self.cols] = vd
+        full[:, :, self.mirror_dst] = vd[:, :, self.mirror_src]
+        return self._split(full[:, 0]), self._split(full[:, 1])
 
-
-class _SplineEval(torch.autograd.Function):
-    """Piecewise cubic (N, D) at s (N,) and its s-derivative for the backward pass."""
-
-    @staticmethod
-    def forward(ctx, s, grid, c, dc, cols, width):
-        i = torch.clamp(torch.searchsorted(grid, s.detach(), right=True) - 1, 0, grid.numel() - 2)
-        u = (s.detach() - grid[i])[:, None]
-        ci = c.index_select(0, i)
-        ctx.save_for_backward(u, dc.index_select(0, i), cols)
-        out = s.new_zeros(s.numel(), width)
-        out[:, cols] = ((ci[:, 0] * u + ci[:, 1]) * u + ci[:, 2]) * u + ci[:, 3]
-        return out
-
-    @staticmethod
-    def backward(ctx, grad):
-        u, di, cols = ctx.saved_tensors
-        ds = (di[:, 0] * u + di[:, 1]) * u + di[:, 2]
-        return (grad[:, cols] * ds).sum(1), None, None, None, None, None
+    def _split(self, flat: np.ndarray) -> dict[str, np.ndarray]:
+        parts = np.split(flat, np.cumsum(self.sizes)[:-1], axis=1)
+        return {k: p.reshape(-1, *sh) for k, p, sh in zip(self.NAMES, parts, self.shapes, strict=True)}

@@ -8,11 +8,11 @@ import torch
 
 from pipeline.errors import ConfigError
 from pipeline.timing._cost import availability, contact_weights, cost_terms, sigmoid, total_cost
-from pipeline.timing._kkt import independent_active_rows, kkt_forces
+from pipeline.timing._kkt import ActiveSetQP, cone_rays, independent_active_rows, kkt_solve, optimality_violated
 from pipeline.timing._problem import TimingProblem
 from pipeline.timing._sampling import resample, sample_counts, subkey_grid, torch_resample
 from pipeline.timing._solvers import adaptive_gradient_descent, lbfgs
-from pipeline.timing._tables import SplineTable, StackedSplines
+from pipeline.timing._tables import PathTables, TableSplines
 
 torch.set_num_threads(1)
 
@@ -61,59 +61,68 @@ def test_cost_terms_shapes_and_values():
     assert np.isclose(total_cost(tt, tf).total, np.sqrt(np.sum(tt**2) + np.sum(tf**2)))
 
 
-def test_spline_table_interpolates_and_checks():
-    s = np.linspace(0, 1, 21)
-    tab = SplineTable(s, np.stack([np.sin(s), s**2], 1))
-    q = torch.tensor([0.123, 0.5, 0.999])
-    assert np.allclose(tab(q).numpy(), np.stack([np.sin(q.numpy()), q.numpy() ** 2], 1), atol=1e-6)
-    with pytest.raises(ValueError, match="strictly increasing"):
-        SplineTable(s[::-1], np.zeros((21, 2)))
+def test_table_splines_match_one_cubic_spline_per_table(toy_physics):
+    from scipy.interpolate import CubicSpline
 
-
-def test_stacked_splines_equal_one_spline_per_table(toy_physics):
     tables = toy_physics(seed=1).tables  # c_cor is all zeros: exercises the skipped zero columns
-    stacked, single = StackedSplines(tables), tables.splines()
-    s = torch.tensor(np.random.default_rng(1).uniform(0, 1, 9), requires_grad=True)
-    out = stacked(s)
-    w = {k: torch.from_numpy(np.random.default_rng(2).normal(size=v.shape)) for k, v in out.items()}
-    (g1,) = torch.autograd.grad(sum((w[k] * v).sum() for k, v in out.items()), s)
-    (g2,) = torch.autograd.grad(sum((w[k] * single[k](s)).sum() for k in out), s)
-    for k, v in out.items():
-        assert v.shape == (9, *getattr(tables, k).shape[1:])
-        assert torch.allclose(v, single[k](s), rtol=1e-12, atol=1e-12)
-    assert torch.allclose(g1, g2, rtol=1e-10, atol=0.0)
-    with pytest.raises(AttributeError, match="nope"):
-        StackedSplines(tables, names=("M", "nope"))
+    s = np.random.default_rng(1).uniform(0, 1, 9)
+    val, der = TableSplines(tables)(s)
+    for k, v in val.items():
+        ref = CubicSpline(tables.s, getattr(tables, k), axis=0)
+        assert v.shape == der[k].shape == (9, *getattr(tables, k).shape[1:])
+        assert np.allclose(v, ref(s), rtol=1e-12, atol=1e-12) and np.allclose(der[k], ref(s, 1), rtol=1e-10, atol=1e-10)
+    assert np.allclose(val["M"], val["M"].transpose(0, 2, 1))  # upper triangle mirrored
+    bad = PathTables(tables.s[::-1], tables.M, tables.c_cor, tables.g, tables.J, tables.p, tables.phi)
+    with pytest.raises(ValueError, match="strictly increasing"):
+        TableSplines(bad)
 
 
-def test_fast_cost_equals_the_per_table_evaluation(toy_physics):
-    """The optimised evaluation (stacked splines, one KKT solve when the active sets hold) gives
-    the value and gradient of the previous one (one autograd-traced spline per table)."""
-    toy, rng = toy_physics(seed=4), np.random.default_rng(4)
-    new, old = TimingProblem(toy, 12, 48), TimingProblem(toy, 12, 48)
-    single = toy.tables.splines()
-    old._splines = lambda s: {k: sp(s) for k, sp in single.items()}
-    for x in [rng.uniform(0.05, 0.15, 12) for _ in range(4)]:
-        (v1, g1), (v2, g2) = new.value_and_grad(x), old.value_and_grad(x)
-        assert abs(v1 - v2) <= 1e-9 * abs(v2) and np.abs(g1 - g2).max() <= 1e-9 * np.abs(g2).max()
-
-
-def test_kkt_matches_qp_and_gradient(toy_physics):
-    toy = toy_physics(seed=3)
-    rng = np.random.default_rng(3)
+def test_kkt_solve_matches_qp(toy_physics):
+    toy, rng = toy_physics(seed=3), np.random.default_rng(3)
     h = rng.normal(size=(6, 8)) * 100
     J = np.repeat(toy.J0[None], 6, 0)
     w_f = np.repeat(10.0 ** rng.uniform(-4, 4, (6, 4)), 3, 1)
     G = toy.cones(np.zeros((6, 4, 3)))
     f_qp, active = toy.solve(h, J, w_f, G)
     G2, act2 = independent_active_rows(G, active)
-    ht = torch.tensor(h, requires_grad=True)
-    f, tau, _ = kkt_forces(ht, torch.tensor(J), torch.tensor(w_f), torch.tensor(toy.w_tau), torch.tensor(G2),
-                        torch.tensor(act2))
-    assert f.shape == (6, 12) and tau.shape == (6, 2)
-    assert np.allclose(f.detach().numpy(), f_qp, atol=1e-6 * np.abs(f_qp).max())
-    (g,) = torch.autograd.grad((tau**2).sum(), ht)
-    assert torch.isfinite(g).all()
+    K, f, lam, mu = kkt_solve(h, J, w_f, toy.w_tau, G2, act2, 6)
+    assert K.shape == (6, 12 + 6 + 8, 12 + 6 + 8) and np.allclose(K, K.transpose(0, 2, 1))
+    assert f.shape == (6, 12) and lam.shape == (6, 6) and mu.shape == (6, 8)
+    assert np.allclose(f, f_qp, atol=1e-6 * np.abs(f_qp).max())
+
+
+def test_cone_rays_and_apex_optimality(toy_physics):
+    G = toy_physics().cones(np.zeros((1, 4, 3)))[0]
+    rays = cone_rays(G)
+    assert set(rays) == {0, 1} and all(r.shape == (4, 3) for r in rays.values())  # 4-facet pyramids
+    for i, r in rays.items():
+        assert (G[:, 3 * i : 3 * i + 3] @ r.T <= 1e-9).all() and np.allclose(np.linalg.norm(r, axis=1), 1.0)
+    # contact 0 held at its apex (rows 0-2 replaced by f = 0): optimal iff nu lies in the polar cone
+    Gs = np.repeat(G[None], 2, 0)
+    active = np.zeros((2, 8), bool)
+    active[:, :4] = True
+    G2, act2 = independent_active_rows(Gs, active)
+    replaced = act2 & (G2 != Gs).any(-1)
+    mu = np.zeros((2, 8))
+    mu[0, :3] = G[:4, 0:3].sum(0)  # a positive combination of the facet normals: optimal
+    mu[1, :3] = -G[:4, 0:3].sum(0)  # pointing into the cone: the force should leave the apex
+    bad = optimality_violated(Gs, active, replaced, np.zeros((2, 12)), mu, rays)
+    assert bad.tolist() == [False, True]
+    assert optimality_violated(Gs, active, replaced, np.zeros((2, 12)), mu).all()  # no rays: re-solve
+
+
+def test_active_set_qp_repairs_stale_sets_like_the_qp(toy_physics):
+    toy, rng = toy_physics(seed=5), np.random.default_rng(5)
+    h = rng.normal(size=(20, 8)) * 100
+    J = np.repeat(toy.J0[None], 20, 0)
+    w_f = np.repeat(10.0 ** rng.uniform(-4, 4, (20, 4)), 3, 1)
+    G = toy.cones(np.zeros((1, 4, 3)))[0]
+    qp = ActiveSetQP(G, toy.w_tau, 6, toy.active_sets)
+    qp.active = np.zeros((20, 8), bool)  # stale: nothing active
+    _, f, _, _ = qp(h, J, w_f)
+    f_qp, _ = toy.solve(h, J, w_f, np.repeat(G[None], 20, 0))
+    assert np.allclose(f, f_qp, atol=1e-6 * np.abs(f_qp).max())
+    assert qp.n_resolved < 20  # most frames repaired by active-set swaps, without the QP solver
 
 
 def test_fast_cost_matches_faithful_and_gradient_is_exact(toy_physics):

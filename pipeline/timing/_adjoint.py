@@ -1,0 +1,145 @@
+"""The fast timing cost on the path tables: forward pass and hand-written adjoint, batched in numpy.
+
+Given the frames' path coordinates ``s`` (N,) and the step ``dt``, this is the thesis's cost
+(eq. 4.16-4.28) on the affine time-law model (``_tables``): chart finite differences,
+h = M a + c_cor s'^2 + g, availability alpha = sigma(d) sigma(|v|), W_k = 10^{4(1 - 2 alpha)}, the
+contact QP restricted to its active facets (one KKT solve per frame), and the cost vectors. The
+backward pass is the chain rule written out (one adjoint KKT solve), so one evaluation is a few
+dozen batched array operations instead of an autograd graph of hundreds of small ones.
+
+Every array is per frame (leading axis N); ``nv`` velocity dofs, the first ``n_root`` of them the
+floating base; contact forces are limb-major (RF xyz, LF xyz, RH xyz, LH xyz).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from pipeline.timing._cost import K1, K2
+from pipeline.timing._tables import TableSplines
+
+__all__ = ["FrameState", "cost_backward", "cost_forward"]
+
+_LN10 = float(np.log(10.0))
+_EPS = 1e-12  # inside the square roots of distances and speeds, as in the faithful cost
+
+
+@dataclass
+class FrameState:
+    """Everything the backward pass needs from one forward evaluation (per frame, leading axis N)."""
+
+    s: np.ndarray
+    dt: float
+    tab: dict[str, np.ndarray]
+    der: dict[str, np.ndarray]
+    v: np.ndarray
+    a: np.ndarray
+    sd: np.ndarray
+    h: np.ndarray
+    pv: np.ndarray
+    d: np.ndarray
+    near: np.ndarray
+    speed: np.ndarray
+    sig_d: np.ndarray
+    sig_v: np.ndarray
+    alpha: np.ndarray
+    w_f: np.ndarray
+    K: np.ndarray
+    f: np.ndarray
+    lam: np.ndarray
+    mu: np.ndarray
+    tau: np.ndarray
+    tt: np.ndarray
+    tf: np.ndarray
+
+
+def cost_forward(splines: TableSplines, s: np.ndarray, dt: float, holds: np.ndarray, w_tau: np.ndarray,
+                 n_root: int, qp) -> FrameState:
+    """Forward pass. ``qp(h, J, w_f) -> (K, f, lam, mu)`` solves the frame QPs (active-set KKT)."""
+    tab, der = splines(s)
+    phi, p = tab["phi"], tab["p"]
+    v = np.concatenate([np.zeros((1, phi.shape[1])), np.diff(phi, axis=0) / dt])
+    a = np.concatenate([np.diff(v, axis=0) / dt, np.zeros((1, phi.shape[1]))])
+    sd = np.concatenate([[0.0], np.diff(s) / dt])
+    h = np.einsum("kij,kj->ki", tab["M"], a) + tab["c_cor"] * (sd**2)[:, None] + tab["g"]
+    pv = np.concatenate([np.zeros((1, *p.shape[1:])), np.diff(p, axis=0) / dt])
+    d2 = ((p[:, :, None, :] - holds) ** 2).sum(-1) + _EPS  # (N, n_c, n_h)
+    near = d2.argmin(-1)
+    d = np.sqrt(np.take_along_axis(d2, near[..., None], -1)[..., 0])
+    speed = np.sqrt((pv**2).sum(-1) + _EPS)
+    sig_d, sig_v = _sigmoid(d), _sigmoid(speed)
+    alpha = sig_d * sig_v
+    w_f = np.repeat(10.0 ** (4.0 * (1.0 - 2.0 * alpha)), 3, axis=1)
+    K, f, lam, mu = qp(h, tab["J"], w_f)
+    tau = h[:, n_root:] - np.einsum("kfi,kf->ki", tab["J"][:, :, n_root:], f)
+    tt = w_tau * dt * (tau**2).sum(0)
+    tf = dt * (np.repeat(1.0 - alpha, 3, axis=1) * f**2).sum(0)
+    return FrameState(s, dt, tab, der, v, a, sd, h, pv, d, near, speed, sig_d, sig_v, alpha, w_f, K, f, lam, mu,
+                      tau, tt, tf)
+
+
+def cost_backward(st: FrameState, holds: np.ndarray, w_tau: np.ndarray, n_root: int) -> tuple[np.ndarray, float]:
+    """Gradient of c^2 = |tt|^2 + |tf|^2 w.r.t. the frames' ``s`` (N,) and ``dt``."""
+    dt, J, n_f = st.dt, st.tab["J"], st.f.shape[1]
+    Jt = J[:, :, n_root:]
+    g_dt = 2.0 * ((st.tt**2).sum() + (st.tf**2).sum()) / dt  # tt and tf are both proportional to dt
+    g_tau = 2.0 * st.tt * w_tau * dt * 2.0 * st.tau
+    air3 = np.repeat(1.0 - st.alpha, 3, axis=1)
+    g_f = 2.0 * st.tf * dt * air3 * 2.0 * st.f - np.einsum("kfi,ki->kf", Jt, g_tau)
+    g_alpha = -(2.0 * st.tf * dt * st.f**2).reshape(st.f.shape[0], -1, 3).sum(-1)
+    y = np.linalg.solve(st.K, np.concatenate([g_f, np.zeros((g_f.shape[0], st.K.shape[1] - n_f))], 1)[:, :, None])
+    y_f, y_l = y[:, :n_f, 0], y[:, n_f : n_f + n_root, 0]
+    g_h = np.concatenate([y_l, g_tau + w_tau * np.einsum("kfi,kf->ki", Jt, y_f)], 1)
+    g_J = np.zeros_like(J)
+    g_J[:, :, n_root:] = (np.einsum("kf,ki->kfi", y_f, w_tau * st.tau) - np.einsum("kf,ki->kfi", st.f, g_tau)
+                          - np.einsum("kf,ki->kfi", st.f, w_tau * np.einsum("kfi,kf->ki", Jt, y_f)))
+    g_J[:, :, :n_root] = -(np.einsum("kf,kr->kfr", y_f, st.lam) + np.einsum("kf,kr->kfr", st.f, y_l))
+    g_wf = -(y_f * st.f)
+    g_alpha += (g_wf * st.w_f * (-8.0 * _LN10)).reshape(g_wf.shape[0], -1, 3).sum(-1)
+    g_p, g_dt2 = _availability_backward(st, g_alpha, holds)
+    g_s, g_dt3 = _dynamics_backward(st, g_h)
+    g_s += (g_J * st.der["J"]).sum((1, 2)) + (g_p * st.der["p"]).sum((1, 2))
+    return g_s, g_dt + g_dt2 + g_dt3
+
+
+def _availability_backward(st: FrameState, g_alpha: np.ndarray, holds: np.ndarray) -> tuple[np.ndarray, float]:
+    """alpha = sigma(d) sigma(|v|) -> gradient w.r.t. the contact points p (N, n_c, 3) and dt."""
+    g_d = g_alpha * st.sig_v * _dsigmoid(st.d)
+    g_speed = g_alpha * st.sig_d * _dsigmoid(st.speed)
+    p = st.tab["p"]
+    g_p = g_d[..., None] * (p - holds[st.near]) / st.d[..., None]
+    g_pv = g_speed[..., None] * st.pv / st.speed[..., None]
+    g_p[1:] += g_pv[1:] / st.dt
+    g_p[:-1] -= g_pv[1:] / st.dt
+    return g_p, float(-(g_pv * st.pv).sum() / st.dt)
+
+
+def _dynamics_backward(st: FrameState, g_h: np.ndarray) -> tuple[np.ndarray, float]:
+    """h = M a + c_cor s'^2 + g with chart finite differences -> gradient w.r.t. s (N,) and dt."""
+    dt, tab, der = st.dt, st.tab, st.der
+    g_a = np.einsum("kij,ki->kj", tab["M"], g_h)
+    g_sd = 2.0 * st.sd * (g_h * tab["c_cor"]).sum(1)
+    g_dt = -float((g_a * st.a).sum() + (g_sd * st.sd).sum()) / dt
+    g_v = np.zeros_like(st.v)
+    g_v[1:] += g_a[:-1] / dt
+    g_v[:-1] -= g_a[:-1] / dt
+    g_dt -= float((g_v * st.v).sum()) / dt
+    g_phi = np.zeros_like(st.v)
+    g_phi[1:] += g_v[1:] / dt
+    g_phi[:-1] -= g_v[1:] / dt
+    g_s = np.zeros_like(st.s)
+    g_s[1:] += g_sd[1:] / dt
+    g_s[:-1] -= g_sd[1:] / dt
+    g_s += ((g_phi * der["phi"]).sum(1) + np.einsum("ki,kij,kj->k", g_h, der["M"], st.a)
+            + (g_h * der["c_cor"]).sum(1) * st.sd**2 + (g_h * der["g"]).sum(1))
+    return g_s, g_dt
+
+
+def _sigmoid(x: np.ndarray) -> np.ndarray:
+    return 0.5 * (1.0 - np.tanh(K1 * x - K2))
+
+
+def _dsigmoid(x: np.ndarray) -> np.ndarray:
+    return -0.5 * K1 * (1.0 - np.tanh(K1 * x - K2) ** 2)

@@ -6,7 +6,7 @@ from pipeline.contacts._evaluate import label_agreement, name_holds, score_sets,
 from pipeline.contacts._holds import merge_holds
 from pipeline.contacts._sets import ContactSetRow, contact_sets
 from pipeline.contacts._stage import LIMBS, Contacts, load_contacts, map_limbs, run_stage
-from pipeline.contacts._stillness import Interval, limb_intervals, smooth_path
+from pipeline.contacts._stillness import Interval, limb_intervals, smooth_path, still_position
 
 __all__ = [
     "LIMBS",
@@ -27,4 +27,5 @@ __all__ = [
     "score_sets",
     "set_edit_distance",
     "smooth_path",
+    "still_position",
 ]

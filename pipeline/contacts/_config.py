@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Literal
+
 from pydantic import Field, model_validator
 
 from pipeline.config._base import StrictModel
@@ -12,6 +14,15 @@ __all__ = ["ContactsConfig"]
 class ContactsConfig(StrictModel):
     """Stillness detection (with hysteresis), gap bridging, and hold merging (thesis §2.3.2)."""
 
+    landmarks: Literal["raw", "smoothed"] = Field(
+        "raw",
+        description="pose2d landmarks the contact points come from: raw (per frame; this stage smooths them "
+        "offline, without lag) or smoothed (pose2d's causal One-Euro filter, which lags behind a moving limb).",
+    )
+    foot_reach: float = Field(
+        2.0, gt=0, description="Foot point = ankle + foot_reach (mid heel-toe - ankle): the sole (contact_points)."
+    )
+    hand_reach: float = Field(1.0, gt=0, description="Hand point = wrist + hand_reach (mid index-pinky - wrist).")
     speed_on_mps: float = Field(0.50, gt=0, description="A limb point slower than this may be starting a contact.")
     speed_off_mps: float = Field(0.80, gt=0, description="A contact ends once the point moves faster than this.")
     anchor_radius_m: float = Field(
@@ -24,6 +35,12 @@ class ContactsConfig(StrictModel):
     hold_merge_radius_m: float = Field(0.10, gt=0, description="Contacts closer than this are the same hold.")
     min_set_s: float = Field(0.0, ge=0, description="Contact sets shorter than this are dropped.")
     move_fit: bool = Field(True, description="Re-time each move's release and landing by a minimum-jerk fit.")
+    move_fit_order: float = Field(
+        3.0, ge=1.0, le=10.0, description="Profile of the fit: rest-to-rest beta order (3 minimum jerk, 2 smoothstep)."
+    )
+    move_fit_whole: bool = Field(
+        True, description="Fit each nearly straight move whole (both ends at once) before fitting its halves."
+    )
     move_fit_margin_s: float = Field(0.3, ge=0, description="Contact time on each side of a move that its fit sees.")
     move_fit_max_rms: float = Field(0.1, gt=0, description="Worse fits (rms progress residual) keep threshold times.")
     move_fit_max_shift_s: float = Field(

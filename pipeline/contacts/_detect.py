@@ -47,7 +47,8 @@ def _limb_contacts(limb: int, t: np.ndarray, path: np.ndarray, config: ContactsC
         return found
     return refine_moves(t, path, found, margin_s=config.move_fit_margin_s, min_move_m=config.min_move_m,
                         max_rms=config.move_fit_max_rms, max_shift_s=config.move_fit_max_shift_s,
-                        max_adjust_s=config.move_fit_max_adjust_s)  # fmt: skip
+                        max_adjust_s=config.move_fit_max_adjust_s, order=config.move_fit_order,
+                        whole=config.move_fit_whole)  # fmt: skip
 
 
 def detect_contacts(t: np.ndarray, xyz: np.ndarray, confidence: np.ndarray, config: ContactsConfig) -> ContactsResult:

@@ -25,7 +25,7 @@ from pipeline.cache import Artefact
 from pipeline.contacts._config import ContactsConfig
 from pipeline.contacts._detect import ContactsResult, detect_contacts
 from pipeline.errors import EstimationError
-from pipeline.pose2d import load_pose2d
+from pipeline.pose2d import contact_points, load_pose2d
 from pipeline.wall import WallModel, load_wall
 
 __all__ = ["LIMBS", "Contacts", "load_contacts", "map_limbs", "run_stage"]
@@ -41,8 +41,10 @@ def map_limbs(wall: WallModel, limbs_px: np.ndarray) -> np.ndarray:
 def run_stage(config: ContactsConfig, *, inputs: Mapping[str, Artefact], out: Path) -> None:
     """Detect contacts and write the files listed in the module docstring into ``out``."""
     pose, wall = load_pose2d(inputs["pose2d"]), load_wall(inputs["wall"])
-    xyz = map_limbs(wall, pose.limbs)
-    result = detect_contacts(pose.t, xyz, pose.limbs[:, :, 2], config)
+    landmarks = pose.landmarks_raw if config.landmarks == "raw" else pose.landmarks
+    limbs = contact_points(landmarks, foot_reach=config.foot_reach, hand_reach=config.hand_reach)
+    xyz = map_limbs(wall, limbs)
+    result = detect_contacts(pose.t, xyz, limbs[:, :, 2], config)
     if not result.sets:
         raise EstimationError(
             "contacts: no contact set found (no limb was still on the wall long enough); check the "

@@ -8,7 +8,7 @@ from itertools import pairwise
 import numpy as np
 from scipy.ndimage import median_filter
 
-__all__ = ["Interval", "limb_intervals", "smooth_path"]
+__all__ = ["Interval", "limb_intervals", "smooth_path", "still_position"]
 
 
 @dataclass(frozen=True)
@@ -61,7 +61,7 @@ def limb_intervals(
             k += 1
             continue
         last = _extend(t, path, speed, k, speed_off, radius)
-        interval = _refine(limb, t, path, k, last, radius, floor)
+        interval = _refine(limb, t, path, k, last, radius, floor, still=speed < speed_on)
         if interval.t_end - interval.t_start >= min_dwell and _holds_still(path, interval, speed_on / 2):
             intervals.append(interval)
             floor = interval.last + 1
@@ -91,9 +91,11 @@ def _extend(t, path, speed, start, speed_off, radius) -> int:
     return last
 
 
-def _refine(limb, t, path, first, last, radius, floor) -> Interval:
+def _refine(limb, t, path, first, last, radius, floor, still) -> Interval:
     # The still phase's mean marks the hold; walk out from it while the point stays within the
     # phase's own jitter (3 RMS), so start and end are not delayed by the speed thresholds.
+    # The contact's position is the median of its still frames (``still``: slower than speed_on),
+    # robust to pose glitches and not pulled towards the moves at its ends.
     core = path[first : last + 1]
     centre = np.nanmean(core, axis=0)
     jitter = float(np.sqrt(np.nanmean(np.sum((core - centre) ** 2, axis=1))))
@@ -102,5 +104,12 @@ def _refine(limb, t, path, first, last, radius, floor) -> Interval:
         first -= 1
     while last + 1 < len(t) and near[last + 1]:
         last += 1
-    centre = np.nanmean(path[first : last + 1], axis=0)
-    return Interval(limb, first, last, float(t[first]), float(t[last]), centre)
+    return Interval(limb, first, last, float(t[first]), float(t[last]), still_position(path[first : last + 1],
+                                                                                        still[first : last + 1]))
+
+
+def still_position(path: np.ndarray, still: np.ndarray) -> np.ndarray:
+    """Position (3,) of a contact: the per-axis median of its ``path`` (K, 3) over the ``still`` (K,)
+    frames (all frames when fewer than 3 are still); NaN rows are ignored."""
+    rows = path[still] if np.count_nonzero(still & np.isfinite(path).all(axis=1)) >= 3 else path
+    return np.nanmedian(rows, axis=0)

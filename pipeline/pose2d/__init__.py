@@ -16,7 +16,7 @@ from pipeline.pose2d._geometry import (
     tensor_to_image,
     warp_to_tensor,
 )
-from pipeline.pose2d._limbs import LANDMARK_NAMES, LIMB_LANDMARKS, LIMB_NAMES, limb_points
+from pipeline.pose2d._limbs import LANDMARK_NAMES, LIMB_JOINTS, LIMB_LANDMARKS, LIMB_NAMES, contact_points, limb_points
 from pipeline.pose2d._load import Pose2D, load_pose2d
 from pipeline.pose2d._models import (
     MODEL_DIR,
@@ -35,6 +35,7 @@ from pipeline.pose2d._track import FramePose, TrackState, initial_state, track_s
 
 __all__ = [
     "LANDMARK_NAMES",
+    "LIMB_JOINTS",
     "LIMB_LANDMARKS",
     "LIMB_NAMES",
     "MODEL_DIR",
@@ -54,6 +55,7 @@ __all__ = [
     "TrackState",
     "apply_affine",
     "choose_climber",
+    "contact_points",
     "decode_detections",
     "detect_people",
     "estimate_landmarks",

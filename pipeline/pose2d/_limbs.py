@@ -12,13 +12,24 @@ End points (the point of the limb that touches a hold):
 
 An end point's confidence is the lower of its two landmarks' confidences (an end point is only
 as reliable as its least visible landmark).
+
+Contact points (:func:`contact_points`, what the ``contacts`` stage maps onto the wall) are the
+point of the limb that presses on the hold, extrapolated from the limb's last joint (ankle,
+wrist) through its end point by a *reach* factor: ``joint + reach (end point - joint)``. A reach
+of 1 is the end point itself. The sole is below the malleolus by the ankle height (3.9 % of
+stature, 6.8 cm for a 1.75 m climber, ``pipeline.body`` ``ANKLE_HEIGHT``), while BlazePose's heel
+and foot-index points lie about half-way between ankle and sole (measured on the synthetic
+fixture clips, `fixtures/scenes`, seen from behind; not checked on labelled real feet) in a view
+of the climber's back (the toe, pointing into the wall, is hidden behind the heel): a reach of
+about 2 puts the foot's point on the sole. Hands need none: the fingers wrapping a hold are where
+BlazePose's index and pinky points are.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["LANDMARK_NAMES", "LIMB_LANDMARKS", "LIMB_NAMES", "limb_points"]
+__all__ = ["LANDMARK_NAMES", "LIMB_JOINTS", "LIMB_LANDMARKS", "LIMB_NAMES", "contact_points", "limb_points"]
 
 LANDMARK_NAMES = (
     "nose", "left_eye_inner", "left_eye", "left_eye_outer", "right_eye_inner", "right_eye",
@@ -31,6 +42,8 @@ LANDMARK_NAMES = (
 LIMB_NAMES = ("RF", "LF", "RH", "LH")
 # The two landmarks averaged for each limb, in LIMB_NAMES order.
 LIMB_LANDMARKS = ((30, 32), (29, 31), (20, 18), (19, 17))
+# The limb's last joint (right ankle, left ankle, right wrist, left wrist), in LIMB_NAMES order.
+LIMB_JOINTS = (28, 27, 16, 15)
 
 
 def limb_points(landmarks: np.ndarray) -> np.ndarray:
@@ -45,4 +58,27 @@ def limb_points(landmarks: np.ndarray) -> np.ndarray:
     a, b = landmarks[..., pairs[:, 0], :], landmarks[..., pairs[:, 1], :]
     xy = (a[..., :2] + b[..., :2]) / 2.0
     conf = np.minimum(a[..., 2], b[..., 2])
+    return np.concatenate([xy, conf[..., None]], axis=-1)
+
+
+def contact_points(landmarks: np.ndarray, *, foot_reach: float = 1.0, hand_reach: float = 1.0) -> np.ndarray:
+    """Contact points (..., 4, 3) [x_px, y_px, conf] from landmarks (..., 33, 3) [x_px, y_px, conf].
+
+    Each limb's point is ``joint + reach * (end point - joint)`` (module docstring): the ankle
+    (wrist) and :func:`limb_points`' end point, ``foot_reach`` for the feet, ``hand_reach`` for
+    the hands; reach 1 gives :func:`limb_points`. With a reach other than 1 the confidence also
+    takes the joint's (the lowest of the three landmarks).
+
+    Raises
+    ------
+    ValueError
+        If ``landmarks`` is not (..., 33, 3) or a reach is not positive.
+    """
+    if not (foot_reach > 0 and hand_reach > 0):
+        raise ValueError(f"foot_reach and hand_reach must be > 0, got {foot_reach}, {hand_reach}")
+    ends = limb_points(landmarks)
+    joints = np.asarray(landmarks, float)[..., list(LIMB_JOINTS), :]
+    reach = np.array([foot_reach, foot_reach, hand_reach, hand_reach])
+    xy = joints[..., :2] + reach[:, None] * (ends[..., :2] - joints[..., :2])
+    conf = np.where(reach == 1.0, ends[..., 2], np.minimum(ends[..., 2], joints[..., 2]))
     return np.concatenate([xy, conf[..., None]], axis=-1)

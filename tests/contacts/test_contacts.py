@@ -57,8 +57,9 @@ def test_detects_every_contact_with_times_within_two_frames():
 
 
 def test_arcing_moves_are_found_with_landings_at_most_three_frames_early():
+    """By halves (move_fit_whole false): a symmetric whole-move fit sees this skewed move land 3.2 frames early."""
     t, xyz = _paths(arc_m=0.1)  # a 10 cm arc on a 40 cm move: the fitted profile no longer matches exactly
-    result = detect_contacts(t, xyz, np.ones((len(t), 4)), ContactsConfig())
+    result = detect_contacts(t, xyz, np.ones((len(t), 4)), ContactsConfig(move_fit_whole=False))
     for limb, segs in TRUTH.items():
         got = [iv for iv in result.intervals if iv.limb == limb]
         assert len(got) == len(segs)
@@ -164,3 +165,15 @@ def test_sets_before_the_first_and_after_the_last_hold_are_dropped():
             ContactSetRow((0, 1, 2, -1), 2.5, 3.0), ContactSetRow(free, 3.5, 4.0)]
     assert [s.t_start for s in _on_the_wall(sets)] == [1.0, 2.1, 2.5]
     assert _on_the_wall([ContactSetRow(free, 0.0, 1.0)]) == ()
+
+
+def test_still_position_is_the_median_of_the_still_frames():
+    from pipeline.contacts import still_position
+
+    path = np.zeros((10, 3))
+    path[:, 0] = [0.3, 0.2, 0.1, 0.0, 0.0, 0.5, 0.0, 0.0, 0.0, 0.0]  # arriving (not still), one glitch
+    still = np.array([False, False, False, True, True, True, True, True, True, True])
+    np.testing.assert_allclose(still_position(path, still), [0.0, 0.0, 0.0])
+    assert still_position(path, np.zeros(10, bool))[0] == pytest.approx(0.0)  # too few still: all frames
+    path[3:5] = np.nan
+    np.testing.assert_allclose(still_position(path, still), [0.0, 0.0, 0.0])

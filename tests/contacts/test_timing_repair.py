@@ -7,7 +7,7 @@ import pytest
 
 from pipeline.contacts._repair import bridge_same_hold, extend_to_clip_ends
 from pipeline.contacts._stillness import Interval
-from pipeline.contacts._timing import fit_min_jerk, min_jerk, refine_moves
+from pipeline.contacts._timing import fit_min_jerk, min_jerk, move_profile, refine_moves
 
 FPS = 30.0
 
@@ -78,3 +78,34 @@ def test_extend_to_clip_ends():
     far = [_iv(1, t, 10, 40, [0, 0, 0])]  # 0.33 s from the start: a real arrival
     assert extend_to_clip_ends(t, path, far, edge_s=0.2, radius_m=0.05) == far
     assert extend_to_clip_ends(t, path, [], edge_s=0.2, radius_m=0.05) == []
+
+
+def test_move_profile_orders_and_errors():
+    tau = np.linspace(-0.5, 1.5, 41)
+    np.testing.assert_allclose(move_profile(tau, 3.0), min_jerk(tau))
+    u = np.clip(tau, 0, 1)
+    np.testing.assert_allclose(move_profile(tau, 2.0), 3 * u**2 - 2 * u**3, atol=1e-12)  # smoothstep
+    np.testing.assert_allclose(move_profile(0.5, 4.2), 0.5)  # symmetric
+    assert move_profile(0.1, 5.0) < move_profile(0.1, 3.0)  # a higher order starts flatter
+    with pytest.raises(ValueError, match="order must be >= 1"):
+        move_profile(tau, 0.5)
+
+
+def _profile_move(order: float, noise: float = 0.002) -> tuple[np.ndarray, np.ndarray]:
+    """A straight 40 cm move from 1.0 s to 1.5 s with the ``order`` profile (at 25 fps)."""
+    t = np.arange(0, 3, 1 / 25)
+    s = move_profile((t - 1.0) / 0.5, order)[:, None]
+    path = np.array([0.0, 1.0, 0.0]) + s * np.array([0.0, 0.4, 0.0])
+    return t, path + np.random.default_rng(3).normal(0, noise, path.shape) * [1, 1, 0]
+
+
+def test_whole_move_fit_recovers_both_ends_with_its_profile():
+    t, path = _profile_move(4.2)
+    late = [_iv(2, t, 0, 28, [0, 1, 0]), _iv(2, t, 35, 74, [0, 1.4, 0])]  # thresholds: 1.12 s, 1.40 s
+    kw = dict(margin_s=0.3, min_move_m=0.05, max_rms=0.1, max_shift_s=0.1, max_adjust_s=0.2)
+    a, b = refine_moves(t, path, late, order=4.2, **kw)
+    assert abs(a.t_end - 1.0) < 0.25 / 25 and abs(b.t_start - 1.5) < 0.25 / 25
+    a3, b3 = refine_moves(t, path, late, order=3.0, **kw)  # min jerk on a flatter move: both ends inside
+    assert a3.t_end - 1.0 > 0.5 / 25 and 1.5 - b3.t_start > 0.5 / 25
+    ah, bh = refine_moves(t, path, late, order=4.2, whole=False, **kw)  # halves: same profile, also close
+    assert abs(ah.t_end - 1.0) < 1 / 25 and abs(bh.t_start - 1.5) < 1 / 25

@@ -46,3 +46,20 @@ def test_config_defaults_and_errors():
         Pose2dConfig(climber_box=(5, 2, 3, 4))
     with pytest.raises(ValidationError, match="extra"):
         Pose2dConfig(threshold=0.3)
+
+
+def test_contact_points_reach_from_the_joint():
+    from pipeline.pose2d import LIMB_JOINTS, contact_points
+
+    assert [LANDMARK_NAMES[i] for i in LIMB_JOINTS] == ["right_ankle", "left_ankle", "right_wrist", "left_wrist"]
+    lm = np.random.default_rng(2).uniform(0, 1, size=(3, 33, 3))
+    np.testing.assert_allclose(contact_points(lm), limb_points(lm))  # reach 1: the end points
+    pts = contact_points(lm, foot_reach=2.0)
+    ankle, mid = lm[:, 28, :2], (lm[:, 30, :2] + lm[:, 32, :2]) / 2
+    np.testing.assert_allclose(pts[:, 0, :2], ankle + 2.0 * (mid - ankle))  # beyond the sole's landmarks
+    np.testing.assert_allclose(pts[:, 0, 2], np.minimum.reduce([lm[:, 28, 2], lm[:, 30, 2], lm[:, 32, 2]]))
+    np.testing.assert_allclose(pts[:, 2:], limb_points(lm)[:, 2:])  # hands untouched
+    with pytest.raises(ValueError, match="must be > 0"):
+        contact_points(lm, foot_reach=0.0)
+    with pytest.raises(ValueError, match=r"\(\.\.\., 33, 3\)"):
+        contact_points(np.zeros((4, 3)), foot_reach=2.0)

@@ -19,7 +19,8 @@ wrist) through its end point by a *reach* factor: ``joint + reach (end point - j
 of 1 is the end point itself. The sole is below the malleolus by the ankle height (3.9 % of
 stature, 6.8 cm for a 1.75 m climber, ``pipeline.body`` ``ANKLE_HEIGHT``), while BlazePose's heel
 and foot-index points lie about half-way between ankle and sole (measured on the synthetic
-fixture clips, `fixtures/scenes`, seen from behind; not checked on labelled real feet) in a view
+fixture clips, `fixtures/scenes`; on the MoonBoard hand labels reach 2 moved foot agreement
+RF 0.83 -> 0.80, LF 0.56 -> 0.60) in a view
 of the climber's back (the toe, pointing into the wall, is hidden behind the heel): a reach of
 about 2 puts the foot's point on the sole. Hands need none: the fingers wrapping a hold are where
 BlazePose's index and pinky points are.

@@ -63,7 +63,7 @@ def cost_forward(splines: TableSplines, s: np.ndarray, dt: float, holds: np.ndar
     v = np.concatenate([np.zeros((1, phi.shape[1])), np.diff(phi, axis=0) / dt])
     a = np.concatenate([np.diff(v, axis=0) / dt, np.zeros((1, phi.shape[1]))])
     sd = np.concatenate([[0.0], np.diff(s) / dt])
-    h = np.einsum("kij,kj->ki", tab["M"], a) + tab["c_cor"] * (sd**2)[:, None] + tab["g"]
+    h = _mv(tab["M"], a) + tab["c_cor"] * (sd**2)[:, None] + tab["g"]
     pv = np.concatenate([np.zeros((1, *p.shape[1:])), np.diff(p, axis=0) / dt])
     d2 = ((p[:, :, None, :] - holds) ** 2).sum(-1) + _EPS  # (N, n_c, n_h)
     near = d2.argmin(-1)
@@ -73,7 +73,7 @@ def cost_forward(splines: TableSplines, s: np.ndarray, dt: float, holds: np.ndar
     alpha = sig_d * sig_v
     w_f = np.repeat(10.0 ** (4.0 * (1.0 - 2.0 * alpha)), 3, axis=1)
     K, f, lam, mu = qp(h, tab["J"], w_f)
-    tau = h[:, n_root:] - np.einsum("kfi,kf->ki", tab["J"][:, :, n_root:], f)
+    tau = h[:, n_root:] - _mtv(tab["J"][:, :, n_root:], f)
     tt = w_tau * dt * (tau**2).sum(0)
     tf = dt * (np.repeat(1.0 - alpha, 3, axis=1) * f**2).sum(0)
     return FrameState(s, dt, tab, der, v, a, sd, h, pv, d, near, speed, sig_d, sig_v, alpha, w_f, K, f, lam, mu,
@@ -87,20 +87,23 @@ def cost_backward(st: FrameState, holds: np.ndarray, w_tau: np.ndarray, n_root: 
     g_dt = 2.0 * ((st.tt**2).sum() + (st.tf**2).sum()) / dt  # tt and tf are both proportional to dt
     g_tau = 2.0 * st.tt * w_tau * dt * 2.0 * st.tau
     air3 = np.repeat(1.0 - st.alpha, 3, axis=1)
-    g_f = 2.0 * st.tf * dt * air3 * 2.0 * st.f - np.einsum("kfi,ki->kf", Jt, g_tau)
+    g_f = 2.0 * st.tf * dt * air3 * 2.0 * st.f - _mv(Jt, g_tau)
     g_alpha = -(2.0 * st.tf * dt * st.f**2).reshape(st.f.shape[0], -1, 3).sum(-1)
     y = np.linalg.solve(st.K, np.concatenate([g_f, np.zeros((g_f.shape[0], st.K.shape[1] - n_f))], 1)[:, :, None])
     y_f, y_l = y[:, :n_f, 0], y[:, n_f : n_f + n_root, 0]
-    g_h = np.concatenate([y_l, g_tau + w_tau * np.einsum("kfi,kf->ki", Jt, y_f)], 1)
-    g_J = np.zeros_like(J)
-    g_J[:, :, n_root:] = (np.einsum("kf,ki->kfi", y_f, w_tau * st.tau) - np.einsum("kf,ki->kfi", st.f, g_tau)
-                          - np.einsum("kf,ki->kfi", st.f, w_tau * np.einsum("kfi,kf->ki", Jt, y_f)))
-    g_J[:, :, :n_root] = -(np.einsum("kf,kr->kfr", y_f, st.lam) + np.einsum("kf,kr->kfr", st.f, y_l))
+    wy = w_tau * _mtv(Jt, y_f)
+    g_h = np.concatenate([y_l, g_tau + wy], 1)
+    # d/ds through J (rhs J_t W h_t, H = J_t W J_t^T + diag w_f, the J_r blocks and tau = h_t - J_t^T f),
+    # contracted with J'(s) directly instead of forming the (N, 3 n_c, nv) gradient
+    dJ = st.der["J"]
+    dJt, dJr = dJ[:, :, n_root:], dJ[:, :, :n_root]
+    g_s_J = ((y_f * _mv(dJt, w_tau * st.tau)).sum(1) - (st.f * _mv(dJt, g_tau + wy)).sum(1)
+             - (y_f * _mv(dJr, st.lam)).sum(1) - (st.f * _mv(dJr, y_l)).sum(1))
     g_wf = -(y_f * st.f)
     g_alpha += (g_wf * st.w_f * (-8.0 * _LN10)).reshape(g_wf.shape[0], -1, 3).sum(-1)
     g_p, g_dt2 = _availability_backward(st, g_alpha, holds)
     g_s, g_dt3 = _dynamics_backward(st, g_h)
-    g_s += (g_J * st.der["J"]).sum((1, 2)) + (g_p * st.der["p"]).sum((1, 2))
+    g_s += g_s_J + (g_p * st.der["p"]).sum((1, 2))
     return g_s, g_dt + g_dt2 + g_dt3
 
 
@@ -119,7 +122,7 @@ def _availability_backward(st: FrameState, g_alpha: np.ndarray, holds: np.ndarra
 def _dynamics_backward(st: FrameState, g_h: np.ndarray) -> tuple[np.ndarray, float]:
     """h = M a + c_cor s'^2 + g with chart finite differences -> gradient w.r.t. s (N,) and dt."""
     dt, tab, der = st.dt, st.tab, st.der
-    g_a = np.einsum("kij,ki->kj", tab["M"], g_h)
+    g_a = _mtv(tab["M"], g_h)
     g_sd = 2.0 * st.sd * (g_h * tab["c_cor"]).sum(1)
     g_dt = -float((g_a * st.a).sum() + (g_sd * st.sd).sum()) / dt
     g_v = np.zeros_like(st.v)
@@ -132,7 +135,7 @@ def _dynamics_backward(st: FrameState, g_h: np.ndarray) -> tuple[np.ndarray, flo
     g_s = np.zeros_like(st.s)
     g_s[1:] += g_sd[1:] / dt
     g_s[:-1] -= g_sd[1:] / dt
-    g_s += ((g_phi * der["phi"]).sum(1) + np.einsum("ki,kij,kj->k", g_h, der["M"], st.a)
+    g_s += ((g_phi * der["phi"]).sum(1) + (g_h * _mv(der["M"], st.a)).sum(1)
             + (g_h * der["c_cor"]).sum(1) * st.sd**2 + (g_h * der["g"]).sum(1))
     return g_s, g_dt
 
@@ -143,3 +146,13 @@ def _sigmoid(x: np.ndarray) -> np.ndarray:
 
 def _dsigmoid(x: np.ndarray) -> np.ndarray:
     return -0.5 * K1 * (1.0 - np.tanh(K1 * x - K2) ** 2)
+
+
+def _mv(A: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """Batched A x: (N, m, n) @ (N, n) -> (N, m)."""
+    return (A @ x[:, :, None])[:, :, 0]
+
+
+def _mtv(A: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """Batched A^T x: (N, m, n), (N, m) -> (N, n)."""
+    return (x[:, None, :] @ A)[:, 0, :]

@@ -37,6 +37,10 @@ class TimingConfig(StrictModel):
     max_evals: int = Field(100_000, ge=10, description="Reference solver: cost evaluation budget.")
     max_iter: int = Field(500, ge=1, description="Default solver: L-BFGS-B iteration limit.")
     gtol: float = Field(1e-7, gt=0.0, description="Default solver: projected-gradient tolerance (relative).")
+    rtol: float = Field(
+        1e-4, ge=0.0, description="Default solver: stop when the cost improved by less than this fraction over the "
+        "last 10 iterations (0: run to scipy's own tolerances or max_iter)."
+    )
     multilevel: bool = Field(
         True, description="Default solver: first solve with one interval per move, then refine (coarse to fine)."
     )

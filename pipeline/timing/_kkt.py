@@ -56,7 +56,7 @@ def kkt_solve(h: np.ndarray, J: np.ndarray, w_f: np.ndarray, w_tau: np.ndarray, 
     m = G.shape[1]
     Jr, Jt = J[:, :, :n_root], J[:, :, n_root:]
     K = np.zeros((n, nf + n_root + m, nf + n_root + m))
-    K[:, :nf, :nf] = np.einsum("kfi,i,kgi->kfg", Jt, w_tau, Jt)
+    K[:, :nf, :nf] = (Jt * w_tau) @ Jt.transpose(0, 2, 1)
     K[:, np.arange(nf), np.arange(nf)] += w_f
     K[:, :nf, nf : nf + n_root] = Jr
     K[:, nf : nf + n_root, :nf] = Jr.transpose(0, 2, 1)
@@ -66,7 +66,7 @@ def kkt_solve(h: np.ndarray, J: np.ndarray, w_f: np.ndarray, w_tau: np.ndarray, 
     idx = nf + n_root + np.arange(m)
     K[:, idx, idx] = ~active
     rhs = np.zeros((n, nf + n_root + m))
-    rhs[:, :nf] = np.einsum("kfi,i,ki->kf", Jt, w_tau, h[:, n_root:])
+    rhs[:, :nf] = (Jt @ (w_tau * h[:, n_root:])[:, :, None])[:, :, 0]
     rhs[:, nf : nf + n_root] = h[:, :n_root]
     sol = np.linalg.solve(K, rhs[:, :, None])[:, :, 0]
     return K, sol[:, :nf], sol[:, nf : nf + n_root], sol[:, nf + n_root :]

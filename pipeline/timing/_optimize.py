@@ -67,7 +67,8 @@ def solve_window(problem: TimingProblem, x0: np.ndarray, config: TimingConfig) -
     if config.multilevel and k > 1 and problem.n_x // k >= 3:
         x0 = _coarse_start(problem, x0, k, config)
     x0 = best_scaling(lambda x: problem.value_and_grad(x)[0], x0, bounds)
-    return lbfgs(problem.value_and_grad, x0, bounds=bounds, max_iter=config.max_iter, gtol=config.gtol)
+    return lbfgs(problem.value_and_grad, x0, bounds=bounds, max_iter=config.max_iter, gtol=config.gtol,
+                 rtol=config.rtol)
 
 
 def _coarse_start(problem: TimingProblem, x0: np.ndarray, k: int, config: TimingConfig) -> np.ndarray:
@@ -77,7 +78,8 @@ def _coarse_start(problem: TimingProblem, x0: np.ndarray, k: int, config: Timing
                            s_range=(problem.s0, problem.s1), drift_weight=0.0)
     bounds = (config.x_min_s * k, config.x_max_s * k)
     xc = best_scaling(lambda x: coarse.value_and_grad(x)[0], x0.reshape(-1, k).sum(1), bounds)
-    res = lbfgs(coarse.value_and_grad, xc, bounds=bounds, max_iter=config.max_iter, gtol=config.gtol)
+    res = lbfgs(coarse.value_and_grad, xc, bounds=bounds, max_iter=config.max_iter, gtol=config.gtol,
+                rtol=config.rtol)
     return np.repeat(res.x / k, k)
 
 

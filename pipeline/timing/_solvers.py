@@ -136,22 +136,33 @@ def lbfgs(
     bounds: tuple[float, float] = (1e-3, 5.0),
     max_iter: int = 500,
     gtol: float = 1e-7,
+    rtol: float = 0.0,
+    window: int = 10,
     restarts: int = 2,
 ) -> SolveResult:
     """Bounded quasi-Newton (scipy L-BFGS-B) on a value-and-exact-gradient objective.
 
-    ``restarts``: after an abnormal line-search stop (the exact gradient jumps where a frame's QP
-    active set changes), L-BFGS is restarted from its best point with an empty memory.
+    ``rtol``: stop when the best value improved by less than ``rtol`` (relative) over the last
+    ``window`` iterations (0: only scipy's own criteria). ``restarts``: after an abnormal
+    line-search stop (the exact gradient jumps where a frame's QP active set changes), L-BFGS is
+    restarted from its best point with an empty memory.
     """
     t0 = time.perf_counter()
     log: list[dict] = []
     x0 = np.clip(np.asarray(x0, float), *bounds)
     f0 = FG(x0)[0]
     scale = 1.0 / max(abs(f0), 1e-12)
+    best = [np.inf]
 
     def fun(x: np.ndarray) -> tuple[float, np.ndarray]:
         v, g = FG(x)
+        best[0] = min(best[0], v * scale)
         return v * scale, g * scale
+
+    def callback(intermediate_result) -> None:
+        log.append({"iter": len(log), "value": best[0] / scale, "x_sum": float(np.sum(intermediate_result.x))})
+        if rtol > 0 and len(log) > window and log[-1 - window]["value"] - log[-1]["value"] < rtol * log[-1]["value"]:
+            raise StopIteration  # scipy ends the run and returns its best point
 
     res, nfev, nit = None, 1, 0
     for _ in range(restarts + 1):  # a line-search failure at a kink: restart with a fresh memory
@@ -163,7 +174,7 @@ def lbfgs(
             method="L-BFGS-B",
             bounds=[bounds] * x0.size,
             options={"maxiter": max_iter - nit, "ftol": 1e-12, "gtol": gtol, "maxcor": 30},
-            callback=lambda xk: log.append({"iter": len(log), "x_sum": float(np.sum(xk))}),
+            callback=callback,
         )
         nfev, nit = nfev + int(res.nfev), nit + int(res.nit)
         if prev is not None and res.fun >= prev.fun * (1 - 1e-9):
@@ -171,6 +182,7 @@ def lbfgs(
             break
         if "ABNORMAL" not in str(res.message) or nit >= max_iter:
             break
-    return SolveResult(
-        res.x, float(res.fun / scale), nfev, nit, time.perf_counter() - t0, bool(res.success), str(res.message), log,
-    )
+    stalled = "StopIteration" in str(res.message)
+    reason = f"best value improved < {rtol:g} over {window} iterations" if stalled else str(res.message)
+    return SolveResult(res.x, float(res.fun / scale), nfev, nit, time.perf_counter() - t0, bool(res.success) or stalled,
+                       reason, log)

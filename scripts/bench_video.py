@@ -3,14 +3,24 @@
 Without ``--clip`` a 1080x1920 (portrait 1080p) H.264 clip is synthesised once into /tmp by
 upscaling the first frames of ``../shared/data/clips/moonboard_bluebird.mp4`` with PyAV.
 
+The frames reach the models as in the pose2d stage (``pipeline.pose2d.pose_frames``):
+decoded, converted to BGR and rotated upright ahead in a producer thread (``decode_budget``:
+with 2 threads, one decodes while the models run on the other on 1 onnxruntime thread), not
+copied when no rotation is needed.
+
 Printed: ``fps`` (frames per second through all four parts together), ``width``, ``height``,
-``frames``, ``threads``, ``stages_ms_per_frame`` (``decode``: decoding + rotation to upright
-BGR; ``pose2d``: tracking, i.e. landmark model every frame + detector when lost; ``mapping``:
-limb points onto the wall with each frame's homography (``pipeline.contacts.map_limbs``);
-``contacts``: ``detect_contacts`` on the whole clip, per frame; ``total``),
-``models_ms_per_call`` (detector and landmark model, median and minimum over frames, warm),
-``detected_rate``, ``redetections``, ``contact_sets`` and ``load_1min`` (``os.getloadavg``
-before the run: other processes share the cores).
+``frames``, ``threads``, ``stages_ms_per_frame`` (``decode``: time the main thread waits for
+the next decoded frame, i.e. the decoding that the overlap did not hide; ``pose2d``: tracking,
+i.e. crop + landmark model every frame + detector when lost; ``mapping``: limb points onto the
+wall with each frame's homography (``pipeline.contacts.map_limbs``); ``contacts``:
+``detect_contacts`` on the whole clip, per frame; ``total``; ``decode_producer``: the producer
+thread's own time per frame (decoding + conversion), which runs *at the same time* as pose2d,
+so the parts no longer add up to ``total`` when it is non-zero), ``budget`` (model threads,
+decode threads, prefetch depth), ``cpu_ms_per_frame`` (process CPU time, all
+threads: what the front end costs on shared cores), ``models_ms_per_call`` (detector and
+landmark model, median and minimum over frames, warm), ``detected_rate``, ``redetections``,
+``contact_sets`` and ``load_1min`` (``os.getloadavg`` before the run: other processes share
+the cores).
 
 The wall mapping is the MoonBoard fixture's (``fixtures/walls/moonboard_bluebird.yaml``) with its
 reference pixels scaled to the 1080p clip: a real homography per frame, as the wall stage writes.
@@ -25,7 +35,9 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import resource
 import time
+from collections.abc import Iterator
 from fractions import Fraction
 from pathlib import Path
 
@@ -35,10 +47,18 @@ import numpy as np
 
 from pipeline.config import load_yaml
 from pipeline.contacts import ContactsConfig, detect_contacts
-from pipeline.pose2d import Pose2dConfig, TrackState, detect_people, estimate_landmarks, load_models, track_step
+from pipeline.pose2d import (
+    Pose2dConfig,
+    TrackState,
+    decode_budget,
+    detect_people,
+    estimate_landmarks,
+    load_models,
+    track_step,
+)
 from pipeline.pose2d._geometry import roi_from_points
 from pipeline.pose2d._limbs import limb_points
-from pipeline.video import iter_frames, probe_video
+from pipeline.video import iter_frames, prefetch, probe_video
 from pipeline.wall import WallConfig, WallModel, fit_homography, hole_uv
 
 SOURCE = Path("../shared/data/clips/moonboard_bluebird.mp4")
@@ -98,12 +118,38 @@ def moonboard_wall(info, source_width: int = 360) -> WallModel:
                      np.zeros(n, int), np.asarray(info.timestamps_s, float), {})  # fmt: skip
 
 
+class _Timed:
+    """Wrap an iterator, adding up the wall time its ``next`` takes (in whichever thread runs it)."""
+
+    def __init__(self, items: Iterator) -> None:
+        self.items, self.seconds = items, 0.0
+
+    def __iter__(self) -> Iterator:
+        while True:
+            t0 = time.perf_counter()
+            item = next(self.items, None)
+            self.seconds += time.perf_counter() - t0
+            if item is None:
+                return
+            yield item
+
+
+def _cpu_s() -> float:
+    usage = resource.getrusage(resource.RUSAGE_SELF)
+    return usage.ru_utime + usage.ru_stime
+
+
 def front_end(models, info, cfg: Pose2dConfig, wall: WallModel) -> dict:
-    """One pass of decode + pose2d + mapping over the clip, then contacts, timing each part per frame."""
+    """One pass of decode + pose2d + mapping over the clip, then contacts, timing each part per frame.
+
+    The frames come as ``pose_frames`` makes them, with the producer's own time measured inside.
+    """
     state, decode, pose, mapping, hits, redet = TrackState(), 0.0, 0.0, 0.0, 0, 0
     times, limbs, xyz = [], [], []
-    frames = iter_frames(info)
-    t_start = time.perf_counter()
+    budget = decode_budget(cfg.threads)
+    producer = _Timed(iter_frames(info, threads=budget["decode_threads"], copy=False))
+    frames = prefetch(iter(producer), budget["prefetch"]) if budget["prefetch"] else iter(producer)
+    t_start, cpu_start = time.perf_counter(), _cpu_s()
     while True:
         t0 = time.perf_counter()
         item = next(frames, None)
@@ -121,17 +167,19 @@ def front_end(models, info, cfg: Pose2dConfig, wall: WallModel) -> dict:
     t4 = time.perf_counter()
     found = detect_contacts(np.array(times), np.array(xyz), np.array(limbs)[:, :, 2], ContactsConfig())
     contacts = time.perf_counter() - t4
-    total = t4 - t_start + contacts
-    n = info.frames
+    total, cpu = t4 - t_start + contacts, _cpu_s() - cpu_start
+    n, overlapped = info.frames, producer.seconds if budget["prefetch"] else 0.0
     return {
         "fps": n / total,
         "stages_ms_per_frame": {"decode": 1e3 * decode / n, "pose2d": 1e3 * pose / n, "mapping": 1e3 * mapping / n,
-                                "contacts": 1e3 * contacts / n, "total": 1e3 * total / n},
+                                "contacts": 1e3 * contacts / n, "total": 1e3 * total / n,
+                                "decode_producer": 1e3 * overlapped / n},
+        "budget": budget,
+        "cpu_ms_per_frame": 1e3 * cpu / n,
         "detected_rate": hits / n,
         "redetections": redet,
         "contact_sets": len(found.sets),
     }  # fmt: skip
-
 
 
 def main() -> None:
@@ -142,7 +190,7 @@ def main() -> None:
     args = ap.parse_args()
     clip = args.clip or synthesise_1080p(SOURCE, Path(f"/tmp/climbtime_bench_1080p_{args.frames}.mp4"), args.frames)
     info, cfg = probe_video(clip), Pose2dConfig(threads=args.threads)
-    models = load_models(cfg.threads)
+    models = load_models(decode_budget(cfg.threads)["model_threads"])
     result = {"clip": str(clip), "width": info.width, "height": info.height, "frames": info.frames}
     result |= {"threads": cfg.threads, "load_1min": os.getloadavg()[0]}
     result |= front_end(models, info, cfg, moonboard_wall(info))

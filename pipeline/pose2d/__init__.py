@@ -30,7 +30,15 @@ from pipeline.pose2d._models import (
     refine_from_heatmap,
 )
 from pipeline.pose2d._select import HipTrack, choose_climber, link_tracks, pick_candidate, track_score
-from pipeline.pose2d._stage import POSE2D_JSON, POSE2D_NPZ, pose_arrays, run_stage, track_clip
+from pipeline.pose2d._stage import (
+    POSE2D_JSON,
+    POSE2D_NPZ,
+    decode_budget,
+    pose_arrays,
+    pose_frames,
+    run_stage,
+    track_clip,
+)
 from pipeline.pose2d._track import FramePose, TrackState, initial_state, track_step
 
 __all__ = [
@@ -56,6 +64,7 @@ __all__ = [
     "apply_affine",
     "choose_climber",
     "contact_points",
+    "decode_budget",
     "decode_detections",
     "detect_people",
     "estimate_landmarks",
@@ -70,6 +79,7 @@ __all__ = [
     "one_euro_step",
     "pick_candidate",
     "pose_arrays",
+    "pose_frames",
     "refine_from_heatmap",
     "roi_from_box",
     "roi_from_points",

@@ -16,7 +16,13 @@ class Pose2dConfig(StrictModel):
     centre of pixel (0, 0) is at (0, 0), x to the right, y down.
     """
 
-    threads: int = Field(2, ge=1, le=64, description="onnxruntime intra-op threads per model.")
+    threads: int = Field(
+        2,
+        ge=1,
+        le=64,
+        description="CPU threads of the stage: with 2 or more, one decodes frames ahead while the "
+        "models run on the others (onnxruntime intra-op threads = threads - 1); 1: in turn.",
+    )
     detect_min_score: float = Field(
         0.5, gt=0.0, lt=1.0, description="Minimum detector score (sigmoid) for a person candidate."
     )

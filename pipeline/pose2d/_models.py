@@ -63,10 +63,15 @@ class LandmarkResult:
 
 
 def load_models(threads: int = 2, model_dir: Path = MODEL_DIR) -> PoseModels:
-    """Open both models on the CPU with ``threads`` intra-op threads each (no download, ever)."""
+    """Open both models on the CPU with ``threads`` intra-op threads each (no download, ever).
+
+    The intra-op threads do not spin while idle: on shared cores, spinning threads take the
+    time the decoder thread needs (measured in ``scripts/bench_video.py``).
+    """
     opts = ort.SessionOptions()
     opts.intra_op_num_threads, opts.inter_op_num_threads = threads, 1
     opts.execution_mode = ort.ExecutionMode.ORT_SEQUENTIAL
+    opts.add_session_config_entry("session.intra_op.allow_spinning", "0")
     sessions = {}
     for role, name in MODEL_FILES.items():
         path = model_dir / name

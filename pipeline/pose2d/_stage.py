@@ -40,24 +40,55 @@ from pipeline.pose2d._track import FramePose, initial_state, track_step
 from pipeline.progress import track
 from pipeline.video import VideoInfo, iter_frames, load_video
 
-__all__ = ["POSE2D_JSON", "POSE2D_NPZ", "pose_arrays", "run_stage", "track_clip"]
+__all__ = ["POSE2D_JSON", "POSE2D_NPZ", "decode_budget", "pose_arrays", "pose_frames", "run_stage", "track_clip"]
 
 POSE2D_NPZ = "pose2d.npz"
 POSE2D_JSON = "pose2d.json"
 
 
+# Frames decoded ahead of the models when decoding has its own thread.
+PREFETCH_FRAMES = 3
+
+
+def decode_budget(threads: int) -> dict[str, int]:
+    """How ``threads`` CPU threads are shared: ``model_threads`` (onnxruntime intra-op, on the
+    calling thread), ``decode_threads`` (FFmpeg codec threads) and ``prefetch`` (frames decoded
+    ahead in a producer thread; 0 = decoding and the models take turns on one thread).
+
+    With 2 or more threads one decodes while the others run the models.
+
+    >>> decode_budget(2)
+    {'model_threads': 1, 'decode_threads': 1, 'prefetch': 3}
+    """
+    if not isinstance(threads, int) or threads < 1:
+        raise ValueError(f'Parameter "threads" must be an int >= 1, got {threads!r}')
+    prefetch = PREFETCH_FRAMES if threads >= 2 else 0
+    return {"model_threads": max(1, threads - 1), "decode_threads": 1, "prefetch": prefetch}
+
+
+def pose_frames(info: VideoInfo, cfg: Pose2dConfig, stop: int | None = None) -> Iterator[tuple[int, float, np.ndarray]]:
+    """``(index, t_s, image)`` as the stage feeds them to the models: the frames of
+    ``iter_frames`` (same pixels), decoded, converted and rotated ahead in a producer thread
+    per :func:`decode_budget`, not copied when no rotation is needed."""
+    budget = decode_budget(cfg.threads)
+    return iter_frames(info, stop=stop, prefetch=budget["prefetch"], threads=budget["decode_threads"], copy=False)
+
+
 def _window(info: VideoInfo, cfg: Pose2dConfig) -> Iterator[tuple[float, np.ndarray]]:
     stop = max(1, int(np.searchsorted(np.asarray(info.timestamps_s), cfg.select_window_s, side="right")))
-    for index, t, image in iter_frames(info, stop=stop):
+    for index, t, image in pose_frames(info, cfg, stop):
         if index % cfg.select_stride == 0:
             yield t, image
 
 
 def track_clip(info: VideoInfo, cfg: Pose2dConfig, models: PoseModels | None = None) -> list[FramePose]:
-    """Choose the climber, then follow them through every frame of the clip (with a progress bar)."""
-    models = models or load_models(cfg.threads)
+    """Choose the climber, then follow them through every frame of the clip (with a progress bar).
+
+    Frames are decoded ahead in a producer thread while the models run (:func:`pose_frames`).
+    """
+    models = models or load_models(decode_budget(cfg.threads)["model_threads"])
     state = initial_state(models, _window(info, cfg), cfg)
-    frames = track(iter_frames(info), total=info.frames, description="pose2d")
+    frames = track(pose_frames(info, cfg), total=info.frames, description="pose2d")
     return [track_step(models, image, t, state, cfg) for _, t, image in frames]
 
 

@@ -2,7 +2,17 @@
 
 from pipeline.video._config import VideoConfig
 from pipeline.video._frames import iter_frames, read_frame
+from pipeline.video._prefetch import prefetch
 from pipeline.video._probe import VideoInfo, probe_video
 from pipeline.video._stage import load_video, run_stage
 
-__all__ = ["VideoConfig", "VideoInfo", "iter_frames", "load_video", "probe_video", "read_frame", "run_stage"]
+__all__ = [
+    "VideoConfig",
+    "VideoInfo",
+    "iter_frames",
+    "load_video",
+    "prefetch",
+    "probe_video",
+    "read_frame",
+    "run_stage",
+]

@@ -8,28 +8,68 @@ from pathlib import Path
 import av
 import numpy as np
 
+from pipeline.video._prefetch import prefetch as _prefetch
 from pipeline.video._probe import VideoInfo
 
 __all__ = ["iter_frames", "read_frame"]
 
 
-def iter_frames(info: VideoInfo, *, start: int = 0, stop: int | None = None) -> Iterator[tuple[int, float, np.ndarray]]:
-    """Yield ``(index, t_s, image)`` for frames ``start <= index < stop``.
-
-    ``image`` is (H, W, 3) uint8 BGR (OpenCV order), already rotated upright per
-    ``info.rotation_deg``; ``t_s`` is ``info.timestamps_s[index]``.
-    """
+def _decoded(info: VideoInfo, start: int, stop: int | None, threads: int) -> Iterator[tuple[int, av.VideoFrame]]:
+    """``(index, frame)`` for ``start <= index < stop``, decoded with ``threads`` codec threads (0: FFmpeg's choice)."""
     stop = info.frames if stop is None else min(stop, info.frames)
-    turns = info.rotation_deg // 90
     with av.open(info.source_path) as container:
         stream = container.streams.video[0]
         stream.thread_type = "AUTO"
+        stream.codec_context.thread_count = threads
         for index, frame in enumerate(container.decode(stream)):
             if index >= stop:
                 break
             if index >= start:
-                image = frame.to_ndarray(format="bgr24")
-                yield index, info.timestamps_s[index], np.ascontiguousarray(np.rot90(image, turns))
+                yield index, frame
+
+
+def _ahead(items: Iterator, prefetch: int) -> Iterator:
+    if not isinstance(prefetch, int) or prefetch < 0:
+        raise ValueError(f'Parameter "prefetch" must be an int >= 0, got {prefetch!r}')
+    return _prefetch(items, prefetch) if prefetch else items
+
+
+def _upright(
+    info: VideoInfo, items: Iterator[tuple[int, av.VideoFrame]], copy: bool
+) -> Iterator[tuple[int, float, np.ndarray]]:
+    turns = info.rotation_deg // 90
+    for index, frame in items:
+        image = np.rot90(frame.to_ndarray(format="bgr24"), turns)
+        yield index, info.timestamps_s[index], np.ascontiguousarray(image) if copy or turns else image
+
+
+def iter_frames(
+    info: VideoInfo,
+    *,
+    start: int = 0,
+    stop: int | None = None,
+    prefetch: int = 0,
+    threads: int = 0,
+    copy: bool = True,
+) -> Iterator[tuple[int, float, np.ndarray]]:
+    """Yield ``(index, t_s, image)`` for frames ``start <= index < stop``.
+
+    ``image`` is (H, W, 3) uint8 BGR (OpenCV order), already rotated upright per
+    ``info.rotation_deg``, C-contiguous; ``t_s`` is ``info.timestamps_s[index]``.
+
+    Parameters
+    ----------
+    prefetch : int
+        > 0: decode, convert and rotate in a producer thread, up to that many frames ahead of
+        the consumer (see :func:`~pipeline.video.prefetch`); the frames are the same.
+    threads : int
+        FFmpeg's codec thread count (0: its own choice, about one per core).
+    copy : bool
+        False: a frame that needs no rotation comes as swscale's own array, rows padded (a
+        strided view, same pixels), instead of a contiguous copy: enough for OpenCV, which
+        takes strided rows, and ~2 ms less per 1080p frame.
+    """
+    return _ahead(_upright(info, _decoded(info, start, stop, threads), copy), prefetch)
 
 
 def read_frame(info: VideoInfo, index: int) -> np.ndarray:

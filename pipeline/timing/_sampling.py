@@ -94,17 +94,20 @@ def torch_resample(x: torch.Tensor, n_id: int) -> tuple[torch.Tensor, torch.Tens
 
 
 def _not_a_knot_slopes(t: torch.Tensor, s: torch.Tensor) -> torch.Tensor:
-    """Knot slopes of the not-a-knot cubic spline through (t, s), shape (n,) (as scipy's CubicSpline)."""
-    n = t.numel()
+    """Knot slopes of the not-a-knot cubic spline through (t, s), shape (n,) (as scipy's CubicSpline).
+
+    The system is tridiagonal; it is assembled from its three diagonals (cheap to differentiate).
+    """
     h = t[1:] - t[:-1]
     delta = (s[1:] - s[:-1]) / h
-    A = t.new_zeros(n, n)
-    b = t.new_zeros(n)
-    k = torch.arange(1, n - 1)
-    A[k, k - 1], A[k, k], A[k, k + 1] = h[1:], 2 * (h[:-1] + h[1:]), h[:-1]
-    b[1:-1] = 3 * (h[1:] * delta[:-1] + h[:-1] * delta[1:])
-    A[0, 0], A[0, 1] = h[1], h[0] + h[1]
-    b[0] = ((h[0] + 2 * (h[0] + h[1])) * h[1] * delta[0] + h[0] ** 2 * delta[1]) / (h[0] + h[1])
-    A[-1, -2], A[-1, -1] = h[-1] + h[-2], h[-2]
-    b[-1] = (h[-1] ** 2 * delta[-2] + (2 * (h[-2] + h[-1]) + h[-1]) * h[-2] * delta[-1]) / (h[-2] + h[-1])
+    h0, h1, hl, hm = h[:1], h[1:2], h[-1:], h[-2:-1]
+    diag = torch.cat([h1, 2 * (h[:-1] + h[1:]), hm])
+    upper = torch.cat([h0 + h1, h[:-1]])
+    lower = torch.cat([h[1:], hl + hm])
+    A = torch.diag(diag) + torch.diag(upper, 1) + torch.diag(lower, -1)
+    b = torch.cat([
+        ((h0 + 2 * (h0 + h1)) * h1 * delta[:1] + h0**2 * delta[1:2]) / (h0 + h1),
+        3 * (h[1:] * delta[:-1] + h[:-1] * delta[1:]),
+        (hl**2 * delta[-2:-1] + (2 * (hm + hl) + hl) * hm * delta[-1:]) / (hm + hl),
+    ])
     return torch.linalg.solve(A, b)

@@ -126,17 +126,35 @@ def refine_from_heatmap(xy: np.ndarray, heatmap: np.ndarray, *, kernel: int = 7,
     h, w, _ = heatmap.shape
     out, off = np.array(xy, float), (kernel - 1) // 2
     cells = (out / LANDMARK_SIDE * [w, h]).astype(int)
-    for k, (c, r) in enumerate(cells):
-        if not (0 <= c < w and 0 <= r < h):
-            continue
-        r0, c0 = max(0, r - off), max(0, c - off)
-        win = _sigmoid(heatmap[r0 : r + off + 1, c0 : c + off + 1, k])
+    c, r = cells[:, 0], cells[:, 1]
+    inner = (c >= off) & (c < w - off) & (r >= off) & (r < h - off)
+    _refine_inner(out, heatmap, np.flatnonzero(inner), cells, off, min_conf)
+    for k in np.flatnonzero(~inner & (c >= 0) & (c < w) & (r >= 0) & (r < h)):  # windows cut by the edge
+        r0, c0 = max(0, r[k] - off), max(0, c[k] - off)
+        win = _sigmoid(heatmap[r0 : r[k] + off + 1, c0 : c[k] + off + 1, k])
         if win.max() >= min_conf:
-            total = win.sum()
-            col = (win.sum(0) * np.arange(c0, c0 + win.shape[1])).sum() / total
-            row = (win.sum(1) * np.arange(r0, r0 + win.shape[0])).sum() / total
-            out[k] = [col / w * LANDMARK_SIDE, row / h * LANDMARK_SIDE]
+            cols, rows = np.arange(c0, c0 + win.shape[1]), np.arange(r0, r0 + win.shape[0])
+            _set_mean(out, [k], win[None], cols[None], rows[None], w, h)
     return out
+
+
+def _refine_inner(
+    out: np.ndarray, heatmap: np.ndarray, ks: np.ndarray, cells: np.ndarray, off: int, min_conf: float
+) -> None:
+    """:func:`refine_from_heatmap` for the landmarks ``ks`` whose window lies inside the map, all at once."""
+    span = np.arange(-off, off + 1)
+    cols, rows = cells[ks, 0][:, None] + span, cells[ks, 1][:, None] + span
+    win = _sigmoid(heatmap[rows[:, :, None], cols[:, None, :], ks[:, None, None]])  # (K, kernel, kernel)
+    keep = win.reshape(len(ks), win.shape[1] * win.shape[2]).max(axis=1, initial=-np.inf) >= min_conf
+    _set_mean(out, ks[keep], win[keep], cols[keep], rows[keep], heatmap.shape[1], heatmap.shape[0])
+
+
+def _set_mean(out: np.ndarray, ks, win: np.ndarray, cols: np.ndarray, rows: np.ndarray, w: int, h: int) -> None:
+    """``out[ks]`` = weighted mean cell of windows ``win`` (K, nr, nc) at ``rows`` (K, nr), ``cols`` (K, nc)."""
+    total = win.reshape(len(win), win.shape[1] * win.shape[2]).sum(axis=1)  # same order as win[k].sum()
+    col = (win.sum(axis=1) * cols).sum(axis=1) / total
+    row = (win.sum(axis=2) * rows).sum(axis=1) / total
+    out[ks] = np.column_stack([col / w * LANDMARK_SIDE, row / h * LANDMARK_SIDE])
 
 
 def estimate_landmarks(models: PoseModels, image: np.ndarray, roi: Roi, *, refine: bool = True) -> LandmarkResult:

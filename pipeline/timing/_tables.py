@@ -72,8 +72,10 @@ class TableSplines:
         self.cols = np.flatnonzero((flat != 0).any(0) & ~lower)
         mirror = np.arange(nv * nv).reshape(nv, nv).T.ravel()  # column of M[j, i] for column of M[i, j]
         upper_off = self.cols[(self.cols < nv * nv) & (self.cols != mirror[np.minimum(self.cols, nv * nv - 1)])]
-        self.mirror_src = np.searchsorted(self.cols, upper_off)
-        self.mirror_dst = mirror[upper_off]
+        # dense column j of the output = interpolated column take[j] (the last one is all zeros)
+        self.take = np.full(self.width, self.cols.size)
+        self.take[self.cols] = np.arange(self.cols.size)
+        self.take[mirror[upper_off]] = np.searchsorted(self.cols, upper_off)
         c = CubicSpline(tables.s, flat[:, self.cols], axis=0).c  # (4, n_f - 1, nnz)
         self.grid = np.asarray(tables.s, float)
         self.c = np.ascontiguousarray(c.transpose(1, 0, 2))
@@ -85,10 +87,8 @@ class TableSplines:
         U = np.zeros((s.size, 2, 4))
         U[:, 0] = np.stack([u**3, u**2, u, np.ones_like(u)], 1)
         U[:, 1, :3] = np.stack([3.0 * u**2, 2.0 * u, np.ones_like(u)], 1)
-        vd = U @ self.c[i]  # (N, 2, nnz): values and derivatives
-        full = np.zeros((s.size, 2, self.width))
-        full[:, :, self.cols] = vd
-        full[:, :, self.mirror_dst] = vd[:, :, self.mirror_src]
+        vd = np.concatenate([U @ self.c[i], np.zeros((s.size, 2, 1))], 2)  # values and derivatives
+        full = np.take(vd, self.take, axis=2)
         return self._split(full[:, 0]), self._split(full[:, 1])
 
     def _split(self, flat: np.ndarray) -> dict[str, np.ndarray]:

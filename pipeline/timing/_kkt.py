@@ -50,26 +50,34 @@ def kkt_solve(h: np.ndarray, J: np.ndarray, w_f: np.ndarray, w_tau: np.ndarray, 
     """Frame QPs on their active facets: ``(K, f, lam, mu)``.
 
     min_f (h_t - J_t^T f)^T W_tau (h_t - J_t^T f) + f^T diag(w_f) f  s.t.  J_r^T f = h_r,
-    G_j f = 0 on the active facets. K (N, n, n) is the (symmetric) KKT matrix, kept for the adjoint.
+    G_j f = 0 on the active facets. K (N, n, n) is the (symmetric) KKT matrix, kept for the adjoint
+    (n = 3 n_c + n_root + the largest number of active facets); mu (N, m) the facets' multipliers.
     """
     n, nf, _ = J.shape
     m = G.shape[1]
+    # only the active rows enter the system: each frame's active facets first, padded to the
+    # largest count with rows mu_j = 0 (a 34x34 system becomes ~22x22 on typical frames)
+    order = np.argsort(~active, axis=1, kind="stable")[:, : int(active.sum(1).max(initial=0))]
+    valid = np.take_along_axis(active, order, 1)
+    p = order.shape[1]
     Jr, Jt = J[:, :, :n_root], J[:, :, n_root:]
-    K = np.zeros((n, nf + n_root + m, nf + n_root + m))
+    K = np.zeros((n, nf + n_root + p, nf + n_root + p))
     K[:, :nf, :nf] = (Jt * w_tau) @ Jt.transpose(0, 2, 1)
     K[:, np.arange(nf), np.arange(nf)] += w_f
     K[:, :nf, nf : nf + n_root] = Jr
     K[:, nf : nf + n_root, :nf] = Jr.transpose(0, 2, 1)
-    Ga = G * active[:, :, None]
+    Ga = np.take_along_axis(G, order[:, :, None], 1) * valid[:, :, None]
     K[:, :nf, nf + n_root :] = Ga.transpose(0, 2, 1)
     K[:, nf + n_root :, :nf] = Ga
-    idx = nf + n_root + np.arange(m)
-    K[:, idx, idx] = ~active
-    rhs = np.zeros((n, nf + n_root + m))
+    idx = nf + n_root + np.arange(p)
+    K[:, idx, idx] = ~valid
+    rhs = np.zeros((n, nf + n_root + p))
     rhs[:, :nf] = (Jt @ (w_tau * h[:, n_root:])[:, :, None])[:, :, 0]
     rhs[:, nf : nf + n_root] = h[:, :n_root]
     sol = np.linalg.solve(K, rhs[:, :, None])[:, :, 0]
-    return K, sol[:, :nf], sol[:, nf : nf + n_root], sol[:, nf + n_root :]
+    mu = np.zeros((n, m))
+    np.put_along_axis(mu, order, np.where(valid, sol[:, nf + n_root :], 0.0), 1)
+    return K, sol[:, :nf], sol[:, nf : nf + n_root], mu
 
 
 def optimality_violated(G: np.ndarray, active: np.ndarray, replaced: np.ndarray, f: np.ndarray,
@@ -152,7 +160,9 @@ class ActiveSetQP:
                 active[bad] = self.resolve(h[bad], J[bad], w_f[bad], G[bad])
                 self.n_resolved += int(bad.sum())
             sub = self._solve(h[bad], J[bad], w_f[bad], G[bad], active[bad])
-            for full, part in zip(out, sub, strict=True):
+            size = max(out[0].shape[1], sub[0].shape[1])
+            out = (_pad_kkt(out[0], size), *out[1:])
+            for full, part in zip(out, (_pad_kkt(sub[0], size), *sub[1:]), strict=True):
                 full[bad] = part
         self.active = active
         return out[:-1]
@@ -170,3 +180,14 @@ class ActiveSetQP:
         K, f, lam, mu = kkt_solve(h, J, w_f, self.w_tau, G2, act2, self.n_root)
         bad = optimality_violated(G, active, act2 & (G2 != G).any(-1), f, mu, self.rays)
         return K, f, lam, mu, bad
+
+
+def _pad_kkt(K: np.ndarray, size: int) -> np.ndarray:
+    """K (N, n, n) embedded in (N, size, size) with an identity block: extra unknowns stay 0."""
+    n = K.shape[1]
+    if n == size:
+        return K
+    out = np.zeros((K.shape[0], size, size))
+    out[:, :n, :n] = K
+    out[:, np.arange(n, size), np.arange(n, size)] = 1.0
+    return out

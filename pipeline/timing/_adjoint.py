@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from pipeline.timing._cost import K1, K2
+from pipeline.timing._kkt import solve_kkt
 from pipeline.timing._tables import TableSplines
 
 __all__ = ["FrameState", "cost_backward", "cost_forward"]
@@ -89,8 +90,8 @@ def cost_backward(st: FrameState, holds: np.ndarray, w_tau: np.ndarray, n_root: 
     air3 = np.repeat(1.0 - st.alpha, 3, axis=1)
     g_f = 2.0 * st.tf * dt * air3 * 2.0 * st.f - _mv(Jt, g_tau)
     g_alpha = -(2.0 * st.tf * dt * st.f**2).reshape(st.f.shape[0], -1, 3).sum(-1)
-    y = np.linalg.solve(st.K, np.concatenate([g_f, np.zeros((g_f.shape[0], st.K.shape[1] - n_f))], 1)[:, :, None])
-    y_f, y_l = y[:, :n_f, 0], y[:, n_f : n_f + n_root, 0]
+    y = solve_kkt(st.K, np.concatenate([g_f, np.zeros((g_f.shape[0], st.K.shape[1] - n_f))], 1))
+    y_f, y_l = y[:, :n_f], y[:, n_f : n_f + n_root]
     wy = w_tau * _mtv(Jt, y_f)
     g_h = np.concatenate([y_l, g_tau + wy], 1)
     # d/ds through J (rhs J_t W h_t, H = J_t W J_t^T + diag w_f, the J_r blocks and tau = h_t - J_t^T f),

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["ActiveSetQP", "cone_rays", "independent_active_rows", "kkt_solve", "optimality_violated"]
+__all__ = ["ActiveSetQP", "cone_rays", "independent_active_rows", "kkt_solve", "optimality_violated", "solve_kkt"]
 
 
 def independent_active_rows(G: np.ndarray, active: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -74,10 +74,26 @@ def kkt_solve(h: np.ndarray, J: np.ndarray, w_f: np.ndarray, w_tau: np.ndarray, 
     rhs = np.zeros((n, nf + n_root + p))
     rhs[:, :nf] = (Jt @ (w_tau * h[:, n_root:])[:, :, None])[:, :, 0]
     rhs[:, nf : nf + n_root] = h[:, :n_root]
-    sol = np.linalg.solve(K, rhs[:, :, None])[:, :, 0]
+    sol = solve_kkt(K, rhs)
     mu = np.zeros((n, m))
     np.put_along_axis(mu, order, np.where(valid, sol[:, nf + n_root :], 0.0), 1)
     return K, sol[:, :nf], sol[:, nf : nf + n_root], mu
+
+
+def solve_kkt(K: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    """Batched K x = rhs, (N, n, n) and (N, n); a frame whose K is singular (dependent active rows
+    from an active-set guess) gets the least-squares solution instead of failing the batch."""
+    try:
+        return np.linalg.solve(K, rhs[:, :, None])[:, :, 0]
+    except np.linalg.LinAlgError:
+        return np.stack([_solve_one(k, r) for k, r in zip(K, rhs, strict=True)])
+
+
+def _solve_one(K: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    try:
+        return np.linalg.solve(K, rhs)
+    except np.linalg.LinAlgError:
+        return np.linalg.lstsq(K, rhs, rcond=None)[0]
 
 
 def optimality_violated(G: np.ndarray, active: np.ndarray, replaced: np.ndarray, f: np.ndarray,

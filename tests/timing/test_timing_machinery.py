@@ -175,3 +175,11 @@ def test_drift_regulariser_only_when_frames_are_few(toy_physics):
     assert few.cost(x) > few.breakdown(x).total
     v, g = few.value_and_grad(x)
     assert v > few.fast_breakdown(x).total and g.shape == (12,)
+
+
+def test_solve_kkt_survives_a_singular_frame():
+    from pipeline.timing._kkt import solve_kkt
+
+    K = np.stack([np.eye(3) * 2.0, np.diag([1.0, 1.0, 0.0])])  # frame 1: a dependent (zero) row
+    x = solve_kkt(K, np.ones((2, 3)))
+    assert np.allclose(x[0], 0.5) and np.allclose(x[1], [1.0, 1.0, 0.0])

@@ -18,12 +18,17 @@ thread's own time per frame (decoding + conversion), which runs *at the same tim
 so the parts no longer add up to ``total`` when it is non-zero), ``budget`` (model threads,
 decode threads, prefetch depth), ``cpu_ms_per_frame`` (process CPU time, all
 threads: what the front end costs on shared cores), ``models_ms_per_call`` (detector and
-landmark model, median and minimum over frames, warm), ``detected_rate``, ``redetections``,
-``contact_sets`` and ``load_1min`` (``os.getloadavg`` before the run: other processes share
-the cores).
+landmark model on the budget's model threads, median and minimum over frames, warm),
+``detected_rate``, ``redetections``, ``contact_sets`` and ``load_1min`` (``os.getloadavg``
+before the run: other processes share the cores).
 
 The wall mapping is the MoonBoard fixture's (``fixtures/walls/moonboard_bluebird.yaml``) with its
 reference pixels scaled to the 1080p clip: a real homography per frame, as the wall stage writes.
+
+Before commit acf9e52 the front end decoded on the calling thread (``decode`` was the whole
+decoding + conversion + copy) and ran the models on 2 spinning onnxruntime threads; to measure
+it, run this script from ``git archive c58a9ca pipeline scripts fixtures/walls`` unpacked
+elsewhere, with ``PYTHONPATH`` set to that folder.
 
 Usage::
 

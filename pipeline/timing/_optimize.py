@@ -18,6 +18,8 @@ from pipeline.timing._solvers import SolveResult, adaptive_gradient_descent, lbf
 
 __all__ = ["TimingResult", "best_scaling", "optimize_timing", "solve_window"]
 
+_COARSE_RTOL_FACTOR = 10.0
+
 
 @dataclass
 class TimingResult:
@@ -78,8 +80,9 @@ def _coarse_start(problem: TimingProblem, x0: np.ndarray, k: int, config: Timing
                            s_range=(problem.s0, problem.s1), drift_weight=0.0)
     bounds = (config.x_min_s * k, config.x_max_s * k)
     xc = best_scaling(lambda x: coarse.value_and_grad(x)[0], x0.reshape(-1, k).sum(1), bounds)
+    # only a starting point: a looser stop (the fine level refines it anyway)
     res = lbfgs(coarse.value_and_grad, xc, bounds=bounds, max_iter=config.max_iter, gtol=config.gtol,
-                rtol=config.rtol)
+                rtol=_COARSE_RTOL_FACTOR * config.rtol)
     return np.repeat(res.x / k, k)
 
 

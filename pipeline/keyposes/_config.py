@@ -17,6 +17,8 @@ class KeyposesConfig(StrictModel):
     w_contact: float = Field(10.0, gt=0.0, description="IK weight of the contact residuals, 1/m.")
     w_com: float = Field(1.0, ge=0.0, description="IK weight of the CoM target, 1/m.")
     w_posture: float = Field(0.1, ge=0.0, description="IK weight of the distance to the default pose, 1/rad.")
+    w_root: float = Field(0.3, ge=0.0, description="IK weight of the root (pelvis) orientation's distance to the "
+                          "default pose's, 1/rad (0: free, as in the thesis; the pelvis then turned up to 1.3 rad).")
     w_wall: float = Field(10.0, ge=0.0, description="IK weight of the wall clearance penalty, 1/m.")
     wall_clearance_m: float = Field(0.03, ge=0.0, description="Minimum z of knees, elbows, head and free limbs, m.")
     max_iter: int = Field(200, ge=1, description="Levenberg-Marquardt iterations per keypose.")

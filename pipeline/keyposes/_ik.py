@@ -31,7 +31,8 @@ class IKTask:
     dof_mask : ndarray of bool, shape (nv,) or None
         Velocity dofs allowed to move (None: all).
     weights : dict
-        ``contact, com, posture, wall`` weights and ``clearance`` (m).
+        ``contact, com, posture, wall`` weights, ``clearance`` (m) and optionally ``root``, the
+        weight of the root orientation's distance to ``q_ref`` (default 0: free).
     """
 
     targets: np.ndarray
@@ -103,9 +104,10 @@ def _residuals(body: BodyModel, data: pin.Data, q: np.ndarray, task: IKTask):
         rows.append(w["com"] * (pin.centerOfMass(model, data, q) - task.com))
         jacs.append(w["com"] * pin.jacobianCenterOfMass(model, data, q))
     post = pin.difference(model, task.q_ref, q)
-    post[:6] = 0.0
-    rows.append(w["posture"] * post)
-    jacs.append(w["posture"] * np.diag((np.arange(body.nv) >= 6).astype(float)))
+    scale = np.full(body.nv, w["posture"])
+    scale[:3], scale[3:6] = 0.0, w.get("root", 0.0)  # root position free, orientation by its own weight
+    rows.append(scale * post)
+    jacs.append(np.diag(scale))
     r, J = np.concatenate([np.atleast_1d(x) for x in rows]), np.vstack([np.atleast_2d(j) for j in jacs])
     if task.dof_mask is not None:
         J = J * task.dof_mask[None, :]

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import pinocchio as pin
 import pytest
 
 from pipeline.body import ClimberConfig, body_data, build_body_model, check_limits, contact_points, default_pose
@@ -71,3 +72,16 @@ def test_solve_ik_masked_dofs_do_not_move(body):
     for j in ("r_shoulder", "r_elbow"):
         allowed[body.idx_q[j]] = True
     assert not moved[~allowed].any()
+
+
+def test_root_orientation_weight_keeps_the_pelvis_facing_the_wall(body):
+    route = load_route(ROUTES / "vertical_44.yaml")
+    sub = Route.model_validate({**route.model_dump(), "contact_sets": route.model_dump()["contact_sets"][:8]})
+    q_def = default_pose(body)
+
+    def worst_turn(w_root: float) -> float:
+        kp = solve_keyposes(sub, body, KeyposesConfig(w_root=w_root))
+        assert kp.success.all()
+        return max(np.linalg.norm(pin.difference(body.model, q_def, q)[3:6]) for q in kp.q)
+
+    assert worst_turn(0.3) < 0.5 < worst_turn(0.0)  # free: the pelvis turns ~1.2 rad to reach (sets 5-8)

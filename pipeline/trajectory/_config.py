@@ -23,7 +23,8 @@ class TrajectoryConfig(StrictModel):
     w_key: float = Field(10.0, ge=0.0, description="Limb IK: posture weight at the keyposes (q(s) passes "
                          "through them), 1/rad.")
     w_smooth: float = Field(30.0, ge=0.0, description="Limb IK: weight of the second difference of the limb "
-                            "correction across samples (smoothness of q(s)), 1/rad.")
+                            "correction across samples (smoothness of q(s)) at 16 samples per move, 1/rad; scaled by "
+                            "(samples_per_interval / 16)^2 so the continuous problem stays the same.")
     observed_fps: float = Field(
         30.0, gt=0.0, le=240.0, description="Rate of the observed motion (path retimed with the video's contact "
         "times) written for the dynamics stage, frames/s."

@@ -102,9 +102,10 @@ def refine_moves(
     for i in range(len(out) - 1):
         a, b = out[i], out[i + 1]
         release, landing = _move_times(t, path, a, b, margin_s, min_move_m, max_rms, order, whole)
-        if release is not None and -max_adjust_s <= release - a.t_end <= max_shift_s:
+        # a re-timed end never crosses its interval's other end (short contacts between two moves)
+        if release is not None and -max_adjust_s <= release - a.t_end <= max_shift_s and release >= a.t_start:
             out[i] = replace(a, t_end=release, last=max(a.first, int(np.searchsorted(t, release, "right")) - 1))
-        if landing is not None and -max_shift_s <= landing - b.t_start <= max_adjust_s:
+        if landing is not None and -max_shift_s <= landing - b.t_start <= max_adjust_s and landing <= b.t_end:
             out[i + 1] = replace(b, t_start=landing, first=min(b.last, int(np.searchsorted(t, landing))))
     return out
 

@@ -47,6 +47,14 @@ def test_refine_moves_times_release_and_landing():
     assert kept == late  # a fit that moves a time too far is not trusted
 
 
+def test_refine_moves_never_inverts_a_short_contact():
+    """A contact seen on one frame before the fitted landing (the gym clip had one) keeps t_start <= t_end."""
+    t, path = _move()
+    late = [_iv(2, t, 0, 36, [0, 1, 0]), _iv(2, t, 44, 44, [0.4, 1.3, 0])]  # landing fit ~1.6 s > 1.47 s
+    out = refine_moves(t, path, late, margin_s=0.3, min_move_m=0.05, max_rms=0.1, max_shift_s=0.1, max_adjust_s=0.3)
+    assert all(iv.t_start <= iv.t_end and iv.first <= iv.last for iv in out)
+
+
 def test_refine_moves_leaves_short_moves_and_bad_fits():
     t, path = _move()
     late = [_iv(2, t, 0, 36, [0, 1, 0]), _iv(2, t, 44, 89, [0.4, 1.3, 0])]

@@ -40,6 +40,7 @@ LIMB_JOINTS = (
 #: Frames of each limb kept off the wall besides its contact point.
 _LIMB_FRAMES = (("r_knee", "r_ankle"), ("l_knee", "l_ankle"), ("r_elbow",), ("l_elbow",))
 _LWA = pin.LOCAL_WORLD_ALIGNED
+_MAX_STEP = 0.6  # rad per sample and LM iteration: no jump of a sample into another IK branch
 
 
 @dataclass(frozen=True)
@@ -142,7 +143,7 @@ def _lm(body, data, q, q_spline, targets, weights: LimbWeights, w_post: np.ndarr
             break
         trial = q.copy()
         for st in active:
-            _apply(body, trial, st.limb, _step(lin[st.limb.index], weights, w_post, st.lam))
+            _apply(body, trial, st.limb, _clip(_step(lin[st.limb.index], weights, w_post, st.lam)))
         new = _linearise(body, data, trial, q_spline, limbs, targets, weights)
         for st in active:
             i = st.limb.index
@@ -164,6 +165,12 @@ class _LimbState:
 
 def _qcols(body: BodyModel, limb: _Limb) -> np.ndarray:
     return np.concatenate([np.arange(body.idx_q[j].start, body.idx_q[j].stop) for j in LIMB_JOINTS[limb.index]])
+
+
+def _clip(step: np.ndarray, max_norm: float = _MAX_STEP) -> np.ndarray:
+    """Steps (N, nv_l) shortened per sample to at most ``max_norm`` rad (a trust region per sample)."""
+    norm = np.linalg.norm(step, axis=1, keepdims=True)
+    return step * np.minimum(1.0, max_norm / np.maximum(norm, 1e-12))
 
 
 def _apply(body: BodyModel, q: np.ndarray, limb: _Limb, step: np.ndarray) -> None:

@@ -85,3 +85,12 @@ def test_fit_limbs_rejects_mismatched_shapes(setup):
     body, data, _, _, q0, targets = setup
     with pytest.raises(InputError, match=r"targets .* must be"):
         fit_limbs(body, data, q0, targets[:-1], LimbWeights())
+
+
+def test_steps_are_clipped_per_sample_keeping_their_direction():
+    from pipeline.trajectory._limbfit import _clip
+
+    step = np.array([[3.0, 4.0], [0.03, 0.04], [0.0, 0.0]])
+    out = _clip(step, 0.5)
+    assert np.allclose(np.linalg.norm(out, axis=1), [0.5, 0.05, 0.0])
+    assert np.allclose(out[0], [0.3, 0.4]) and np.allclose(out[1], step[1])

@@ -7,6 +7,7 @@ Files written: ``index.html`` (opens from disk), ``assets/`` (plots, ``overlay.m
 
 from __future__ import annotations
 
+import json
 from collections.abc import Mapping
 from pathlib import Path
 
@@ -21,6 +22,7 @@ from pipeline.report._build import Motion, ReportData, build_report
 from pipeline.report._config import ReportConfig
 from pipeline.report._layers import clip_layers, replay_layer, wall_image
 from pipeline.report._moves import ObservedSets
+from pipeline.report._notes import plausibility_notes
 from pipeline.report._optimal import move_energy, optimal_motion
 from pipeline.route import Route
 from pipeline.timing import load_timing
@@ -54,7 +56,8 @@ def run_stage(config: ReportConfig, dynamics: DynamicsConfig, climber: ClimberCo
         holds={h.id: np.asarray(h.position) for h in route.holds}, optimal_key_times=key_times,
         energy_optimal=move_energy(optimal.t, optimal.torques, key_times), body=body, optimal=optimal,
         observed_motion=seen, energy_observed=move_energy(seen.t, seen.torques, observed.t_start),
-        notes=_notes(inputs), **_video_parts(inputs, observed, holds, seen, optimal, body, config),
+        notes=_notes(inputs, float(key_times[-1]), float(observed.t_start[-1] - observed.t_start[0])),
+        **_video_parts(inputs, observed, holds, seen, optimal, body, config),
     )
     build_report(out, data, config)
 
@@ -77,9 +80,10 @@ def _video_parts(inputs, observed, holds, seen, optimal, body, config: ReportCon
             "wall_image": wall_image(read_frame(video, k), wall, k, holds)}
 
 
-def _notes(inputs) -> tuple[str, ...]:
+def _notes(inputs, optimal_s: float, observed_s: float) -> tuple[str, ...]:
     notes = []
     if load_contacts(inputs["contacts"]).approximate:
         notes.append("The wall mapping is approximate (no references: fronto-parallel plane scaled by the "
                      "climber's height): positions and forces carry its scale error.")
-    return tuple(notes)
+    reach = json.loads(inputs["trajectory"].file("trajectory.json").read_text())["max_contact_distance_m"]
+    return tuple(notes) + plausibility_notes(float(reach), optimal_s, observed_s)

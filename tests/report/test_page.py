@@ -99,3 +99,12 @@ def test_page_loads_in_headless_chromium(report, tmp_path):
     assert "<table id=\"moves\">" in dom and dom.count("<tr") == 3
     assert "timing.png" in dom
     assert shot.is_file() and shot.stat().st_size > 10_000
+
+
+def test_plausibility_notes_flag_reach_and_slow_optimum():
+    from pipeline.report._notes import plausibility_notes
+
+    assert plausibility_notes(0.01, 5.0, 10.0) == ()
+    reach, slow = plausibility_notes(0.9, 48.3, 11.1)
+    assert "90 cm" in reach and "48.3 s" in slow and "11.1 s" in slow
+    assert len(plausibility_notes(0.01, 12.0, 10.0)) == 1

@@ -1,0 +1,30 @@
+"""Plain-language cautions printed at the top of the report when its numbers should not be trusted."""
+
+from __future__ import annotations
+
+__all__ = ["plausibility_notes"]
+
+#: Keypose contact points farther than this from their hold make the optimal timing unreliable, m.
+REACH_TOLERANCE_M = 0.05
+
+
+def plausibility_notes(max_contact_distance_m: float, optimal_s: float, observed_s: float) -> tuple[str, ...]:
+    """Cautions about the optimal timing (empty when nothing is suspicious).
+
+    Parameters
+    ----------
+    max_contact_distance_m : float
+        Largest distance of a limb from its hold along the planned path (trajectory stage), m.
+    optimal_s, observed_s : float
+        Total optimal and observed time of the same moves, s.
+    """
+    notes = []
+    if max_contact_distance_m > REACH_TOLERANCE_M:
+        notes.append(f"Some holds are out of the body model's reach in the planned poses (a limb stays up to "
+                     f"{100 * max_contact_distance_m:.0f} cm from its hold): the optimal timing of those moves "
+                     "is not reliable. Check the wall scale and the climber's height.")
+    if optimal_s > observed_s:
+        notes.append(f"The optimal timing ({optimal_s:.1f} s) is slower than the observed climb ({observed_s:.1f} s), "
+                     "the opposite of what least effort predicts for a real ascent: treat the optimum with caution "
+                     "(contact sets, reach or wall scale are likely off).")
+    return tuple(notes)

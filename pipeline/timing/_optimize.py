@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import torch
@@ -66,11 +66,25 @@ def solve_window(problem: TimingProblem, x0: np.ndarray, config: TimingConfig) -
         return adaptive_gradient_descent(problem.cost, x0, fd_step=config.fd_step, stop_step=config.stop_step,
                                          bounds=bounds, max_evals=config.max_evals)
     k = config.subkeys_per_interval
+    fast = lambda x: problem.value_and_grad(x)[0]  # noqa: E731
+    starts = [best_scaling(fast, x0, bounds)]  # the uniform timing at its best overall speed
     if config.multilevel and k > 1 and problem.n_x // k >= 3:
-        x0 = _coarse_start(problem, x0, k, config)
-    x0 = best_scaling(lambda x: problem.value_and_grad(x)[0], x0, bounds)
-    return lbfgs(problem.value_and_grad, x0, bounds=bounds, max_iter=config.max_iter, gtol=config.gtol,
-                 rtol=config.rtol)
+        starts.append(best_scaling(fast, _coarse_start(problem, x0, k, config), bounds))
+    res = lbfgs(problem.value_and_grad, starts[-1], bounds=bounds, max_iter=config.max_iter, gtol=config.gtol,
+                rtol=config.rtol)
+    return _no_worse_than_starts(problem, res, starts)
+
+
+def _no_worse_than_starts(problem: TimingProblem, res: SolveResult, starts: list[np.ndarray]) -> SolveResult:
+    """The fast cost is a model of the faithful one: where they disagree (e.g. frames whose QP is
+    infeasible, which only the faithful cost sees), its optimum can be worse than where it started.
+    The result is then the start with the lowest faithful cost, and ``reason`` says so."""
+    costs = [problem.cost(x) for x in (res.x, *starts)]
+    best = int(np.argmin(costs))
+    if best == 0:
+        return res
+    return replace(res, x=starts[best - 1], value=costs[best], success=False,
+                   reason=f"{res.reason}; kept start {best} (faithful cost {costs[best]:.4g} < {costs[0]:.4g})")
 
 
 def _coarse_start(problem: TimingProblem, x0: np.ndarray, k: int, config: TimingConfig) -> np.ndarray:

@@ -183,3 +183,17 @@ def test_solve_kkt_survives_a_singular_frame():
     K = np.stack([np.eye(3) * 2.0, np.diag([1.0, 1.0, 0.0])])  # frame 1: a dependent (zero) row
     x = solve_kkt(K, np.ones((2, 3)))
     assert np.allclose(x[0], 0.5) and np.allclose(x[1], [1.0, 1.0, 0.0])
+
+
+def test_solution_worse_than_its_start_on_the_faithful_cost_is_replaced():
+    from types import SimpleNamespace
+
+    from pipeline.timing._optimize import _no_worse_than_starts
+    from pipeline.timing._solvers import SolveResult
+
+    faithful = SimpleNamespace(cost=lambda x: float(np.sum((x - 0.3) ** 2)))
+    bad = SolveResult(np.full(4, 2.0), 0.0, 10, 5, 0.1, True, "converged")
+    out = _no_worse_than_starts(faithful, bad, [np.full(4, 0.1), np.full(4, 0.25)])
+    assert np.allclose(out.x, 0.25) and not out.success and "kept start 2" in out.reason
+    good = SolveResult(np.full(4, 0.3), 0.0, 10, 5, 0.1, True, "converged")
+    assert _no_worse_than_starts(faithful, good, [np.full(4, 0.1)]) is good

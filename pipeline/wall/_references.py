@@ -10,6 +10,7 @@ import numpy as np
 from pipeline.errors import ConfigError
 from pipeline.wall._config import CharucoConfig, MarkerConfig, MarkersConfig, WallConfig
 from pipeline.wall._geometry import hole_uv
+from pipeline.wall._marker_refine import MarkerTemplate
 
 __all__ = [
     "CharucoDetector",
@@ -60,13 +61,18 @@ def marker_corners_uv(marker: MarkerConfig) -> np.ndarray:
 
 
 class MarkerDetector:
-    """Detects the configured ArUco markers in images (cv2.aruco.ArucoDetector, sub-pixel corners)."""
+    """Detects the configured ArUco markers in images (cv2.aruco.ArucoDetector).
+
+    Corners are found by ArUco (sub-pixel corner refinement), then refined by aligning the
+    marker's known image to the frame (:class:`~pipeline.wall._marker_refine.MarkerTemplate`).
+    """
 
     def __init__(self, markers: MarkersConfig) -> None:
         dictionary = cv2.aruco.getPredefinedDictionary(getattr(cv2.aruco, markers.dictionary))
         params = cv2.aruco.DetectorParameters()
         params.cornerRefinementMethod = cv2.aruco.CORNER_REFINE_SUBPIX
         self._detector = cv2.aruco.ArucoDetector(dictionary, params)
+        self._template = MarkerTemplate(dictionary)
         self._uv = {m.id: marker_corners_uv(m) for m in markers.items}
 
     def __call__(self, image: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -74,10 +80,14 @@ class MarkerDetector:
         gray = image if image.ndim == 2 else cv2.cvtColor(image, cv2.COLOR_BGR2GRAY)
         corners, ids, _ = self._detector.detectMarkers(gray)
         ids = np.ravel(ids) if ids is not None else np.zeros(0, int)
-        found = [(c.reshape(4, 2), self._uv[i]) for c, i in zip(corners, ids, strict=True) if i in self._uv]
+        found = [
+            (self._template.refine(gray, int(i), c.reshape(4, 2).astype(float)), self._uv[i])
+            for c, i in zip(corners, ids, strict=True)
+            if i in self._uv
+        ]
         if not found:
             return np.zeros((0, 2)), np.zeros((0, 2))
-        return np.vstack([c for c, _ in found]).astype(float), np.vstack([uv for _, uv in found])
+        return np.vstack([c for c, _ in found]), np.vstack([uv for _, uv in found])
 
 
 def charuco_board(config: CharucoConfig) -> cv2.aruco.CharucoBoard:

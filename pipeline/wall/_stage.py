@@ -45,9 +45,11 @@ __all__ = ["run_stage"]
 
 @contextmanager
 def _single_threaded() -> Iterator[None]:
-    # Multi-threaded BLAS and OpenCV reductions differ in the last bits from run to run, and the
-    # tracker's keyframe decisions amplify that into different mappings: one thread keeps the
-    # artefact reproducible (same clip -> same mapping).
+    # One thread for BLAS and OpenCV over the whole planar stage (scan and solve), so that the
+    # mapping cannot depend on how parallel reductions or keypoint lists are split between threads.
+    # On the synthetic clips 1 or 2 threads gave bit-identical mappings (2-core machine): the
+    # run-to-run spread seen before (pan 1.1-3.1 cm) came from the test clips themselves, which x264
+    # encoded differently from run to run (see ``_synthetic.write_clip``).
     previous = cv2.getNumThreads()
     cv2.setNumThreads(1)
     try:
@@ -81,7 +83,7 @@ def run_stage(config: WallConfig, climber: ClimberConfig, *, inputs: Mapping[str
     scale = _fronto_scale(config, climber, inputs) if config.type == "fronto_parallel" else None
     with _single_threaded():
         refs, track = _scan(config, info, refs)
-    mapping = _solve(config, info, refs, track, scale)
+        mapping = _solve(config, info, refs, track, scale)
     if not mapping.mapped.any():
         raise EstimationError(f"wall: no frame could be mapped: {mapping.reason[0]}; check wall.yaml references")
     write_artefact(out, config, info, mapping, refs, track, scale=scale)

@@ -96,13 +96,19 @@ def render_view(texture: WallTexture, camera: Camera, *, tilt_deg: float = 0.0, 
 
 
 def write_clip(path: Path, frames: Iterable[np.ndarray], *, fps: int = 25, crf: int = 16) -> None:
-    """Encode BGR frames (h, w, 3) uint8 as an H.264 MP4 with PyAV (one thread: bit-exact)."""
+    """Encode BGR frames (h, w, 3) uint8 as an H.264 MP4 with PyAV, bit-exact from run to run.
+
+    One x264 thread, and no macroblock tree: x264's mbtree code reads uninitialised heap memory,
+    so with it the same frames gave a different stream (up to 43 grey levels apart after decoding)
+    depending on what the process had allocated before (measured: 4 different clips in 6 runs).
+    """
+    options = {"crf": str(crf), "threads": "1", "x264-params": "mbtree=0"}
     with av.open(str(path), "w") as container:
         stream = None
         for image in frames:
             if stream is None:
-                stream = container.add_stream("libx264", rate=fps, options={"crf": str(crf), "threads": "1"})
-                stream.codec_context.thread_count = 1  # single-threaded x264 is bit-exact
+                stream = container.add_stream("libx264", rate=fps, options=options)
+                stream.codec_context.thread_count = 1
                 stream.width, stream.height, stream.pix_fmt = image.shape[1], image.shape[0], "yuv420p"
             for packet in stream.encode(av.VideoFrame.from_ndarray(image, format="bgr24")):
                 container.mux(packet)
@@ -147,8 +153,9 @@ def _draw_marker(texture: WallTexture, marker: MarkerConfig, dictionary: str) ->
     """Paint an ArUco marker (with a white quiet zone) upright at its wall position."""
     from pipeline.wall._references import marker_corners_uv
 
-    side = max(8, round(marker.size_m * texture.ppm))
     dic = cv2.aruco.getPredefinedDictionary(getattr(cv2.aruco, dictionary))
+    cells = dic.markerSize + 2  # whole pixels per bit cell, else generateImageMarker makes the cells uneven
+    side = cells * max(2, round(marker.size_m * texture.ppm / cells))
     tile = cv2.aruco.generateImageMarker(dic, marker.id, side)
     border = side // 4
     tile = cv2.copyMakeBorder(tile, border, border, border, border, cv2.BORDER_CONSTANT, value=255)

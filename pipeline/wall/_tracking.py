@@ -131,8 +131,12 @@ def _ecc(a: Features, b: Features, a_H_b: np.ndarray) -> np.ndarray | None:
     mask = cv2.erode(mask, np.ones((7, 7), np.uint8))
     if mask.mean() < 0.2:
         return None
+    # The mask is in the template's (a's) frame: findTransformECC's inputMask would take it as b's.
+    b_mask = np.full(b.gray.shape, 255, np.uint8) if b.exclude is None else b.exclude
     try:
-        _, warp = cv2.findTransformECC(a.gray, b.gray, warp, cv2.MOTION_HOMOGRAPHY, _ECC_CRITERIA, mask, 5)
+        _, warp = cv2.findTransformECCWithMask(
+            a.gray, b.gray, mask, b_mask, warp, cv2.MOTION_HOMOGRAPHY, _ECC_CRITERIA, 5
+        )
     except cv2.error:
         return None
     H = np.linalg.inv(warp.astype(float))

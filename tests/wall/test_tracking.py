@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from wall_helpers import climber_blob
 
 from pipeline.wall import apply_homography
 from pipeline.wall._config import TrackingConfig
@@ -52,3 +53,22 @@ def test_boxes_mask_excludes_the_climber():
     mask = boxes_mask((50, 60), np.array([[10, 5, 20, 30], [np.nan, 0, 1, 1]]))
     assert mask.shape == (50, 60) and mask[10, 15] == 0 and mask[40, 50] == 255
     assert boxes_mask((50, 60), None) is None
+
+
+def test_ecc_refinement_of_a_wide_keyframe_link_with_the_climber_in_view():
+    """A keyframe hop (16 deg of pan) with an occluder that moved: the mask must sit on the right image."""
+    texture = make_wall_texture(8.0, 4.0, ppm=150, seed=2)
+    cams = [look_at_wall([4.0, 1.6, 4.5], yaw_deg=y, pitch_deg=0, f_px=420, size=(480, 360)) for y in (8, -8)]
+    rng = np.random.default_rng(0)
+    images = []
+    for k, camera in enumerate(cams):
+        image = render_view(texture, camera)
+        climber_blob(image, 40 * k)
+        images.append(np.clip(image + rng.normal(0, 2.0, image.shape), 0, 255).astype(np.uint8))
+    a_H_b = cams[0].image_H_plane(0.0) @ np.linalg.inv(cams[1].image_H_plane(0.0))
+    tracker = FeatureTracker(TrackingConfig(max_features=800))
+    fa, fb = tracker.detect(images[0]), tracker.detect(images[1])
+    fit = tracker.match(fa, fb)
+    overlap = GRID[GRID[:, 0] < 240]  # the half of image b that image a sees too
+    error = np.abs(apply_homography(tracker.refine(fa, fb, fit).H, overlap) - apply_homography(a_H_b, overlap)).max()
+    assert error < 0.1, f"{error:.3f} px"

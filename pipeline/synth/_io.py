@@ -42,7 +42,11 @@ def write_json(path: Path, value: object) -> None:
 
 
 def write_mp4(path: Path, frames: Iterable[np.ndarray], *, fps: int, crf: int, preset: str) -> int:
-    """Encode BGR frames (h, w, 3) uint8 to H.264 (yuv420p, single-threaded: bit-exact); returns the count."""
+    """Encode BGR frames (h, w, 3) uint8 to H.264 (yuv420p); returns the count.
+
+    Bit-exact: one x264 thread and no macroblock tree (x264's mbtree code reads uninitialised heap
+    memory, so the same frames gave different files depending on the process's allocation history).
+    """
     count = 0
     with av.open(str(path), "w", format="mp4") as container:
         stream = None
@@ -51,7 +55,7 @@ def write_mp4(path: Path, frames: Iterable[np.ndarray], *, fps: int, crf: int, p
                 stream = container.add_stream("libx264", rate=Fraction(fps))
                 stream.width, stream.height, stream.pix_fmt = image.shape[1], image.shape[0], "yuv420p"
                 stream.codec_context.thread_count = 1
-                stream.options = {"crf": str(crf), "preset": preset, "threads": "1"}
+                stream.options = {"crf": str(crf), "preset": preset, "threads": "1", "x264-params": "mbtree=0"}
             container.mux(stream.encode(av.VideoFrame.from_ndarray(image, format="bgr24")))
             count += 1
         if stream is not None:

@@ -23,3 +23,8 @@ class KeyposesConfig(StrictModel):
     wall_clearance_m: float = Field(0.03, ge=0.0, description="Minimum z of knees, elbows, head and free limbs, m.")
     max_iter: int = Field(200, ge=1, description="Levenberg-Marquardt iterations per keypose.")
     strict: bool = Field(True, description="Raise EstimationError when a hold is unreachable.")
+    video_reach_tol_m: float = Field(
+        0.10, gt=0.0, description="reach_tol_m for contact sets found in video (keyposes stage): their hold "
+        "positions carry the contacts stage's error (3-5 cm median on the synthetic clips) and the climber's "
+        "real size is unknown, so a hold the climber was seen on counts as reached within this distance, m."
+    )

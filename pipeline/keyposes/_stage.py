@@ -32,7 +32,12 @@ def run_stage(keyposes: KeyposesConfig, climber: ClimberConfig, *, inputs: Mappi
 
     c = load_contacts(inputs["contacts"])
     route = route_from_tables(c.contact_sets_csv, c.holds_csv, climber=climber, timing=TimingConfig())
-    write_keyposes(route, keyposes, out)
+    write_keyposes(route, for_video(keyposes), out)
+
+
+def for_video(config: KeyposesConfig) -> KeyposesConfig:
+    """The settings for contact sets seen in video: the reach tolerance widened to ``video_reach_tol_m``."""
+    return config.model_copy(update={"reach_tol_m": max(config.reach_tol_m, config.video_reach_tol_m)})
 
 
 def write_keyposes(route: Route, config: KeyposesConfig, out: Path) -> Keyposes:

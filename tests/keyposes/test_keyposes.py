@@ -85,3 +85,11 @@ def test_root_orientation_weight_keeps_the_pelvis_facing_the_wall(body):
         return max(np.linalg.norm(pin.difference(body.model, q_def, q)[3:6]) for q in kp.q)
 
     assert worst_turn(0.3) < 0.5 < worst_turn(0.0)  # free: the pelvis turns ~1.2 rad to reach (sets 5-8)
+
+
+def test_video_contact_sets_get_the_wider_reach_tolerance():
+    from pipeline.keyposes._stage import for_video
+
+    cfg = KeyposesConfig()
+    assert for_video(cfg).reach_tol_m == cfg.video_reach_tol_m == 0.10 and cfg.reach_tol_m == 0.02
+    assert for_video(KeyposesConfig(reach_tol_m=0.2)).reach_tol_m == 0.2  # never narrower than asked

@@ -26,5 +26,6 @@ class KeyposesConfig(StrictModel):
     video_reach_tol_m: float = Field(
         0.10, gt=0.0, description="reach_tol_m for contact sets found in video (keyposes stage): their hold "
         "positions carry the contacts stage's error (3-5 cm median on the synthetic clips) and the climber's "
-        "real size is unknown, so a hold the climber was seen on counts as reached within this distance, m."
+        "real size is unknown, so a hold the climber was seen on counts as reached within this distance, and "
+        "one farther away is reported (keyposes.json, the report's cautions), not fatal, m."
     )

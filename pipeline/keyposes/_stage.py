@@ -36,8 +36,11 @@ def run_stage(keyposes: KeyposesConfig, climber: ClimberConfig, *, inputs: Mappi
 
 
 def for_video(config: KeyposesConfig) -> KeyposesConfig:
-    """The settings for contact sets seen in video: the reach tolerance widened to ``video_reach_tol_m``."""
-    return config.model_copy(update={"reach_tol_m": max(config.reach_tol_m, config.video_reach_tol_m)})
+    """The settings for contact sets seen in video: the reach tolerance widened to ``video_reach_tol_m``
+    and an unreachable hold reported (``keyposes.json``, the report's cautions) instead of fatal: the
+    climber was seen on it, so the body model's size or the hold's position is what is off."""
+    return config.model_copy(update={"reach_tol_m": max(config.reach_tol_m, config.video_reach_tol_m),
+                                     "strict": False})
 
 
 def write_keyposes(route: Route, config: KeyposesConfig, out: Path) -> Keyposes:

@@ -92,4 +92,5 @@ def test_video_contact_sets_get_the_wider_reach_tolerance():
 
     cfg = KeyposesConfig()
     assert for_video(cfg).reach_tol_m == cfg.video_reach_tol_m == 0.10 and cfg.reach_tol_m == 0.02
+    assert cfg.strict and not for_video(cfg).strict
     assert for_video(KeyposesConfig(reach_tol_m=0.2)).reach_tol_m == 0.2  # never narrower than asked

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pipeline.timing._cost import K1, K2
+from pipeline.timing._cost import K1, K2, contact_weights, cost_terms, sigmoid
 from pipeline.timing._kkt import solve_kkt
 from pipeline.timing._tables import TableSplines
 
@@ -70,13 +70,12 @@ def cost_forward(splines: TableSplines, s: np.ndarray, dt: float, holds: np.ndar
     near = d2.argmin(-1)
     d = np.sqrt(np.take_along_axis(d2, near[..., None], -1)[..., 0])
     speed = np.sqrt((pv**2).sum(-1) + _EPS)
-    sig_d, sig_v = _sigmoid(d), _sigmoid(speed)
-    alpha = sig_d * sig_v
-    w_f = np.repeat(10.0 ** (4.0 * (1.0 - 2.0 * alpha)), 3, axis=1)
+    sig_d, sig_v = sigmoid(d), sigmoid(speed)
+    alpha = sig_d * sig_v  # eq. 4.17
+    w_f = np.repeat(contact_weights(alpha), 3, axis=1)
     K, f, lam, mu = qp(h, tab["J"], w_f)
     tau = h[:, n_root:] - _mtv(tab["J"][:, :, n_root:], f)
-    tt = w_tau * dt * (tau**2).sum(0)
-    tf = dt * (np.repeat(1.0 - alpha, 3, axis=1) * f**2).sum(0)
+    tt, tf = cost_terms(tau, f, alpha, dt, w_tau)
     return FrameState(s, dt, tab, der, v, a, sd, h, pv, d, near, speed, sig_d, sig_v, alpha, w_f, K, f, lam, mu,
                       tau, tt, tf)
 
@@ -139,10 +138,6 @@ def _dynamics_backward(st: FrameState, g_h: np.ndarray) -> tuple[np.ndarray, flo
     g_s += ((g_phi * der["phi"]).sum(1) + (g_h * _mv(der["M"], st.a)).sum(1)
             + (g_h * der["c_cor"]).sum(1) * st.sd**2 + (g_h * der["g"]).sum(1))
     return g_s, g_dt
-
-
-def _sigmoid(x: np.ndarray) -> np.ndarray:
-    return 0.5 * (1.0 - np.tanh(K1 * x - K2))
 
 
 def _dsigmoid(x: np.ndarray) -> np.ndarray:

@@ -160,13 +160,7 @@ def _draw_marker(texture: WallTexture, marker: MarkerConfig, dictionary: str) ->
     border = side // 4
     tile = cv2.copyMakeBorder(tile, border, border, border, border, cv2.BORDER_CONSTANT, value=255)
     src = np.array([[0, 0], [side, 0], [side, side], [0, side]], np.float32) + border - 0.5
-    corners = marker_corners_uv(marker)
-    dst = (np.hstack([corners, np.ones((4, 1))]) @ texture.texture_H_plane.T)[:, :2].astype(np.float32)
-    M = cv2.getPerspectiveTransform(src, dst)
-    h, w = texture.image.shape[:2]
-    warped = cv2.warpPerspective(tile, M, (w, h), flags=cv2.INTER_AREA, borderValue=0)
-    area = cv2.warpPerspective(np.full_like(tile, 255), M, (w, h), flags=cv2.INTER_NEAREST, borderValue=0) > 0
-    texture.image[area] = warped[area, None]
+    _paste_tile(texture, tile, src, marker_corners_uv(marker))
 
 
 def _draw_charuco(texture: WallTexture, config: CharucoConfig) -> None:
@@ -183,7 +177,11 @@ def _draw_charuco(texture: WallTexture, config: CharucoConfig) -> None:
     a = np.radians(config.rotation_deg)
     rot = np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
     local = np.array([[0, 0], [nx, 0], [nx, -ny], [0, -ny]], float) * config.square_m
-    uv = local @ rot.T + np.asarray(config.top_left_uv_m, float)
+    _paste_tile(texture, tile, src, local @ rot.T + np.asarray(config.top_left_uv_m, float))
+
+
+def _paste_tile(texture: WallTexture, tile: np.ndarray, src: np.ndarray, uv: np.ndarray) -> None:
+    """Warp ``tile`` (its corners ``src`` (4, 2), px) onto the texture at the wall points ``uv`` (4, 2), m."""
     dst = (np.hstack([uv, np.ones((4, 1))]) @ texture.texture_H_plane.T)[:, :2].astype(np.float32)
     M = cv2.getPerspectiveTransform(src, dst)
     h, w = texture.image.shape[:2]

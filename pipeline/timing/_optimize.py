@@ -70,7 +70,8 @@ def solve_window(problem: TimingProblem, x0: np.ndarray, config: TimingConfig) -
     starts = [best_scaling(fast, x0, bounds)]  # the uniform timing at its best overall speed
     if config.multilevel and k > 1 and problem.n_x // k >= 3:
         starts.append(best_scaling(fast, _coarse_start(problem, x0, k, config), bounds))
-    res = lbfgs(problem.value_and_grad, starts[-1], bounds=bounds, max_iter=config.max_iter, gtol=config.gtol,
+    start = min(starts, key=fast)  # the coarse solution, unless it is worse than the uniform timing
+    res = lbfgs(problem.value_and_grad, start, bounds=bounds, max_iter=config.max_iter, gtol=config.gtol,
                 rtol=config.rtol)
     return _no_worse_than_starts(problem, res, starts)
 

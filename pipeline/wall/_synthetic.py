@@ -12,10 +12,10 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
-import av
 import cv2
 import numpy as np
 
+from pipeline.synth import write_mp4
 from pipeline.wall._config import CharucoConfig, MarkerConfig
 
 __all__ = ["Camera", "WallTexture", "look_at_wall", "make_wall_texture", "render_view", "write_clip"]
@@ -96,25 +96,12 @@ def render_view(texture: WallTexture, camera: Camera, *, tilt_deg: float = 0.0, 
 
 
 def write_clip(path: Path, frames: Iterable[np.ndarray], *, fps: int = 25, crf: int = 16) -> None:
-    """Encode BGR frames (h, w, 3) uint8 as an H.264 MP4 with PyAV, bit-exact from run to run.
+    """Encode BGR frames (h, w, 3) uint8 as an H.264 MP4, bit-exact from run to run.
 
-    One x264 thread, and no macroblock tree: x264's mbtree code reads uninitialised heap memory,
-    so with it the same frames gave a different stream (up to 43 grey levels apart after decoding)
-    depending on what the process had allocated before (measured: 4 different clips in 6 runs).
+    The synthetic world's encoder (:func:`pipeline.synth.write_mp4`: one x264 thread, no macroblock
+    tree, whose code reads uninitialised heap memory: 4 different clips in 6 runs with it).
     """
-    options = {"crf": str(crf), "threads": "1", "x264-params": "mbtree=0"}
-    with av.open(str(path), "w") as container:
-        stream = None
-        for image in frames:
-            if stream is None:
-                stream = container.add_stream("libx264", rate=fps, options=options)
-                stream.codec_context.thread_count = 1
-                stream.width, stream.height, stream.pix_fmt = image.shape[1], image.shape[0], "yuv420p"
-            for packet in stream.encode(av.VideoFrame.from_ndarray(image, format="bgr24")):
-                container.mux(packet)
-        if stream is not None:
-            for packet in stream.encode():
-                container.mux(packet)
+    write_mp4(Path(path), frames, fps=fps, crf=crf, preset="medium")
 
 
 def _fbm(rng: np.random.Generator, h: int, w: int) -> np.ndarray:

@@ -197,3 +197,18 @@ def test_solution_worse_than_its_start_on_the_faithful_cost_is_replaced():
     assert np.allclose(out.x, 0.25) and not out.success and "kept start 2" in out.reason
     good = SolveResult(np.full(4, 0.3), 0.0, 10, 5, 0.1, True, "converged")
     assert _no_worse_than_starts(faithful, good, [np.full(4, 0.1)]) is good
+
+
+def test_lbfgs_stops_when_progress_stalls():
+    """An ill-conditioned bowl on top of a constant: with rtol the run ends once 10 iterations gain
+    less than rtol of the value, long before scipy's own tolerances."""
+    c = np.logspace(-6, 0, 60)
+
+    def bowl(x):
+        return float(1.0 + c @ x**2), 2.0 * c * x
+
+    x0 = np.ones(60)
+    full = lbfgs(bowl, x0, bounds=(-5.0, 5.0))
+    early = lbfgs(bowl, x0, bounds=(-5.0, 5.0), rtol=1e-3)
+    assert early.iterations < full.iterations and early.success and "improved <" in early.reason
+    assert full.value <= early.value < 1.0 + 1e-2 < bowl(x0)[0]

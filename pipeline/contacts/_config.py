@@ -23,6 +23,14 @@ class ContactsConfig(StrictModel):
         2.0, gt=0, description="Foot point = ankle + foot_reach (mid heel-toe - ankle): the sole (contact_points)."
     )
     hand_reach: float = Field(1.0, gt=0, description="Hand point = wrist + hand_reach (mid index-pinky - wrist).")
+    hold_protrusion_m: float = Field(
+        0.04, ge=0, le=0.3, description="Distance of a hold's grip point from the wall (route files' and the "
+        "synthetic holds' 4 cm): limb points are where their camera ray meets the plane this far out (planar walls).",
+    )
+    camera_hfov_deg: float = Field(
+        65.0, gt=10.0, lt=170.0, description="Field of view of the camera when its homographies do not give "
+        "the focal length (a camera square on to the wall); used for hold_protrusion_m only.",
+    )
     speed_on_mps: float = Field(0.50, gt=0, description="A limb point slower than this may be starting a contact.")
     speed_off_mps: float = Field(0.80, gt=0, description="A contact ends once the point moves faster than this.")
     anchor_radius_m: float = Field(

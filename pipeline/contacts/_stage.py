@@ -2,7 +2,8 @@
 
 Files written:
 
-- ``holds.csv`` — ``id, x, y, z, observations`` (wall frame, m; ids "1", "2", … from the lowest);
+- ``holds.csv`` — ``id, x, y, z, observations`` (wall frame, m; ids "1", "2", … from the lowest;
+  on a planar wall the grip points, ``hold_protrusion_m`` out of the wall, as in route files);
 - ``contact_sets.csv`` — ``index, t_start, t_end, RF, LF, RH, LH`` (hold id; empty = no contact);
 - ``intervals.csv`` — ``limb, hold, t_start, t_end, first_frame, last_frame``: every contact;
 - ``contacts.npz`` — ``t`` (N,) s, ``limb_xyz`` (N, 4, 3) raw mapped points, ``path`` (N, 4, 3)
@@ -24,6 +25,7 @@ import numpy as np
 from pipeline.cache import Artefact
 from pipeline.contacts._config import ContactsConfig
 from pipeline.contacts._detect import ContactsResult, detect_contacts
+from pipeline.contacts._parallax import map_off_wall
 from pipeline.errors import EstimationError
 from pipeline.pose2d import contact_points, load_pose2d
 from pipeline.wall import WallModel, load_wall
@@ -33,8 +35,16 @@ __all__ = ["LIMBS", "Contacts", "load_contacts", "map_limbs", "run_stage"]
 LIMBS = ("RF", "LF", "RH", "LH")
 
 
-def map_limbs(wall: WallModel, limbs_px: np.ndarray) -> np.ndarray:
-    """Limb pixels (N, 4, ≥2) of every frame mapped onto the wall: (N, 4, 3) m, NaN if unmapped."""
+def map_limbs(wall: WallModel, limbs_px: np.ndarray, *, image_size: tuple[int, int] | None = None,
+              protrusion_m: float = 0.0, prior_hfov_deg: float = 65.0) -> np.ndarray:  # fmt: skip
+    """Limb pixels (N, 4, ≥2) of every frame mapped onto the wall: (N, 4, 3) m, NaN if unmapped.
+
+    With ``protrusion_m`` > 0 and the ``image_size`` (width, height) px, a planar wall's points are
+    where each pixel's camera ray meets the plane ``protrusion_m`` out of the wall (the holds' grip
+    points; ``_parallax.map_off_wall``); otherwise (and on SfM walls) where it meets the wall.
+    """
+    if protrusion_m > 0 and image_size is not None and wall.surface is None:
+        return map_off_wall(wall, np.asarray(limbs_px, float), image_size, protrusion_m, prior_hfov_deg)
     return np.stack([wall.map_points(k, limbs_px[k, :, :2]).xyz for k in range(len(limbs_px))])
 
 
@@ -43,7 +53,8 @@ def run_stage(config: ContactsConfig, *, inputs: Mapping[str, Artefact], out: Pa
     pose, wall = load_pose2d(inputs["pose2d"]), load_wall(inputs["wall"])
     landmarks = pose.landmarks_raw if config.landmarks == "raw" else pose.landmarks
     limbs = contact_points(landmarks, foot_reach=config.foot_reach, hand_reach=config.hand_reach)
-    xyz = map_limbs(wall, limbs)
+    xyz = map_limbs(wall, limbs, image_size=(pose.width, pose.height), protrusion_m=config.hold_protrusion_m,
+                    prior_hfov_deg=config.camera_hfov_deg)  # fmt: skip
     result = detect_contacts(pose.t, xyz, limbs[:, :, 2], config)
     if not result.sets:
         raise EstimationError(

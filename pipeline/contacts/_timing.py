@@ -111,18 +111,28 @@ def refine_moves(
 
 
 def _move_times(t, path, a: Interval, b: Interval, margin_s, min_move_m, max_rms, order, whole):
-    """(release, landing) of the move from contact ``a`` to ``b`` by profile fits (None: not fitted)."""
-    chord = b.position - a.position
+    """(release, landing) of the move from contact ``a`` to ``b`` by profile fits (None: not fitted).
+
+    The move runs from where the limb rests just before it (median over the last ``margin_s`` of
+    ``a``) to where it rests just after (the first ``margin_s`` of ``b``), not from the contacts'
+    whole-interval positions: a pose point that drifts during a long contact would make the move
+    start or end away from the hold's average.
+    """
+    known = np.isfinite(path).all(axis=1)
+    before = known & (t >= max(a.t_start, a.t_end - margin_s)) & (t <= a.t_end)
+    after = known & (t >= b.t_start) & (t <= min(b.t_end, b.t_start + margin_s))
+    window = (t >= max(a.t_start, a.t_end - margin_s)) & (t <= min(b.t_end, b.t_start + margin_s))
+    k = np.flatnonzero(window & known)
+    if len(k) < 6 or not before.any() or not after.any():
+        return None, None
+    start, end = np.median(path[before], axis=0), np.median(path[after], axis=0)
+    chord = end - start
     length = float(np.linalg.norm(chord))
     if length < min_move_m:
         return None, None
-    window = (t >= max(a.t_start, a.t_end - margin_s)) & (t <= min(b.t_end, b.t_start + margin_s))
-    k = np.flatnonzero(window & np.isfinite(path).all(axis=1))
-    if len(k) < 6:
-        return None, None
-    away = np.linalg.norm(path[k] - a.position, axis=1)
-    to_go = np.linalg.norm(path[k] - b.position, axis=1)
-    along = (path[k] - a.position) @ chord / length**2  # projection on the chord (straight moves)
+    away = np.linalg.norm(path[k] - start, axis=1)
+    to_go = np.linalg.norm(path[k] - end, axis=1)
+    along = (path[k] - start) @ chord / length**2  # projection on the chord (straight moves)
     t_half = float(t[k][np.argmax(along >= 0.5)]) if (along >= 0.5).any() else 0.5 * (a.t_end + b.t_start)
     if whole and float(np.max(away + to_go)) <= (1.0 + STRAIGHT_EXCESS) * length:
         t0, duration, rms = fit_min_jerk(t[k], along, t_half, max(b.t_start - a.t_end, 1e-3), order=order)

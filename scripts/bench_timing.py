@@ -1,10 +1,11 @@
-"""Benchmark of the timing optimisers: Algorithm 1 (reference) vs exact-gradient L-BFGS (default).
+"""Benchmark of the timing optimisers: Algorithm 1 (reference) vs Gauss-Newton / Levenberg-Marquardt
+(default), with the exact-gradient L-BFGS (the previous default) alongside.
 
 Same run, same problems, same faithful cost (eq. 4.28 with pipeline.dynamics, N_id = 4 N_x):
 
 - ``cases``: the two boulder fixtures (all at once) and one 7-interval window of ``vertical_44``
-  (moves B3-C2), both solvers from x0 = 0.1 s; ``evals`` counts cost evaluations (a
-  value-and-gradient call of the default counts as one);
+  (moves B3-C2), every solver from x0 = 0.1 s; ``evals`` counts cost evaluations (a
+  value-and-gradient call, a Gauss-Newton model or a trial value each count as one);
 - ``route44_all_at_once``: the default solver on the whole 44-move route, x0 = 0.1 s;
 - ``init_spread``: default solver on ``boulder_dyno`` from x0 = 0.03, 0.1, 0.15 s: mean over the
   intervals of the standard deviation across initialisations, before and after (ms).
@@ -45,16 +46,29 @@ def _physics(name: str):
 
 
 class _Recorder:
-    """Wraps the fast objective: (wall time, value, x) of every call, to time when a cost is reached."""
+    """Wraps the fast objectives (value and gradient, value, Gauss-Newton model): (wall time, value, x)
+    of every call, to time when a cost is reached."""
+
+    NAMES = ("value_and_grad", "fast_value", "gauss_newton")
 
     def __init__(self, problem: TimingProblem) -> None:
         self.problem, self.calls, self.t0 = problem, [], time.perf_counter()
-        self.fast = problem.value_and_grad
+        self.orig = {n: getattr(problem, n) for n in self.NAMES}
+        for n in self.NAMES:
+            setattr(problem, n, self._wrap(n))
 
-    def __call__(self, x):
-        v, g = self.fast(x)
-        self.calls.append((time.perf_counter() - self.t0, v, np.array(x)))
-        return v, g
+    def _wrap(self, name: str):
+        def call(x):
+            out = self.orig[name](x)
+            v = out if np.isscalar(out) else out[0]
+            self.calls.append((time.perf_counter() - self.t0, np.sqrt(v) if name == "gauss_newton" else v,
+                               np.array(x)))
+            return out
+        return call
+
+    def restore(self) -> None:
+        for n, f in self.orig.items():
+            setattr(self.problem, n, f)
 
     def time_to(self, target: float) -> float | None:
         """First time the faithful cost of a call's x was <= target (checked on the fast value first)."""
@@ -65,21 +79,21 @@ class _Recorder:
 
 
 def _compare(problem: TimingProblem, n_x: int, max_evals: int) -> dict:
-    out = {}
-    for solver in ("reference", "lbfgs"):
+    out, recs = {}, {}
+    for key, solver in (("reference", "reference"), ("default", "gauss_newton"), ("lbfgs", "lbfgs")):
         cfg = TimingConfig(solver=solver, max_evals=max_evals)
-        rec = _Recorder(problem)
-        problem.value_and_grad = rec
+        problem._qp.active = None  # every solver starts without cached active sets
+        recs[key] = rec = _Recorder(problem)
         t0 = time.perf_counter()
         res = solve_window(problem, np.full(n_x, 0.1), cfg)
         wall = time.perf_counter() - t0
-        problem.value_and_grad = rec.fast
-        out["reference" if solver == "reference" else "default"] = {
-            "wall_s": round(wall, 3), "cost": problem.breakdown(res.x).total, "T_s": float(res.x.sum()),
-            "evals": res.evals, "reason": res.reason}
+        rec.restore()
+        out[key] = {"wall_s": round(wall, 3), "cost": problem.breakdown(res.x).total, "T_s": float(res.x.sum()),
+                    "evals": res.evals, "reason": res.reason}
     out["speedup"] = round(out["reference"]["wall_s"] / out["default"]["wall_s"], 2)
     out["cost_ratio"] = out["default"]["cost"] / out["reference"]["cost"]
-    reach = rec.time_to(out["reference"]["cost"])
+    out["lbfgs_speedup"] = round(out["reference"]["wall_s"] / out["lbfgs"]["wall_s"], 2)
+    reach = recs["default"].time_to(out["reference"]["cost"])
     out["default_time_to_reference_cost_s"] = reach
     out["speedup_to_reference_cost"] = round(out["reference"]["wall_s"] / reach, 1) if reach else None
     return out

@@ -18,10 +18,11 @@ class TimingConfig(StrictModel):
     (eq. 4.3-4.4); the cost is evaluated on ``N_id`` regular time frames (eq. 4.5-4.8).
     """
 
-    solver: Literal["lbfgs", "reference"] = Field(
-        "lbfgs",
-        description="'lbfgs': exact gradients + L-BFGS-B (default); 'reference': Algorithm 1 of the "
-        "thesis (exponentially adaptive gradient descent on finite differences).",
+    solver: Literal["gauss_newton", "lbfgs", "reference"] = Field(
+        "gauss_newton",
+        description="'gauss_newton': exact forward-mode derivatives + bounded Levenberg-Marquardt on the "
+        "Gauss-Newton model (default); 'lbfgs': exact adjoint gradient + L-BFGS-B; 'reference': Algorithm 1 "
+        "of the thesis (exponentially adaptive gradient descent on finite differences).",
     )
     subkeys_per_interval: int = Field(
         4, ge=1, le=32, description="N_x / (N_keys - 1): optimisation intervals per keypose interval."
@@ -35,14 +36,14 @@ class TimingConfig(StrictModel):
     fd_step: float = Field(1e-5, gt=0.0, description="Reference solver: finite-difference spacing Delta_g, s.")
     stop_step: float = Field(1e-5, gt=0.0, description="Reference solver: stop criterion / step unit Delta_k, s.")
     max_evals: int = Field(100_000, ge=10, description="Reference solver: cost evaluation budget.")
-    max_iter: int = Field(500, ge=1, description="Default solver: L-BFGS-B iteration limit.")
-    gtol: float = Field(1e-7, gt=0.0, description="Default solver: projected-gradient tolerance (relative).")
+    max_iter: int = Field(500, ge=1, description="gauss_newton / lbfgs: iteration limit.")
+    gtol: float = Field(1e-7, gt=0.0, description="lbfgs: projected-gradient tolerance (relative).")
     rtol: float = Field(
-        1e-4, ge=0.0, description="Default solver: stop when the cost improved by less than this fraction over the "
-        "last 10 iterations (0: run to scipy's own tolerances or max_iter)."
+        1e-4, ge=0.0, description="gauss_newton / lbfgs: stop when the cost improved by less than this fraction "
+        "over the last 3 accepted steps (gauss_newton) or 10 iterations (lbfgs; 0: scipy's own tolerances)."
     )
     multilevel: bool = Field(
-        True, description="Default solver: first solve with one interval per move, then refine (coarse to fine)."
+        True, description="gauss_newton / lbfgs: first solve with one interval per move, then refine (coarse to fine)."
     )
     drift_weight: float = Field(
         1e-3,

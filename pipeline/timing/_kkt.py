@@ -81,12 +81,14 @@ def kkt_solve(h: np.ndarray, J: np.ndarray, w_f: np.ndarray, w_tau: np.ndarray, 
 
 
 def solve_kkt(K: np.ndarray, rhs: np.ndarray) -> np.ndarray:
-    """Batched K x = rhs, (N, n, n) and (N, n); a frame whose K is singular (dependent active rows
-    from an active-set guess) gets the least-squares solution instead of failing the batch."""
+    """Batched K x = rhs, (N, n, n) and (N, n) or (N, n, D); a frame whose K is singular (dependent
+    active rows from an active-set guess) gets the least-squares solution instead of failing the batch."""
+    b = rhs[:, :, None] if rhs.ndim == 2 else rhs
     try:
-        return np.linalg.solve(K, rhs[:, :, None])[:, :, 0]
+        out = np.linalg.solve(K, b)
     except np.linalg.LinAlgError:
-        return np.stack([_solve_one(k, r) for k, r in zip(K, rhs, strict=True)])
+        out = np.stack([_solve_one(k, r) for k, r in zip(K, b, strict=True)])
+    return out[:, :, 0] if rhs.ndim == 2 else out
 
 
 def _solve_one(K: np.ndarray, rhs: np.ndarray) -> np.ndarray:
@@ -158,7 +160,7 @@ class ActiveSetQP:
         self.rays = cone_rays(G)
         self.active: np.ndarray | None = None
         self.n_resolved = 0
-        self.repair_rounds = 4
+        self.repair_rounds = 2
 
     def __call__(self, h: np.ndarray, J: np.ndarray, w_f: np.ndarray):
         """``(K, f, lam, mu)`` of every frame (see :func:`kkt_solve`)."""

@@ -12,6 +12,7 @@ from threadpoolctl import threadpool_limits
 
 from pipeline.timing._config import TimingConfig
 from pipeline.timing._cost import CostBreakdown
+from pipeline.timing._levenberg import levenberg_marquardt
 from pipeline.timing._problem import FramePhysics, TimingProblem
 from pipeline.timing._sampling import sample_counts, subkey_grid
 from pipeline.timing._solvers import SolveResult, adaptive_gradient_descent, lbfgs
@@ -65,15 +66,50 @@ def solve_window(problem: TimingProblem, x0: np.ndarray, config: TimingConfig) -
     if config.solver == "reference":
         return adaptive_gradient_descent(problem.cost, x0, fd_step=config.fd_step, stop_step=config.stop_step,
                                          bounds=bounds, max_evals=config.max_evals)
+    if config.solver == "gauss_newton":
+        return _gauss_newton_window(problem, x0, config)
     k = config.subkeys_per_interval
-    fast = lambda x: problem.value_and_grad(x)[0]  # noqa: E731
+    fast = problem.fast_value
     starts = [best_scaling(fast, x0, bounds)]  # the uniform timing at its best overall speed
-    if config.multilevel and k > 1 and problem.n_x // k >= 3:
+    if config.multilevel and _has_coarse_level(problem, config):
         starts.append(best_scaling(fast, _coarse_start(problem, x0, k, config), bounds))
     start = min(starts, key=fast)  # the coarse solution, unless it is worse than the uniform timing
     res = lbfgs(problem.value_and_grad, start, bounds=bounds, max_iter=config.max_iter, gtol=config.gtol,
                 rtol=config.rtol)
     return _no_worse_than_starts(problem, res, starts)
+
+
+def _gauss_newton_window(problem: TimingProblem, x0: np.ndarray, config: TimingConfig) -> SolveResult:
+    """Levenberg-Marquardt on the Gauss-Newton model, started from the coarse level's solution
+    (one interval per move, split evenly) or, without a coarse level, from the uniform timing at
+    its best overall speed. The coarse solution sets the split of time between moves, which decides
+    the basin: from the uniform timing the fine level ends in a worse local optimum on the
+    vertical_44 window (1.34e6 against 1.20e6)."""
+    k, bounds = config.subkeys_per_interval, (config.x_min_s, config.x_max_s)
+    if config.multilevel and _has_coarse_level(problem, config):
+        coarse = _coarse_problem(problem, k)
+        xc = best_scaling(coarse.fast_value, x0.reshape(-1, k).sum(1), (bounds[0] * k, bounds[1] * k))
+        rc = _levenberg(coarse, xc, (bounds[0] * k, bounds[1] * k), config, _COARSE_RTOL_FACTOR * config.rtol)
+        start = np.repeat(rc.x / k, k)
+    else:
+        start = best_scaling(problem.fast_value, x0, bounds)
+    return _no_worse_than_starts(problem, _levenberg(problem, start, bounds, config, config.rtol), [start])
+
+
+def _levenberg(problem: TimingProblem, x0: np.ndarray, bounds, config: TimingConfig, rtol: float) -> SolveResult:
+    return levenberg_marquardt(problem.gauss_newton, lambda x: problem.fast_value(x) ** 2, x0, bounds=bounds,
+                               max_iter=config.max_iter, rtol=rtol)
+
+
+def _has_coarse_level(problem: TimingProblem, config: TimingConfig) -> bool:
+    k = config.subkeys_per_interval
+    return k > 1 and problem.n_x % k == 0 and problem.n_x // k >= 3
+
+
+def _coarse_problem(problem: TimingProblem, k: int) -> TimingProblem:
+    """The same sub-path with one interval per move: k times fewer intervals and frames."""
+    return TimingProblem(problem.physics, problem.n_x // k, max(3, round(problem.n_id / k)),
+                         s_range=(problem.s0, problem.s1), drift_weight=0.0)
 
 
 def _no_worse_than_starts(problem: TimingProblem, res: SolveResult, starts: list[np.ndarray]) -> SolveResult:
@@ -91,10 +127,9 @@ def _no_worse_than_starts(problem: TimingProblem, res: SolveResult, starts: list
 def _coarse_start(problem: TimingProblem, x0: np.ndarray, k: int, config: TimingConfig) -> np.ndarray:
     """Solve the same sub-path with one interval per move (k times fewer x and frames), then split
     each optimal interval into k equal ones: the initial guess of the full problem."""
-    coarse = TimingProblem(problem.physics, problem.n_x // k, max(3, round(problem.n_id / k)),
-                           s_range=(problem.s0, problem.s1), drift_weight=0.0)
+    coarse = _coarse_problem(problem, k)
     bounds = (config.x_min_s * k, config.x_max_s * k)
-    xc = best_scaling(lambda x: coarse.value_and_grad(x)[0], x0.reshape(-1, k).sum(1), bounds)
+    xc = best_scaling(coarse.fast_value, x0.reshape(-1, k).sum(1), bounds)
     # only a starting point: a looser stop (the fine level refines it anyway)
     res = lbfgs(coarse.value_and_grad, xc, bounds=bounds, max_iter=config.max_iter, gtol=config.gtol,
                 rtol=_COARSE_RTOL_FACTOR * config.rtol)

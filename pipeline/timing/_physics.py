@@ -24,6 +24,7 @@ from pipeline.dynamics import (
     finite_differences,
     solve_fast,
     solve_id,
+    solve_reference,
     synthesis_availability,
     torque_weights,
 )
@@ -36,6 +37,7 @@ if TYPE_CHECKING:  # the route/trajectory packages import this one's config: no 
 
 __all__ = ["PathPhysics", "path_tables"]
 
+_FEW_FRAMES = 16  # below this, per-frame quadprog beats the batched interior point
 _INFEASIBLE_FORCE = 1e6  # N: stands in for the forces of a frame whose QP has no solution
 
 
@@ -97,11 +99,13 @@ class PathPhysics:
         return np.broadcast_to(self._G, (p.shape[0], *self._G.shape)).copy()
 
     def active_sets(self, h: np.ndarray, J: np.ndarray, w_f: np.ndarray, G: np.ndarray) -> np.ndarray:
-        """Active facets (N, 16) of the frame QPs at (h, J, W_k), solved by ``solve_fast``."""
+        """Active facets (N, 16) of the frame QPs at (h, J, W_k), solved by ``solve_fast`` (batched), or
+        by quadprog frame by frame for a few frames (the repairs of a timing step: 2-10 frames, where
+        the batched interior point costs as much as for a hundred)."""
         n = h.shape[0]
         terms = DynamicsTerms(h, J.reshape(n, 4, 3, -1))
         qp = assemble_qp(terms, self._contacts(np.ones((n, 4)), w_f[:, ::3]), self.w_tau)
-        f, _, _ = solve_fast(qp)
+        f = solve_reference(qp, "quadprog")[0] if n <= _FEW_FRAMES else solve_fast(qp)[0]
         f = np.nan_to_num(f)
         scale = 1e-6 * (1.0 + np.abs(f).max(1, keepdims=True))
         return np.einsum("kpm,km->kp", G, f) > -scale

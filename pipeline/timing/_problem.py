@@ -16,8 +16,9 @@ import torch
 from pipeline.timing._adjoint import FrameState, TableSplines, cost_backward, cost_forward
 from pipeline.timing._cost import CostBreakdown, cost_terms, total_cost
 from pipeline.timing._kkt import ActiveSetQP
-from pipeline.timing._sampling import resample, torch_resample
+from pipeline.timing._sampling import resample, resample_jacobian, torch_resample
 from pipeline.timing._tables import PathTables
+from pipeline.timing._tangent import frame_jacobian
 
 __all__ = ["FramePhysics", "FrameTerms", "TimingProblem"]
 
@@ -109,6 +110,37 @@ class TimingProblem:
         (g,) = torch.autograd.grad(val, xt)
         return float(val.detach()), g.numpy()
 
+    def fast_value(self, x: np.ndarray) -> float:
+        """Objective on the affine time-law model, without its gradient (line searches, scalings)."""
+        self.n_fast += 1
+        s_unit, _ = resample_jacobian(x, self.n_id, jacobian=False)
+        st = self._forward(self.s0 + (self.s1 - self.s0) * s_unit, float(np.sum(x)) / (self.n_id - 1))
+        val2 = float((st.tt**2).sum() + (st.tf**2).sum())
+        return float(np.sqrt(val2 + self._drift_np(x))) if self.drift else float(np.sqrt(val2))
+
+    def gauss_newton(self, x: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
+        """Squared objective F = c^2 (+ drift), its exact gradient and a Gauss-Newton Hessian.
+
+        c^2 = sum_j r_j^2 with r_j = sum_k q_kj (q: a frame's weighted squared torque or air-contact
+        force, :mod:`_tangent`), so d2F ~ 2 Jr^T Jr + 2 sum_j r_j d2r_j, d2r_j ~ 2 sum_k w_kj du_kj du_kj^T:
+        the inner squares linearised, positive semi-definite. Frame k depends on s_{k-1..k+1} and dt
+        only, so the frames' 4x4 blocks are contracted with the resampling Jacobian.
+        """
+        self.n_fast += 1
+        s_unit, ds_dx = resample_jacobian(x, self.n_id)
+        st = self._forward(self.s0 + (self.s1 - self.s0) * s_unit, float(np.sum(x)) / (self.n_id - 1))
+        fj = frame_jacobian(st, self._holds, self._w_tau, self.physics.n_root)
+        S = _stencil(ds_dx * (self.s1 - self.s0), self.n_id)  # (N, 4, N_x)
+        r = fj.q.sum(0)
+        n, n_x = S.shape[0], S.shape[2]
+        Jr = fj.dq.transpose(1, 0, 2).reshape(r.size, 4 * n) @ S.reshape(4 * n, n_x)
+        B = (fj.du * (4.0 * r * fj.weight)[..., None]).transpose(0, 2, 1) @ fj.du  # (N, 4, 4)
+        F, g = float(r @ r), 2.0 * Jr.T @ r
+        H = 2.0 * Jr.T @ Jr + 2.0 * S.reshape(4 * n, n_x).T @ (B @ S).reshape(4 * n, n_x)
+        if self.drift:
+            F, g, H = F + self._drift_np(x), g + self._drift_grad(x), H + self._drift_hess(x)
+        return F, g, H
+
     def fast_breakdown(self, x: np.ndarray) -> CostBreakdown:
         """Eq. 4.28 on the affine model (to compare with :meth:`breakdown`)."""
         ts = resample(x, self.n_id)
@@ -126,9 +158,25 @@ class TimingProblem:
     def _drift_np(self, x: np.ndarray) -> float:
         return float(self.drift * self._ref2 * np.sum(np.diff(x) ** 2) / np.mean(x) ** 2 / x.size)
 
+    def _drift_grad(self, x: np.ndarray) -> np.ndarray:
+        m, dx = np.mean(x), np.diff(x)
+        return 2.0 * self.drift * self._ref2 * (np.diff(-dx, prepend=0.0, append=0.0) / m**2
+                                                - np.sum(dx**2) / (m**3 * x.size)) / x.size
+
+    def _drift_hess(self, x: np.ndarray) -> np.ndarray:
+        """Gauss-Newton part (the mean's change along x is neglected)."""
+        D = np.diff(np.eye(x.size), axis=0)
+        return 2.0 * self.drift * self._ref2 * (D.T @ D) / np.mean(x) ** 2 / x.size
+
     def _drift_t(self, x: torch.Tensor) -> torch.Tensor:
         return self.drift * self._ref2 * ((x[1:] - x[:-1]) ** 2).sum() / x.mean() ** 2 / x.numel()
 
+
+
+def _stencil(ds_dx: np.ndarray, n_id: int) -> np.ndarray:
+    """(N, 4, N_x): derivatives of (s_{k-1}, s_k, s_{k+1}, dt) of every frame k w.r.t. x (0 beyond the ends)."""
+    pad = np.pad(ds_dx, ((1, 1), (0, 0)))
+    return np.stack([pad[:-2], pad[1:-1], pad[2:], np.full_like(ds_dx, 1.0 / (n_id - 1))], 1)
 
 
 class _FrameCost(torch.autograd.Function):

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 from scipy.interpolate import CubicSpline
+from scipy.linalg import solve_banded
 
 from pipeline.errors import ConfigError
 
@@ -111,3 +112,70 @@ def _not_a_knot_slopes(t: torch.Tensor, s: torch.Tensor) -> torch.Tensor:
         (hl**2 * delta[-2:-1] + (2 * (hm + hl) + hl) * hm * delta[-1:]) / (hm + hl),
     ])
     return torch.linalg.solve(A, b)
+
+
+def resample_jacobian(x: np.ndarray, n_id: int, *, jacobian: bool = True) -> tuple[np.ndarray, np.ndarray | None]:
+    """``s_id`` of :func:`resample` and its exact Jacobian ``d s_id / d x``, (N_id,) and (N_id, N_x).
+
+    Forward-mode through the not-a-knot slopes and the Hermite form of the spline (N_x >= 3);
+    frames clipped to [0, 1] have zero derivative. ``dt`` = T / (N_id - 1) is linear in x.
+    ``jacobian=False``: the values only (None for the Jacobian), without scipy's spline overhead.
+    """
+    x = np.asarray(x, dtype=float)
+    n = x.size
+    if n < 3:
+        raise ValueError(f"resample_jacobian needs N_x >= 3 intervals, got {n}")
+    t = np.concatenate([[0.0], np.cumsum(x)])
+    s = subkey_grid(n)
+    d, dd = _slopes_tangent(x, s, jacobian)
+    t_id = np.linspace(0.0, t[-1], n_id)
+    i = np.clip(np.searchsorted(t, t_id, side="right") - 1, 0, n - 1)
+    h = x[i]
+    u = (t_id - t[i]) / h
+    h00, h10, h01, h11 = 2 * u**3 - 3 * u**2 + 1, u**3 - 2 * u**2 + u, -2 * u**3 + 3 * u**2, u**3 - u**2
+    s_id = h00 * s[i] + h10 * h * d[i] + h01 * s[i + 1] + h11 * h * d[i + 1]
+    if not jacobian:
+        return np.clip(s_id, 0.0, 1.0), None
+    eye = np.eye(n)
+    du = (np.linspace(0.0, 1.0, n_id)[:, None] - (np.arange(n) < i[:, None]) - u[:, None] * eye[i]) / h[:, None]
+    slope_u = ((6 * u**2 - 6 * u) * (s[i] - s[i + 1]) + (3 * u**2 - 4 * u + 1) * h * d[i]
+               + (3 * u**2 - 2 * u) * h * d[i + 1])
+    jac = (slope_u[:, None] * du + h10[:, None] * (eye[i] * d[i, None] + h[:, None] * dd[i])
+           + h11[:, None] * (eye[i] * d[i + 1, None] + h[:, None] * dd[i + 1]))
+    inside = (s_id >= 0.0) & (s_id <= 1.0)
+    return np.clip(s_id, 0.0, 1.0), jac * inside[:, None]
+
+
+def _slopes_tangent(x: np.ndarray, s: np.ndarray, jacobian: bool) -> tuple[np.ndarray, np.ndarray | None]:
+    """Not-a-knot knot slopes d (n+1,) of (t(x), s) and d d / d x (n+1, n) (tridiagonal system)."""
+    h, delta = x, np.diff(s) / x
+    diag = np.concatenate([[h[1]], 2 * (h[:-1] + h[1:]), [h[-2]]])
+    upper, lower = np.concatenate([[h[0] + h[1]], h[:-1]]), np.concatenate([h[1:], [h[-1] + h[-2]]])
+    num0 = (3 * h[0] + 2 * h[1]) * h[1] * delta[0] + h[0] ** 2 * delta[1]
+    num1 = h[-1] ** 2 * delta[-2] + (2 * h[-2] + 3 * h[-1]) * h[-2] * delta[-1]
+    den0, den1 = h[0] + h[1], h[-2] + h[-1]
+    b = np.concatenate([[num0 / den0], 3 * (h[1:] * delta[:-1] + h[:-1] * delta[1:]), [num1 / den1]])
+    banded = np.zeros((3, x.size + 1))
+    banded[0, 1:], banded[1], banded[2, :-1] = upper, diag, lower
+    d = solve_banded((1, 1), banded, b)
+    if not jacobian:
+        return d, None
+    n = x.size
+    I = np.eye(n)  # noqa: E741 (tangents of h = x along every direction)
+    dd_ = -(np.diff(s) / x**2)[:, None] * I
+    d_num0 = ((3 * I[0] + 2 * I[1]) * h[1] * delta[0] + (3 * h[0] + 2 * h[1]) * (I[1] * delta[0] + h[1] * dd_[0])
+              + 2 * h[0] * I[0] * delta[1] + h[0] ** 2 * dd_[1])
+    d_num1 = (2 * h[-1] * I[-1] * delta[-2] + h[-1] ** 2 * dd_[-2]
+              + (2 * I[-2] + 3 * I[-1]) * h[-2] * delta[-1]
+              + (2 * h[-2] + 3 * h[-1]) * (I[-2] * delta[-1] + h[-2] * dd_[-1]))
+    db = np.concatenate([
+        [d_num0 / den0 - num0 * (I[0] + I[1]) / den0**2],
+        3 * (I[1:] * delta[:-1, None] + h[1:, None] * dd_[:-1] + I[:-1] * delta[1:, None] + h[:-1, None] * dd_[1:]),
+        [d_num1 / den1 - num1 * (I[-2] + I[-1]) / den1**2],
+    ])
+    d_diag = np.concatenate([I[1:2], 2 * (I[:-1] + I[1:]), I[-2:-1]])
+    d_upper, d_lower = np.concatenate([I[0:1] + I[1:2], I[:-1]]), np.concatenate([I[1:], I[-1:] + I[-2:-1]])
+    dA_d = d_diag * d[:, None]
+    dA_d[:-1] += d_upper * d[1:, None]
+    dA_d[1:] += d_lower * d[:-1, None]
+    return d, solve_banded((1, 1), banded, db - dA_d)

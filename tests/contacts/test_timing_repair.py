@@ -117,3 +117,16 @@ def test_whole_move_fit_recovers_both_ends_with_its_profile():
     assert a3.t_end - 1.0 > 0.5 / 25 and 1.5 - b3.t_start > 0.5 / 25
     ah, bh = refine_moves(t, path, late, order=4.2, whole=False, **kw)  # halves: same profile, also close
     assert abs(ah.t_end - 1.0) < 1 / 25 and abs(bh.t_start - 1.5) < 1 / 25
+
+
+def test_refine_moves_fits_from_where_a_drifting_point_rests():
+    """A pose point that slid 18 cm across the move's direction during its contact (after 0.5 s of 1 s)
+    and rests there before the move: the move is fitted from where the limb rests just before it,
+    not from the contact's median position, and re-timed within a frame."""
+    t, path = _move()
+    across = np.array([-0.6, 0.8, 0.0]) * 0.18
+    offset = np.where(t < 1.0, np.clip((t - 0.3) / 0.2, 0, 1), 1.0 - min_jerk((t - 1.0) / 0.6))[:, None] * across
+    path = path + offset
+    late = [_iv(2, t, 0, 36, [0, 1, 0]), _iv(2, t, 44, 89, [0.4, 1.3, 0])]
+    a, b = refine_moves(t, path, late, margin_s=0.3, min_move_m=0.05, max_rms=0.1, max_shift_s=0.1, max_adjust_s=0.3)
+    assert abs(a.t_end - 1.0) < 1 / FPS and abs(b.t_start - 1.6) < 1 / FPS

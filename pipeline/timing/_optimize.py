@@ -84,16 +84,19 @@ def _gauss_newton_window(problem: TimingProblem, x0: np.ndarray, config: TimingC
     (one interval per move, split evenly) or, without a coarse level, from the uniform timing at
     its best overall speed. The coarse solution sets the split of time between moves, which decides
     the basin: from the uniform timing the fine level ends in a worse local optimum on the
-    vertical_44 window (1.34e6 against 1.20e6)."""
+    vertical_44 window (1.34e6 against 1.20e6). ``evals`` and ``wall_s`` count both levels."""
+    t0, n0 = time.perf_counter(), problem.n_fast
     k, bounds = config.subkeys_per_interval, (config.x_min_s, config.x_max_s)
+    coarse_evals = 0
     if config.multilevel and _has_coarse_level(problem, config):
         coarse = _coarse_problem(problem, k)
         xc = best_scaling(coarse.fast_value, x0.reshape(-1, k).sum(1), (bounds[0] * k, bounds[1] * k))
         rc = _levenberg(coarse, xc, (bounds[0] * k, bounds[1] * k), config, _COARSE_RTOL_FACTOR * config.rtol)
-        start = np.repeat(rc.x / k, k)
+        start, coarse_evals = np.repeat(rc.x / k, k), coarse.n_fast
     else:
         start = best_scaling(problem.fast_value, x0, bounds)
-    return _no_worse_than_starts(problem, _levenberg(problem, start, bounds, config, config.rtol), [start])
+    res = _no_worse_than_starts(problem, _levenberg(problem, start, bounds, config, config.rtol), [start])
+    return replace(res, evals=problem.n_fast - n0 + coarse_evals, wall_s=time.perf_counter() - t0)
 
 
 def _levenberg(problem: TimingProblem, x0: np.ndarray, bounds, config: TimingConfig, rtol: float) -> SolveResult:

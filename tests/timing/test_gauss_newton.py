@@ -98,4 +98,4 @@ def test_gauss_newton_beats_reference_on_toy(toy_physics):
     x0 = np.full(8, 0.1)
     ref = adaptive_gradient_descent(P.cost, x0, max_evals=1500)
     res = solve_window(P, x0, TimingConfig(solver="gauss_newton", subkeys_per_interval=2))
-    assert P.cost(res.x) <= 1.01 * ref.value and res.evals < ref.evals / 3
+    assert P.cost(res.x) <= 0.2 * ref.value and res.evals < ref.evals / 2  # the reference stalls early here

@@ -55,13 +55,14 @@ def levenberg_marquardt(
             reason, success = "projected gradient is zero", True
             break
         pred = -(g @ step + 0.5 * step @ H @ step)
-        F_new = value(x + step)
+        trial = np.clip(x + step, lo, hi)
+        F_new = value(trial)
         evals += 1
         rho = (F - F_new) / pred if pred > 0 else -np.inf
         log.append({"iter": it, "value": float(np.sqrt(min(F, F_new))), "rho": float(rho), "damping": lam})
         if rho > 1e-3:
-            x = np.clip(x + step, lo, hi)
-            F, g, H = model(x)
+            x = trial
+            F, g, H = model(x)  # at the point just valued: the problem may reuse that forward pass
             evals += 1
             lam, nu = lam * max(1.0 / 3.0, 1.0 - (2.0 * rho - 1.0) ** 3), 2.0
             accepted.append(np.sqrt(F))

@@ -77,6 +77,7 @@ class TimingProblem:
         self._qp = ActiveSetQP(physics.cones(np.zeros((1, 4, 3)))[0], self._w_tau, physics.n_root,
                                physics.active_sets)
         self._ref2 = 1.0
+        self._last: tuple[np.ndarray, FrameState] | None = None  # x and forward state of the last fast_value
         self.n_faithful = 0
         self.n_fast = 0
 
@@ -115,6 +116,7 @@ class TimingProblem:
         self.n_fast += 1
         s_unit, _ = resample_jacobian(x, self.n_id, jacobian=False)
         st = self._forward(self.s0 + (self.s1 - self.s0) * s_unit, float(np.sum(x)) / (self.n_id - 1))
+        self._last = (np.array(x, float), st)
         val2 = float((st.tt**2).sum() + (st.tf**2).sum())
         return float(np.sqrt(val2 + self._drift_np(x))) if self.drift else float(np.sqrt(val2))
 
@@ -126,9 +128,13 @@ class TimingProblem:
         the inner squares linearised, positive semi-definite. Frame k depends on s_{k-1..k+1} and dt
         only, so the frames' 4x4 blocks are contracted with the resampling Jacobian.
         """
-        self.n_fast += 1
         s_unit, ds_dx = resample_jacobian(x, self.n_id)
-        st = self._forward(self.s0 + (self.s1 - self.s0) * s_unit, float(np.sum(x)) / (self.n_id - 1))
+        if self._last is not None and np.array_equal(self._last[0], x):
+            st = self._last[1]  # a solver's accepted trial point: its forward pass is already done
+        else:
+            self.n_fast += 1
+            st = self._forward(self.s0 + (self.s1 - self.s0) * s_unit, float(np.sum(x)) / (self.n_id - 1))
+        self._last = None
         fj = frame_jacobian(st, self._holds, self._w_tau, self.physics.n_root)
         S = _stencil(ds_dx * (self.s1 - self.s0), self.n_id)  # (N, 4, N_x)
         r = fj.q.sum(0)

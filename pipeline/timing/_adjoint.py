@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pipeline.timing._cost import K1, K2, contact_weights, cost_terms, sigmoid
+from pipeline.timing._cost import contact_weights, cost_terms, dsigmoid, sigmoid
 from pipeline.timing._kkt import solve_kkt
 from pipeline.timing._tables import TableSplines
 
@@ -109,8 +109,8 @@ def cost_backward(st: FrameState, holds: np.ndarray, w_tau: np.ndarray, n_root: 
 
 def _availability_backward(st: FrameState, g_alpha: np.ndarray, holds: np.ndarray) -> tuple[np.ndarray, float]:
     """alpha = sigma(d) sigma(|v|) -> gradient w.r.t. the contact points p (N, n_c, 3) and dt."""
-    g_d = g_alpha * st.sig_v * _dsigmoid(st.d)
-    g_speed = g_alpha * st.sig_d * _dsigmoid(st.speed)
+    g_d = g_alpha * st.sig_v * dsigmoid(st.d)
+    g_speed = g_alpha * st.sig_d * dsigmoid(st.speed)
     p = st.tab["p"]
     g_p = g_d[..., None] * (p - holds[st.near]) / st.d[..., None]
     g_pv = g_speed[..., None] * st.pv / st.speed[..., None]
@@ -138,10 +138,6 @@ def _dynamics_backward(st: FrameState, g_h: np.ndarray) -> tuple[np.ndarray, flo
     g_s += ((g_phi * der["phi"]).sum(1) + (g_h * _mv(der["M"], st.a)).sum(1)
             + (g_h * der["c_cor"]).sum(1) * st.sd**2 + (g_h * der["g"]).sum(1))
     return g_s, g_dt
-
-
-def _dsigmoid(x: np.ndarray) -> np.ndarray:
-    return -0.5 * K1 * (1.0 - np.tanh(K1 * x - K2) ** 2)
 
 
 def _mv(A: np.ndarray, x: np.ndarray) -> np.ndarray:

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["CostBreakdown", "availability", "contact_weights", "cost_terms", "sigmoid", "total_cost"]
+__all__ = ["CostBreakdown", "availability", "contact_weights", "cost_terms", "dsigmoid", "sigmoid", "total_cost"]
 
 K1, K2 = 30.0, 3.0  # eq. 4.16 constants (§4.3.4)
 
@@ -15,6 +15,11 @@ def sigmoid(x):
     """sigma(x) = (1 - tanh(k1 x - k2)) / 2 (eq. 4.16), elementwise; ``x`` >= 0 (m or m/s)."""
     lib = _lib(x)
     return 0.5 * (1.0 - lib.tanh(K1 * x - K2))
+
+
+def dsigmoid(x: np.ndarray) -> np.ndarray:
+    """d sigma / dx of :func:`sigmoid` (numpy)."""
+    return -0.5 * K1 * (1.0 - np.tanh(K1 * x - K2) ** 2)
 
 
 def availability(d, speed):

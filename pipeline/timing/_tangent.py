@@ -15,8 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pipeline.timing._adjoint import FrameState
-from pipeline.timing._cost import K1, K2
+from pipeline.timing._adjoint import FrameState, _mtv, _mv
+from pipeline.timing._cost import dsigmoid
 from pipeline.timing._kkt import solve_kkt
 
 __all__ = ["FrameJacobian", "frame_jacobian"]
@@ -121,18 +121,6 @@ def _availability_tangent(st: FrameState, holds: np.ndarray) -> np.ndarray:
     dpv = _fd_slots(dp, st.pv, st.dt, second=False)  # (N, n_c, 3, 4)
     dd = ((st.tab["p"] - holds[st.near]) * dp).sum(-1) / st.d
     dspeed = (st.pv[..., None] * dpv).sum(2) / st.speed[..., None]
-    out = (st.sig_d * _dsig(st.speed))[..., None] * dspeed
-    out[:, :, 1] += _dsig(st.d) * st.sig_v * dd
+    out = (st.sig_d * dsigmoid(st.speed))[..., None] * dspeed
+    out[:, :, 1] += dsigmoid(st.d) * st.sig_v * dd
     return out
-
-
-def _dsig(x: np.ndarray) -> np.ndarray:
-    return -0.5 * K1 * (1.0 - np.tanh(K1 * x - K2) ** 2)
-
-
-def _mv(A: np.ndarray, x: np.ndarray) -> np.ndarray:
-    return (A @ x[:, :, None])[:, :, 0]
-
-
-def _mtv(A: np.ndarray, x: np.ndarray) -> np.ndarray:
-    return (x[:, None, :] @ A)[:, 0, :]

@@ -13,7 +13,9 @@ Printed: ``fps`` (frames per second through all four parts together), ``width``,
 the next decoded frame, i.e. the decoding that the overlap did not hide; ``pose2d``: tracking,
 i.e. crop + landmark model every frame + detector when lost; ``mapping``: limb points onto the
 wall with each frame's homography (``pipeline.contacts.map_limbs``); ``contacts``:
-``detect_contacts`` on the whole clip, per frame; ``total``; ``decode_producer``: the producer
+``detect_contacts`` on the whole clip, per frame; ``holds_image``: the holds seen in the video
+(``pipeline.contacts.holds_seen``: a second decoding pass over the clip, up to the last frame a
+hold needs, and the rectified patches), per frame; ``total``; ``decode_producer``: the producer
 thread's own time per frame (decoding + conversion), which runs *at the same time* as pose2d,
 so the parts no longer add up to ``total`` when it is non-zero), ``budget`` (model threads,
 decode threads, prefetch depth), ``cpu_ms_per_frame`` (process CPU time, all
@@ -51,7 +53,7 @@ import cv2
 import numpy as np
 
 from pipeline.config import load_yaml
-from pipeline.contacts import ContactsConfig, detect_contacts
+from pipeline.contacts import ContactsConfig, detect_contacts, holds_seen
 from pipeline.pose2d import (
     Pose2dConfig,
     TrackState,
@@ -150,7 +152,7 @@ def front_end(models, info, cfg: Pose2dConfig, wall: WallModel) -> dict:
     The frames come as ``pose_frames`` makes them, with the producer's own time measured inside.
     """
     state, decode, pose, mapping, hits, redet = TrackState(), 0.0, 0.0, 0.0, 0, 0
-    times, limbs, xyz = [], [], []
+    times, limbs, xyz, marks = [], [], [], []
     budget = decode_budget(cfg.threads)
     producer = _Timed(iter_frames(info, threads=budget["decode_threads"], copy=False))
     frames = prefetch(iter(producer), budget["prefetch"]) if budget["prefetch"] else iter(producer)
@@ -164,6 +166,7 @@ def front_end(models, info, cfg: Pose2dConfig, wall: WallModel) -> dict:
         p = track_step(models, item[2], item[1], state, cfg)
         t2 = time.perf_counter()
         limbs.append(limb_points(p.landmarks))
+        marks.append(p.landmarks)
         xyz.append(wall.map_points(item[0], limbs[-1][:, :2]).xyz)  # as map_limbs does, frame by frame
         times.append(item[1])
         t3 = time.perf_counter()
@@ -171,13 +174,17 @@ def front_end(models, info, cfg: Pose2dConfig, wall: WallModel) -> dict:
         hits, redet = hits + p.detected, redet + p.redetected
     t4 = time.perf_counter()
     found = detect_contacts(np.array(times), np.array(xyz), np.array(limbs)[:, :, 2], ContactsConfig())
-    contacts = time.perf_counter() - t4
-    total, cpu = t4 - t_start + contacts, _cpu_s() - cpu_start
+    t5 = time.perf_counter()
+    found = holds_seen(found, wall, np.array(marks), (info.width, info.height), info, ContactsConfig())
+    t6 = time.perf_counter()
+    contacts, holds_image = t5 - t4, t6 - t5
+    total, cpu = t6 - t_start, _cpu_s() - cpu_start
     n, overlapped = info.frames, producer.seconds if budget["prefetch"] else 0.0
     return {
         "fps": n / total,
         "stages_ms_per_frame": {"decode": 1e3 * decode / n, "pose2d": 1e3 * pose / n, "mapping": 1e3 * mapping / n,
-                                "contacts": 1e3 * contacts / n, "total": 1e3 * total / n,
+                                "contacts": 1e3 * contacts / n, "holds_image": 1e3 * holds_image / n,
+                                "total": 1e3 * total / n,
                                 "decode_producer": 1e3 * overlapped / n},
         "budget": budget,
         "cpu_ms_per_frame": 1e3 * cpu / n,

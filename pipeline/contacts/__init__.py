@@ -5,7 +5,7 @@ from pipeline.contacts._detect import ContactsResult, detect_contacts
 from pipeline.contacts._evaluate import label_agreement, name_holds, score_sets, set_edit_distance
 from pipeline.contacts._holds import merge_holds
 from pipeline.contacts._sets import ContactSetRow, contact_sets
-from pipeline.contacts._stage import LIMBS, Contacts, load_contacts, map_limbs, run_stage
+from pipeline.contacts._stage import LIMBS, Contacts, holds_seen, load_contacts, map_limbs, run_stage
 from pipeline.contacts._stillness import Interval, limb_intervals, smooth_path, still_position
 
 __all__ = [
@@ -17,6 +17,7 @@ __all__ = [
     "Interval",
     "contact_sets",
     "detect_contacts",
+    "holds_seen",
     "label_agreement",
     "limb_intervals",
     "load_contacts",

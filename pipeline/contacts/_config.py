@@ -31,6 +31,14 @@ class ContactsConfig(StrictModel):
         65.0, gt=10.0, lt=170.0, description="Field of view of the camera when its homographies do not give "
         "the focal length (a camera square on to the wall); used for hold_protrusion_m only.",
     )
+    hold_from_image: bool = Field(
+        True, description="Place each hold at the centre of the hold seen in the video (frames in which no limb is "
+        "on it and the body is away), where one is found; else where the limbs were (planar walls).",
+    )
+    hold_on_m: float = Field(
+        0.03, gt=0, description="A hold seen in the video is the contact's if the contact's point lies within this "
+        "distance of it (the pose point's error); with two such holds, neither.",
+    )
     speed_on_mps: float = Field(0.50, gt=0, description="A limb point slower than this may be starting a contact.")
     speed_off_mps: float = Field(0.80, gt=0, description="A contact ends once the point moves faster than this.")
     anchor_radius_m: float = Field(

@@ -17,7 +17,7 @@ from __future__ import annotations
 import csv
 import json
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -25,12 +25,14 @@ import numpy as np
 from pipeline.cache import Artefact
 from pipeline.contacts._config import ContactsConfig
 from pipeline.contacts._detect import ContactsResult, detect_contacts
+from pipeline.contacts._hold_image import BUSY_MARGIN_S, holds_from_image
 from pipeline.contacts._parallax import map_off_wall
 from pipeline.errors import EstimationError
 from pipeline.pose2d import contact_points, load_pose2d
-from pipeline.wall import WallModel, load_wall
+from pipeline.video import VideoInfo, iter_frames, load_video
+from pipeline.wall import WallModel, load_wall, plane_to_world, world_to_plane
 
-__all__ = ["LIMBS", "Contacts", "load_contacts", "map_limbs", "run_stage"]
+__all__ = ["LIMBS", "Contacts", "holds_seen", "load_contacts", "map_limbs", "run_stage"]
 
 LIMBS = ("RF", "LF", "RH", "LH")
 
@@ -56,12 +58,32 @@ def run_stage(config: ContactsConfig, *, inputs: Mapping[str, Artefact], out: Pa
     xyz = map_limbs(wall, limbs, image_size=(pose.width, pose.height), protrusion_m=config.hold_protrusion_m,
                     prior_hfov_deg=config.camera_hfov_deg)  # fmt: skip
     result = detect_contacts(pose.t, xyz, limbs[:, :, 2], config)
+    if config.hold_from_image and wall.surface is None and "video" in inputs and len(result.holds):
+        result = holds_seen(result, wall, pose.landmarks_raw, (pose.width, pose.height), load_video(inputs["video"]),
+                            config)  # fmt: skip
     if not result.sets:
         raise EstimationError(
             "contacts: no contact set found (no limb was still on the wall long enough); check the "
             "pose2d detection rate in pose2d.json, or lower contacts.min_dwell_s / raise contacts.speed_on_mps"
         )
     _write(out, result, xyz, approximate=wall.approximate)
+
+
+def holds_seen(result: ContactsResult, wall: WallModel, landmarks_px: np.ndarray, size: tuple[int, int],
+               info: VideoInfo, config: ContactsConfig) -> ContactsResult:  # fmt: skip
+    """``result`` with each hold at the centre of the hold seen in the video ``info`` where one is
+    found (``_hold_image``: frames in which no limb is on it and the body, BlazePose's
+    ``landmarks_px`` (N, 33, ≥2) in images of ``size`` (width, height) px, is away), else where the
+    limbs were; a planar wall's mapping."""
+    n, dt = len(result.t), float(np.median(np.diff(result.t))) if len(result.t) > 1 else 1.0
+    busy, margin = np.zeros((n, len(result.holds)), bool), round(BUSY_MARGIN_S / dt)
+    for iv, h in zip(result.intervals, result.interval_holds, strict=True):
+        busy[max(0, iv.first - margin) : iv.last + margin + 1, h] = True
+    out_of_wall = config.hold_protrusion_m * wall.normal
+    uv = world_to_plane(result.holds - out_of_wall, wall.tilt_deg)
+    uv, _ = holds_from_image(uv, busy, iter_frames(info), wall.wall_H_image, wall.mapped, landmarks_px, size,
+                             on_m=config.hold_on_m)  # fmt: skip
+    return replace(result, holds=plane_to_world(uv, wall.tilt_deg) + out_of_wall)
 
 
 def _write(out: Path, r: ContactsResult, xyz: np.ndarray, *, approximate: bool) -> None:

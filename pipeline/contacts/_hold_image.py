@@ -1,0 +1,161 @@
+"""Hold positions from the wall image: the hold a contact is on, seen when the climber is elsewhere.
+
+A limb point from the pose model is a few centimetres off the hold it is on (BlazePose's hand and
+foot points on 640 x 360 synthetic clips: 2-5 cm). The hold itself is in the video: in the frames
+where no limb is on it and the climber's body does not cover it, the wall around a contact's
+position, rectified onto the wall plane (``wall_H_image``), shows the hold as a blob that differs
+from the wall around it. The median of up to :data:`MAX_FRAMES` such rectified patches removes
+noise and passing limbs; the blob the contact point lies on (within ``on_m``) gives the hold's
+centre. A contact whose hold is never free, or whose patch holds no blob, or two blobs within
+``on_m`` (an ambiguous spot: printed letters, lights, a dense board), keeps its pose position.
+
+The climber's body is the BlazePose skeleton mapped onto the wall plane (where the body's image
+covers the wall), widened by :data:`LIMB_CLEARANCE_M` around limb bones and
+:data:`TORSO_CLEARANCE_M` around the torso.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+import cv2
+import numpy as np
+
+__all__ = ["MAX_FRAMES", "blob_offset", "free_frames", "holds_from_image", "patch_homographies", "rectified_patches"]
+
+#: Side of the square patch around a contact (m) and its resolution (pixels per metre).
+PATCH_M, PATCH_PPM = 0.30, 250.0
+#: Rectified patches whose median is the hold's image.
+MAX_FRAMES = 25
+#: Skeleton bones (BlazePose landmark pairs): limbs, then the torso and head.
+_LIMB_BONES = ((11, 13), (13, 15), (12, 14), (14, 16), (15, 19), (16, 20), (23, 25), (25, 27), (24, 26), (26, 28),
+               (27, 29), (27, 31), (28, 30), (28, 32))  # fmt: skip
+_TORSO_BONES = ((11, 12), (23, 24), (11, 23), (12, 24), (0, 11), (0, 12))
+#: Distance (m) from a bone within which the body may cover a hold: a limb's half-width (5-7 cm)
+#: plus a hold's (3-5 cm); the torso's half-width is ~17 cm.
+LIMB_CLEARANCE_M, TORSO_CLEARANCE_M = 0.12, 0.22
+#: Blob sizes (m, side of the square of the same area) of a hold: a small foothold to a big sloper.
+HOLD_SIZE_M = (0.03, 0.25)
+#: Frames before a limb lands on a hold and after it leaves in which it is still over it (s).
+BUSY_MARGIN_S = 0.2
+#: Colour difference (CIELAB) below which a pixel is wall, whatever Otsu's threshold says.
+MIN_CONTRAST = 20.0
+
+
+def _to_plane(H: np.ndarray, px: np.ndarray) -> np.ndarray:
+    """Pixels (N, K, 2) of each frame through its homography (N, 3, 3) -> (N, K, 2)."""
+    x = np.einsum("nij,nkj->nki", H, np.concatenate([px, np.ones((*px.shape[:-1], 1))], axis=-1))
+    return x[..., :2] / x[..., 2:3]
+
+
+def _bone_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Distance of points p (N, H, 1, 2) to segments a-b (N, 1, B, 2) -> (N, H, B)."""
+    ab = b - a
+    s = np.clip(((p - a) * ab).sum(-1) / np.maximum((ab * ab).sum(-1), 1e-12), 0.0, 1.0)
+    return np.linalg.norm(a + s[..., None] * ab - p, axis=-1)
+
+
+def free_frames(wall_H_image: np.ndarray, mapped: np.ndarray, landmarks_px: np.ndarray, holds_uv: np.ndarray,
+                busy: np.ndarray, size: tuple[int, int]) -> np.ndarray:  # fmt: skip
+    """Frames (N, H) bool in which each hold's patch is in view, no limb is on it and no bone near it.
+
+    ``wall_H_image`` (N, 3, 3), ``mapped`` (N,), ``landmarks_px`` (N, 33, ≥2) BlazePose pixels
+    (NaN: no person, then not free), ``holds_uv`` (H, 2) wall-plane m, ``busy`` (N, H) frames a
+    limb is on (or near in time to) each hold, ``size`` (width, height) px.
+    """
+    ok = mapped & np.isfinite(wall_H_image).all(axis=(1, 2))
+    H = np.where(ok[:, None, None], wall_H_image, np.eye(3))
+    bones = np.array(_LIMB_BONES + _TORSO_BONES)
+    uv = _to_plane(H, np.asarray(landmarks_px, float)[..., :2])
+    p = np.asarray(holds_uv, float)[None, :, None, :]
+    d = _bone_distance(p, uv[:, None, bones[:, 0]], uv[:, None, bones[:, 1]])
+    clearance = np.where(np.arange(len(bones)) < len(_LIMB_BONES), LIMB_CLEARANCE_M, TORSO_CLEARANCE_M)
+    far = np.all(np.nan_to_num(d, nan=0.0) > clearance, axis=2)
+    half = PATCH_M / 2
+    corners = holds_uv[:, None, :] + half * np.array([[-1, -1], [1, -1], [-1, 1], [1, 1]])[None]  # (H, 4, 2)
+    px = _to_plane(np.linalg.inv(H), np.broadcast_to(corners.reshape(1, -1, 2), (len(H), corners.size // 2, 2)))
+    inside = np.all((px >= 0) & (px <= np.array(size) - 1), axis=2).reshape(len(H), len(holds_uv), 4).all(axis=2)
+    return ok[:, None] & far & inside & ~busy
+
+
+def patch_homographies(wall_H_image: np.ndarray, uv: np.ndarray) -> np.ndarray:
+    """``image_H_patch`` (N, 3, 3): patch pixels around wall-plane point ``uv`` (2,) -> image pixels per frame."""
+    half, c = PATCH_M / 2, 0.5 / PATCH_PPM  # pixel centres: the middle pixel is uv
+    plane_H_patch = np.array([[1 / PATCH_PPM, 0, uv[0] - half + c], [0, -1 / PATCH_PPM, uv[1] + half - c], [0, 0, 1]])
+    return np.linalg.inv(wall_H_image) @ plane_H_patch
+
+
+def rectified_patches(frames: Iterable[tuple[int, float, np.ndarray]], wall_H_image: np.ndarray, holds_uv: np.ndarray,
+                      chosen: list[np.ndarray]) -> list[np.ndarray | None]:  # fmt: skip
+    """Per hold, the median (n, n, 3) uint8 of its rectified patches in frames ``chosen[h]`` (None if none).
+
+    ``frames`` yields ``(index, t, image)`` (``pipeline.video.iter_frames``); one pass, each frame
+    warped only for the holds that chose it.
+    """
+    n = round(PATCH_M * PATCH_PPM)
+    wanted: dict[int, list[int]] = {}
+    for h, ks in enumerate(chosen):
+        for k in ks:
+            wanted.setdefault(int(k), []).append(h)
+    stacks: list[list[np.ndarray]] = [[] for _ in chosen]
+    last = max(wanted, default=-1)
+    for k, _, image in frames:
+        for h in wanted.get(k, ()):
+            M = patch_homographies(wall_H_image[k : k + 1], holds_uv[h])[0]
+            stacks[h].append(cv2.warpPerspective(image, M, (n, n), flags=cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP))
+        if k >= last:
+            break
+    return [np.median(np.array(s), axis=0).astype(np.uint8) if s else None for s in stacks]
+
+
+def blob_offset(patch: np.ndarray, on_m: float) -> np.ndarray | None:
+    """Offset (2,) m in wall-plane (u, v) from the patch centre to the centre of the one hold blob
+    within ``on_m`` of it, or None (no blob, or more than one).
+
+    Wall = the colour of the patch's border (median, CIELAB); a pixel is hold where its colour
+    differs by more than Otsu's threshold (at least :data:`MIN_CONTRAST`); blobs of
+    :data:`HOLD_SIZE_M` only.
+    """
+    lab = cv2.cvtColor(patch, cv2.COLOR_BGR2LAB).astype(float)
+    border = np.concatenate([lab[:4].reshape(-1, 3), lab[-4:].reshape(-1, 3), lab[:, :4].reshape(-1, 3),
+                             lab[:, -4:].reshape(-1, 3)])  # fmt: skip
+    diff = np.linalg.norm(lab - np.median(border, axis=0), axis=2)
+    otsu, _ = cv2.threshold(np.clip(diff, 0, 255).astype(np.uint8), 0, 255, cv2.THRESH_BINARY + cv2.THRESH_OTSU)
+    hold = (diff > max(otsu, MIN_CONTRAST)).astype(np.uint8)
+    mask = cv2.morphologyEx(hold, cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))
+    count, labels, stats, centres = cv2.connectedComponentsWithStats(mask)
+    centre = (np.array(patch.shape[1::-1]) - 1) / 2.0
+    found = []
+    for i in range(1, count):
+        side = np.sqrt(stats[i, cv2.CC_STAT_AREA]) / PATCH_PPM
+        if not HOLD_SIZE_M[0] <= side <= HOLD_SIZE_M[1]:
+            continue
+        ys, xs = np.nonzero(labels == i)
+        if np.min(np.hypot(xs - centre[0], ys - centre[1])) / PATCH_PPM <= on_m:
+            found.append(centres[i])
+    if len(found) != 1:
+        return None
+    x, y = found[0] - centre
+    return np.array([x, -y]) / PATCH_PPM
+
+
+def holds_from_image(holds_uv: np.ndarray, busy: np.ndarray, frames: Iterable[tuple[int, float, np.ndarray]],
+                     wall_H_image: np.ndarray, mapped: np.ndarray, landmarks_px: np.ndarray, size: tuple[int, int],
+                     *, on_m: float) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+    """Hold centres (H, 2) wall-plane m from the image where found, else ``holds_uv``; and which were found (H,).
+
+    ``busy`` (N, H): frames a limb is on each hold (widen by :data:`BUSY_MARGIN_S` first); the rest
+    as :func:`free_frames`, :func:`rectified_patches` and :func:`blob_offset`.
+    """
+    free = free_frames(wall_H_image, mapped, landmarks_px, holds_uv, busy, size)
+    chosen = []
+    for h in range(len(holds_uv)):
+        ks = np.flatnonzero(free[:, h])
+        chosen.append(ks[np.linspace(0, len(ks) - 1, min(MAX_FRAMES, len(ks))).astype(int)] if len(ks) else ks)
+    patches = rectified_patches(frames, wall_H_image, holds_uv, chosen)
+    out, found = np.array(holds_uv, float), np.zeros(len(holds_uv), bool)
+    for h, patch in enumerate(patches):
+        offset = None if patch is None else blob_offset(patch, on_m)
+        if offset is not None:
+            out[h], found[h] = out[h] + offset, True
+    return out, found

@@ -99,7 +99,7 @@ def rectified_patches(frames: Iterable[tuple[int, float, np.ndarray]], wall_H_im
             wanted.setdefault(int(k), []).append(h)
     stacks: list[list[np.ndarray]] = [[] for _ in chosen]
     last = max(wanted, default=-1)
-    for k, _, image in frames:
+    for k, _, image in frames if last >= 0 else ():
         for h in wanted.get(k, ()):
             M = patch_homographies(wall_H_image[k : k + 1], holds_uv[h])[0]
             stacks[h].append(cv2.warpPerspective(image, M, (n, n), flags=cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP))

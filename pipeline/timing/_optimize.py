@@ -20,6 +20,7 @@ from pipeline.timing._solvers import SolveResult, adaptive_gradient_descent, lbf
 __all__ = ["TimingResult", "best_scaling", "optimize_timing", "solve_window"]
 
 _COARSE_RTOL_FACTOR = 10.0
+_MODEL_AGREEMENT = 0.01  # fast vs faithful cost at a result: within this, the fast cost's ranking is trusted
 
 
 @dataclass
@@ -118,8 +119,20 @@ def _coarse_problem(problem: TimingProblem, k: int) -> TimingProblem:
 def _no_worse_than_starts(problem: TimingProblem, res: SolveResult, starts: list[np.ndarray]) -> SolveResult:
     """The fast cost is a model of the faithful one: where they disagree (e.g. frames whose QP is
     infeasible, which only the faithful cost sees), its optimum can be worse than where it started.
-    The result is then the start with the lowest faithful cost, and ``reason`` says so."""
-    costs = [problem.cost(x) for x in (res.x, *starts)]
+    The result is then the start with the lowest faithful cost, and ``reason`` says so.
+
+    Where both costs agree at the result (within ``_MODEL_AGREEMENT``) and the fast cost fell by
+    more than that from every start, the starts are not re-evaluated on the faithful cost (one
+    faithful evaluation costs as much as five fast ones)."""
+    c_res = problem.cost(res.x)
+    fast = getattr(problem, "fast_value", None)
+    if fast is not None:
+        f_res = fast(res.x)
+        if abs(c_res - f_res) <= _MODEL_AGREEMENT * c_res and all(
+            f_res * (1.0 + 2.0 * _MODEL_AGREEMENT) < fast(x) for x in starts
+        ):
+            return res
+    costs = [c_res, *(problem.cost(x) for x in starts)]
     best = int(np.argmin(costs))
     if best == 0:
         return res

@@ -99,3 +99,23 @@ def test_gauss_newton_beats_reference_on_toy(toy_physics):
     ref = adaptive_gradient_descent(P.cost, x0, max_evals=1500)
     res = solve_window(P, x0, TimingConfig(solver="gauss_newton", subkeys_per_interval=2))
     assert P.cost(res.x) <= 0.2 * ref.value and res.evals < ref.evals / 2  # the reference stalls early here
+
+
+def test_faithful_check_trusts_the_fast_cost_only_where_both_agree():
+    from types import SimpleNamespace
+
+    from pipeline.timing._optimize import _no_worse_than_starts
+    from pipeline.timing._solvers import SolveResult
+
+    calls = []
+
+    def faithful(x):
+        calls.append(x)
+        return float(np.sum((x - 0.3) ** 2)) + 1.0
+
+    res = SolveResult(np.full(4, 0.3), 1.0, 10, 5, 0.1, True, "converged")
+    agree = SimpleNamespace(cost=faithful, fast_value=faithful)
+    assert _no_worse_than_starts(agree, res, [np.full(4, 0.1)]) is res and len(calls) == 3  # 1 faithful + 2 fast
+    calls.clear()
+    disagree = SimpleNamespace(cost=faithful, fast_value=lambda x: 0.5 * faithful(x))  # a model 2x off
+    assert _no_worse_than_starts(disagree, res, [np.full(4, 0.1)]) is res and len(calls) == 4  # the start checked

@@ -118,4 +118,5 @@ def test_faithful_check_trusts_the_fast_cost_only_where_both_agree():
     assert _no_worse_than_starts(agree, res, [np.full(4, 0.1)]) is res and len(calls) == 3  # 1 faithful + 2 fast
     calls.clear()
     disagree = SimpleNamespace(cost=faithful, fast_value=lambda x: 0.5 * faithful(x))  # a model 2x off
-    assert _no_worse_than_starts(disagree, res, [np.full(4, 0.1)]) is res and len(calls) == 4  # the start checked
+    assert _no_worse_than_starts(disagree, res, [np.full(4, 0.1)]) is res
+    assert len(calls) == 3 and np.allclose(calls[-1], 0.1)  # the start evaluated on the faithful cost

@@ -29,7 +29,7 @@ STAGES: tuple[StageSpec, ...] = (
     StageSpec(
         "dynamics", inputs=("trajectory", "contacts"), sections=("dynamics", "climber"), version="1", run=_dynamics
     ),
-    StageSpec("timing", inputs=("trajectory",), sections=("timing", "dynamics", "climber"), version="3", run=_timing),
+    StageSpec("timing", inputs=("trajectory",), sections=("timing", "dynamics", "climber"), version="4", run=_timing),
     StageSpec(
         "report", inputs=("video", "wall", "pose2d", "contacts", "trajectory", "dynamics", "timing"),
         sections=("report", "dynamics", "climber"), version="2", run=_report,

@@ -45,6 +45,13 @@ class TimingConfig(StrictModel):
     multilevel: bool = Field(
         True, description="gauss_newton / lbfgs: first solve with one interval per move, then refine (coarse to fine)."
     )
+    alias_guard: float = Field(
+        0.5, ge=0.0, lt=1.0,
+        description="gauss_newton, coarse level: every move stays >= this fraction of the coarse frame step "
+        "T / (N_id / k - 1), i.e. >= 2 frames of the fine level. A move shorter than the frame step can fall "
+        "between two frames, where the cost does not see it; the coarse level found that hole on the gym clip "
+        "(0.03 s moves, a fine-level cost of 1e23).",
+    )
     drift_weight: float = Field(
         1e-3,
         ge=0.0,

@@ -35,27 +35,31 @@ def levenberg_marquardt(
     window: int = 3,
     damping: float = 1e-2,
     max_rel_step: float = 0.5,
+    floor: Callable[[np.ndarray], float] | None = None,
 ) -> SolveResult:
     """Minimise F (``model(x) -> (F, grad, GN Hessian)``; ``value(x) -> F`` for trial steps).
 
     Marquardt scaling (damping times the Hessian's diagonal), the damping adapted by the ratio of
     actual to predicted decrease (Nielsen's rule). Stops when sqrt(F) improved by less than
     ``rtol`` (relative) over the last ``window`` accepted steps, when the projected gradient
-    vanishes, or when no step is accepted even with a very large damping.
+    vanishes, or when no step is accepted even with a very large damping. ``floor(x)``: a lower
+    bound that moves with x (the timing's aliasing guard), taken at the current iterate.
     """
     t0 = time.perf_counter()
     lo, hi = bounds
-    x = np.clip(np.asarray(x0, float), lo, hi)
+    x = _feasible(np.asarray(x0, float), bounds, floor)
     F, g, H = model(x)
     evals, lam, nu, log, accepted = 1, damping, 2.0, [], [np.sqrt(F)]
     reason, success = f"iteration limit {max_iter}", False
     for it in range(max_iter):
-        step = _damped_step(x, g, H, lam, bounds, max_rel_step)
+        lo_k = lo if floor is None else max(lo, floor(x))
+        step = _damped_step(x, g, H, lam, (lo_k, hi), max_rel_step)
         if step is None:
             reason, success = "projected gradient is zero", True
             break
+        trial = _feasible(x + step, bounds, floor)
+        step = trial - x
         pred = -(g @ step + 0.5 * step @ H @ step)
-        trial = np.clip(x + step, lo, hi)
         F_new = value(trial)
         evals += 1
         rho = (F - F_new) / pred if pred > 0 else -np.inf
@@ -75,6 +79,15 @@ def levenberg_marquardt(
                 reason, success = "no decrease even with a large damping", True
                 break
     return SolveResult(x, float(np.sqrt(F)), evals, len(log), time.perf_counter() - t0, success, reason, log)
+
+
+def _feasible(x: np.ndarray, bounds: tuple[float, float], floor) -> np.ndarray:
+    """``x`` clipped to the bounds and to ``floor`` at its own value (a few fixed-point passes: the
+    floor moves with x, by less than x does)."""
+    x = np.clip(x, *bounds)
+    for _ in range(0 if floor is None else 4):
+        x = np.clip(x, max(bounds[0], floor(x)), bounds[1])
+    return x
 
 
 def _damped_step(x, g, H, lam, bounds, max_rel_step) -> np.ndarray | None:

@@ -20,6 +20,9 @@ from pipeline.timing._solvers import SolveResult, adaptive_gradient_descent, lbf
 __all__ = ["TimingResult", "best_scaling", "optimize_timing", "solve_window"]
 
 _COARSE_RTOL_FACTOR = 10.0
+# an even split of the coarse solution typically costs 1-3x the uniform timing of the same T (and
+# still starts the fine level in a better basin); a degenerate one costs orders of magnitude more
+_DEGENERATE = 100.0
 _MODEL_AGREEMENT = 0.01  # fast vs faithful cost at a result: within this, the fast cost's ranking is trusted
 
 
@@ -87,22 +90,36 @@ def _gauss_newton_window(problem: TimingProblem, x0: np.ndarray, config: TimingC
     the basin: from the uniform timing the fine level ends in a worse local optimum on the
     vertical_44 window (1.34e6 against 1.20e6). ``evals`` and ``wall_s`` count both levels."""
     t0, n0 = time.perf_counter(), problem.n_fast
-    k, bounds = config.subkeys_per_interval, (config.x_min_s, config.x_max_s)
-    coarse_evals = 0
+    bounds = (config.x_min_s, config.x_max_s)
+    start, coarse_evals = None, 0
     if config.multilevel and _has_coarse_level(problem, config):
-        coarse = _coarse_problem(problem, k)
-        xc = best_scaling(coarse.fast_value, x0.reshape(-1, k).sum(1), (bounds[0] * k, bounds[1] * k))
-        rc = _levenberg(coarse, xc, (bounds[0] * k, bounds[1] * k), config, _COARSE_RTOL_FACTOR * config.rtol)
-        start, coarse_evals = np.repeat(rc.x / k, k), coarse.n_fast
-    else:
+        start, coarse_evals = _coarse_level_start(problem, x0, config)
+    if start is None:
         start = best_scaling(problem.fast_value, x0, bounds)
     res = _no_worse_than_starts(problem, _levenberg(problem, start, bounds, config, config.rtol), [start])
     return replace(res, evals=problem.n_fast - n0 + coarse_evals, wall_s=time.perf_counter() - t0)
 
 
-def _levenberg(problem: TimingProblem, x0: np.ndarray, bounds, config: TimingConfig, rtol: float) -> SolveResult:
+def _coarse_level_start(problem: TimingProblem, x0: np.ndarray, config: TimingConfig) -> tuple[np.ndarray | None, int]:
+    """The coarse level's solution split evenly (None if degenerate) and the coarse evaluations spent."""
+    k = config.subkeys_per_interval
+    coarse = _coarse_problem(problem, k)
+    bounds = (config.x_min_s * k, config.x_max_s * k)
+    xc = best_scaling(coarse.fast_value, x0.reshape(-1, k).sum(1), bounds)
+    rc = _levenberg(coarse, xc, bounds, config, _COARSE_RTOL_FACTOR * config.rtol, config.alias_guard)
+    start = np.repeat(rc.x / k, k)
+    if problem.fast_value(start) > _DEGENERATE * problem.fast_value(np.full(x0.size, start.mean())):
+        return None, coarse.n_fast  # far worse than the uniform timing of its own T
+    return start, coarse.n_fast
+
+
+def _levenberg(problem: TimingProblem, x0: np.ndarray, bounds, config: TimingConfig, rtol: float,
+               guard: float = 0.0) -> SolveResult:
+    """LM on ``problem``; ``guard`` > 0 keeps every interval >= guard x the frame step T / (N_id - 1)."""
+    step_floor = guard / (problem.n_id - 1)
+    floor = (lambda x: step_floor * float(np.sum(x))) if guard > 0 else None
     return levenberg_marquardt(problem.gauss_newton, lambda x: problem.fast_value(x) ** 2, x0, bounds=bounds,
-                               max_iter=config.max_iter, rtol=rtol)
+                               max_iter=config.max_iter, rtol=rtol, floor=floor)
 
 
 def _has_coarse_level(problem: TimingProblem, config: TimingConfig) -> bool:

@@ -120,3 +120,22 @@ def test_faithful_check_trusts_the_fast_cost_only_where_both_agree():
     disagree = SimpleNamespace(cost=faithful, fast_value=lambda x: 0.5 * faithful(x))  # a model 2x off
     assert _no_worse_than_starts(disagree, res, [np.full(4, 0.1)]) is res
     assert len(calls) == 3 and np.allclose(calls[-1], 0.1)  # the start evaluated on the faithful cost
+
+
+def test_levenberg_marquardt_keeps_a_floor_that_moves_with_x():
+    """Each x_i >= 0.2 mean(x) (the aliasing guard's shape): the unconstrained optimum has x_0 = 0,
+    the guarded one stops at the moving floor (a guard: the floor is a bound at each step, so the
+    others end near 1, not at the exact KKT point 0.9917 of the coupled constraint)."""
+    target = np.array([0.0, 1.0, 1.0, 1.0])
+
+    def model(x):
+        r = x - target
+        return float(r @ r), 2 * r, 2 * np.eye(4)
+
+    floor = lambda x: 0.2 * float(np.mean(x))  # noqa: E731
+    res = levenberg_marquardt(model, lambda x: model(x)[0], np.full(4, 0.5), bounds=(1e-3, 5.0), rtol=1e-12,
+                              floor=floor)
+    assert np.all(res.x >= floor(res.x) * (1 - 1e-6)) and np.isclose(res.x[0], floor(res.x), rtol=1e-6)
+    assert np.allclose(res.x[1:], 1.0, atol=0.01)
+    free = levenberg_marquardt(model, lambda x: model(x)[0], np.full(4, 0.5), bounds=(1e-3, 5.0), rtol=1e-12)
+    assert np.isclose(free.x[0], 1e-3)

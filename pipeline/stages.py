@@ -24,15 +24,15 @@ STAGES: tuple[StageSpec, ...] = (
     StageSpec("pose2d", inputs=("video",), sections=("pose2d",), version="1", run=_pose2d),
     StageSpec("wall", inputs=("video", "pose2d"), sections=("wall", "climber"), version="6", run=_wall),
     StageSpec("contacts", inputs=("video", "wall", "pose2d"), sections=("contacts",), version="7", run=_contacts),
-    StageSpec("keyposes", inputs=("contacts",), sections=("keyposes", "climber"), version="3", run=_keyposes),
+    StageSpec("keyposes", inputs=("contacts",), sections=("keyposes", "climber"), version="4", run=_keyposes),
     StageSpec("trajectory", inputs=("keyposes",), sections=("trajectory", "climber"), version="4", run=_trajectory),
     StageSpec(
         "dynamics", inputs=("trajectory", "contacts"), sections=("dynamics", "climber"), version="1", run=_dynamics
     ),
     StageSpec("timing", inputs=("trajectory",), sections=("timing", "dynamics", "climber"), version="4", run=_timing),
     StageSpec(
-        "report", inputs=("video", "wall", "pose2d", "contacts", "trajectory", "dynamics", "timing"),
-        sections=("report", "dynamics", "climber"), version="2", run=_report,
+        "report", inputs=("video", "wall", "pose2d", "contacts", "keyposes", "trajectory", "dynamics", "timing"),
+        sections=("report", "dynamics", "climber"), version="3", run=_report,
     ),
 )
 

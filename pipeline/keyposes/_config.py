@@ -6,7 +6,32 @@ from pydantic import Field
 
 from pipeline.config._base import StrictModel
 
-__all__ = ["KeyposesConfig"]
+__all__ = ["ClimbConfig", "KeyposesConfig"]
+
+
+class ClimbConfig(StrictModel):
+    """Which contact sets seen in video are the climb proper (``pipeline/keyposes/README.md``, "The climb proper").
+
+    The climb starts at the first set with ``start_hands`` hands and ``start_feet`` feet on holds
+    (bouldering start: both hands on the start holds, off the ground; the ground is not a hold, so a
+    foot on a hold is what shows the climber weighting the wall). It ends at the last set before the
+    first later move that lets go of ``end_changed_limbs`` limbs at once and lowers the highest contact
+    by ``end_drop_m`` (a drop or jump off), or, when ``end_gap_s`` is set, comes after that long without
+    a contact set.
+    """
+
+    select: bool = Field(True, description="Keep only the climb proper of contact sets found in video (False: "
+                         "every set is a move). Sets from route.yaml are never trimmed.")
+    start_hands: int = Field(2, ge=0, le=2, description="Hands on holds needed in the first set of the climb.")
+    start_feet: int = Field(1, ge=0, le=2, description="Feet on holds needed in the first set of the climb.")
+    end_changed_limbs: int = Field(3, ge=1, le=4, description="A move that changes at least this many limbs "
+                                   "at once may be the climber leaving the wall (with end_drop_m or end_gap_s).")
+    end_drop_m: float = Field(0.5, gt=0.0, description="... if it also lowers the highest hold in contact by at "
+                              "least this much, m (drop-offs: gym clip 2.32 m, MoonBoard 3.33 m; no move "
+                              "inside either climb lowers it).")
+    end_gap_s: float | None = Field(None, gt=0.0, description="... or if no contact set was held for at least "
+                                    "this long before it, s (None: off: inside the MoonBoard climb 3-4 limbs change "
+                                    "after gaps of 2.21 and 4.35 s (missed contacts), the gym drop-off after 2.22 s).")
 
 
 class KeyposesConfig(StrictModel):
@@ -29,3 +54,5 @@ class KeyposesConfig(StrictModel):
         "real size is unknown, so a hold the climber was seen on counts as reached within this distance, and "
         "one farther away is reported (keyposes.json, the report's cautions), not fatal, m."
     )
+    climb: ClimbConfig = Field(default_factory=ClimbConfig, description="Which contact sets seen in video are "
+                               "the climb proper (the approach and the drop-off are left out).")

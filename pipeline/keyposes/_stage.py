@@ -5,7 +5,9 @@ Files written:
 - ``route.json`` — the route the keyposes were solved for (``pipeline.route.Route``, JSON);
 - ``keyposes.npz`` — ``q`` (N_keys, nq), ``targets`` (N_keys, 4, 3) m (NaN = free limb),
   ``distance`` (N_keys, 4) m, ``com_target`` and ``com`` (N_keys, 3) m, ``success`` (N_keys,) bool;
-- ``keyposes.json`` — summary: per set and limb the remaining distance to the hold, m.
+- ``keyposes.json`` — summary: per set and limb the remaining distance to the hold, m;
+- ``climb.json`` — only from video: which of the contacts stage's sets are the climb proper
+  (``first``, ``last``, 1-based) and why each other set was left out (:mod:`pipeline.keyposes._climb`).
 """
 
 from __future__ import annotations
@@ -18,21 +20,24 @@ import numpy as np
 
 from pipeline.body import ClimberConfig, build_body_model
 from pipeline.cache import Artefact
+from pipeline.keyposes._climb import select_climb
 from pipeline.keyposes._config import KeyposesConfig
 from pipeline.keyposes._solve import Keyposes, solve_keyposes
 from pipeline.route import LIMBS, Route, route_from_tables
 from pipeline.timing._config import TimingConfig
 
-__all__ = ["load_keyposes", "run_stage", "write_keyposes"]
+__all__ = ["load_climb", "load_keyposes", "run_stage", "write_keyposes"]
 
 
 def run_stage(keyposes: KeyposesConfig, climber: ClimberConfig, *, inputs: Mapping[str, Artefact], out: Path) -> None:
-    """Keyposes of the contact sets of the ``contacts`` artefact (``contact_sets.csv``, ``holds.csv``)."""
+    """Keyposes of the climb proper (``keyposes.climb``) of the ``contacts`` artefact's contact sets."""
     from pipeline.contacts import load_contacts
 
     c = load_contacts(inputs["contacts"])
     route = route_from_tables(c.contact_sets_csv, c.holds_csv, climber=climber, timing=TimingConfig())
-    write_keyposes(route, for_video(keyposes), out)
+    climb = select_climb(route, keyposes.climb)
+    write_keyposes(climb.route, for_video(keyposes), out)
+    (Path(out) / "climb.json").write_text(json.dumps(climb.to_json(), indent=1) + "\n")
 
 
 def for_video(config: KeyposesConfig) -> KeyposesConfig:
@@ -66,6 +71,12 @@ def load_keyposes(artefact: Artefact) -> tuple[Route, Keyposes]:
     with np.load(artefact.file("keyposes.npz"), allow_pickle=False) as z:
         kp = Keyposes(*(z[k] for k in ("q", "targets", "distance", "com_target", "com", "success")))
     return route, kp
+
+
+def load_climb(artefact: Artefact) -> dict | None:
+    """``climb.json`` of a ``keyposes`` artefact (None: the route did not come from video)."""
+    path = Path(artefact.path) / "climb.json"
+    return json.loads(path.read_text()) if path.is_file() else None
 
 
 def _num(x: float) -> float | None:

@@ -36,7 +36,8 @@ class Motion:
 
 @dataclass(frozen=True)
 class ReportData:
-    """Everything the report shows. ``optimal_key_times`` (K,) s and ``energy_*`` (K − 1,)."""
+    """Everything the report shows. ``optimal_key_times`` (K,) s and ``energy_*`` (K − 1,); ``climb``: the
+    keyposes stage's ``climb.json`` (which video contact sets are the climb proper), copied to ``report.json``."""
 
     title: str
     observed: ObservedSets
@@ -52,6 +53,7 @@ class ReportData:
     replay: ReplayLayer | None = None
     wall_image: tuple[np.ndarray, tuple[float, float, float, float]] | None = None
     notes: tuple[str, ...] = field(default_factory=tuple)
+    climb: dict | None = None
 
 
 def build_report(out: Path, data: ReportData, config: ReportConfig) -> list[MoveRow]:
@@ -104,7 +106,8 @@ def _subtitle(data: ReportData, summary: dict[str, float]) -> str:
 
 
 def _write_tables(out: Path, rows: list[MoveRow], summary: dict[str, float], data: ReportData) -> None:
-    payload = {"title": data.title, "totals": summary, "moves": [r.to_json() for r in rows], "notes": list(data.notes)}
+    payload = {"title": data.title, "totals": summary, "moves": [r.to_json() for r in rows], "notes": list(data.notes),
+               "climb": data.climb}
     (out / "report.json").write_text(json.dumps(payload, indent=1, allow_nan=True) + "\n")
     with open(out / "moves.csv", "w", newline="") as handle:
         writer = csv.DictWriter(handle, fieldnames=list(rows[0].to_json()))

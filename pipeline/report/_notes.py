@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-__all__ = ["plausibility_notes"]
+__all__ = ["climb_notes", "plausibility_notes"]
 
 #: Keypose contact points farther than this from their hold make the optimal timing unreliable, m.
 REACH_TOLERANCE_M = 0.05
@@ -28,3 +28,20 @@ def plausibility_notes(max_contact_distance_m: float, optimal_s: float, observed
                      "the opposite of what least effort predicts for a real ascent: treat the optimum with caution "
                      "(contact sets, reach or wall scale are likely off).")
     return tuple(notes)
+
+
+def climb_notes(climb: dict | None) -> tuple[str, ...]:
+    """Which contact sets seen in the video were left out of the climb proper and why (``climb.json``
+    of the keyposes stage; None or nothing left out: no note)."""
+    if not climb or not climb["left_out"]:
+        return ()
+    groups: dict[str, list[int]] = {}
+    for item in climb["left_out"]:
+        groups.setdefault(item["reason"], []).append(item["set"])
+    parts = [f"{_span(sets)} {reason}" for reason, sets in groups.items()]
+    return (f"The moves are those of the climb proper, contact sets {climb['first']}-{climb['last']} of the "
+            f"{climb['n_sets']} seen in the video (keyposes.climb); left out: {'; '.join(parts)}.",)
+
+
+def _span(sets: list[int]) -> str:
+    return f"set {sets[0]}" if len(sets) == 1 else f"sets {sets[0]}-{sets[-1]}"

@@ -1,7 +1,8 @@
 """The ``report`` stage kernel: the upstream artefacts turned into the coach's report.
 
 Files written: ``index.html`` (opens from disk), ``assets/`` (plots, ``overlay.mp4``),
-``report.json`` (totals + one row per move), ``moves.csv``, ``exports/`` (``observed`` and
+``report.json`` (totals + one row per move, cautions, ``climb``: the video contact sets kept and left
+out), ``moves.csv``, ``exports/`` (``observed`` and
 ``optimal`` motions as ``.mot``, ``.trc``, ``.bvh`` and ``*_forces.csv``).
 """
 
@@ -17,12 +18,13 @@ from pipeline.body import BodyModel, ClimberConfig, body_data, build_body_model,
 from pipeline.cache import Artefact
 from pipeline.contacts import load_contacts
 from pipeline.dynamics import DynamicsConfig, load_dynamics
+from pipeline.keyposes import load_climb
 from pipeline.pose2d import load_pose2d
 from pipeline.report._build import Motion, ReportData, build_report
 from pipeline.report._config import ReportConfig
 from pipeline.report._layers import clip_layers, replay_layer, wall_image
 from pipeline.report._moves import ObservedSets
-from pipeline.report._notes import plausibility_notes
+from pipeline.report._notes import climb_notes, plausibility_notes
 from pipeline.report._optimal import move_energy, optimal_motion
 from pipeline.route import Route
 from pipeline.timing import load_timing
@@ -51,12 +53,15 @@ def run_stage(config: ReportConfig, dynamics: DynamicsConfig, climber: ClimberCo
     key_times = np.concatenate([[0.0], np.cumsum(timing["move_durations_s"])])
     optimal = optimal_motion(body, timing["t"], timing["q"], holds, dynamics)
     seen = _observed_motion(body, inputs["dynamics"])
+    climb = load_climb(inputs["keyposes"]) if "keyposes" in inputs else None
     data = ReportData(
         title=f"ClimbTime report: {route.name}", observed=observed,
         holds={h.id: np.asarray(h.position) for h in route.holds}, optimal_key_times=key_times,
         energy_optimal=move_energy(optimal.t, optimal.torques, key_times), body=body, optimal=optimal,
         observed_motion=seen, energy_observed=move_energy(seen.t, seen.torques, observed.t_start),
-        notes=_notes(inputs, float(key_times[-1]), float(observed.t_start[-1] - observed.t_start[0])),
+        notes=climb_notes(climb) + _notes(inputs, float(key_times[-1]),
+                                          float(observed.t_start[-1] - observed.t_start[0])),
+        climb=climb,
         **_video_parts(inputs, observed, holds, seen, optimal, body, config),
     )
     build_report(out, data, config)

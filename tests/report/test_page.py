@@ -16,6 +16,10 @@ from pipeline.report import ClipLayers, Motion, ObservedSets, ReplayLayer, Repor
 from pipeline.video import probe_video
 
 DEMO_CLIP = Path(__file__).parents[2] / "fixtures" / "demo" / "clip.mp4"
+CLIMB = {"format": "climbtime.climb/1", "n_sets": 6, "first": 2, "last": 4,
+         "left_out": [{"set": 1, "reason": "before the start (set 2: the first with 2 hands and 1 foot on holds)"},
+                      {"set": 5, "reason": "after the climber left the wall (move 4→5 changes 3 limbs ...)"},
+                      {"set": 6, "reason": "after the climber left the wall (move 4→5 changes 3 limbs ...)"}]}
 
 
 def _motion(body, n: int, seed: int) -> Motion:
@@ -50,7 +54,7 @@ def report(tmp_path_factory) -> tuple[Path, ReportData]:
     rd = ReportData(title="Test route", observed=observed, holds=holds, optimal_key_times=np.array([0.0, 0.5, 1.2]),
                     energy_optimal=np.array([10.0, 12.0]), body=body, optimal=optimal,
                     observed_motion=_motion(body, 30, 1), energy_observed=np.array([20.0, 30.0]), video=info,
-                    clip_layers=clip, replay=replay, notes=("synthetic test data",))
+                    clip_layers=clip, replay=replay, notes=("synthetic test data",), climb=CLIMB)
     build_report(out, rd, ReportConfig(overlay_max_width=320, plot_dpi=60))
     return out, rd
 
@@ -69,6 +73,7 @@ def test_report_files(report):
     payload = json.loads((out / "report.json").read_text())
     assert len(payload["moves"]) == 2 and payload["totals"]["observed_s"] == pytest.approx(2.0)
     assert payload["totals"]["optimal_s"] == pytest.approx(1.2)
+    assert payload["climb"] == CLIMB  # which video contact sets the moves are, and which were left out
     info = probe_video(out / "assets" / "overlay.mp4")
     assert info.frames == probe_video(DEMO_CLIP).frames and info.width == 640  # two 320 px halves
 
@@ -108,3 +113,12 @@ def test_plausibility_notes_flag_reach_and_slow_optimum():
     reach, slow = plausibility_notes(0.9, 48.3, 11.1)
     assert "90 cm" in reach and "48.3 s" in slow and "11.1 s" in slow
     assert len(plausibility_notes(0.01, 12.0, 10.0)) == 1
+
+
+def test_climb_notes_name_the_sets_left_out_and_why():
+    from pipeline.report._notes import climb_notes
+
+    assert climb_notes(None) == () and climb_notes({**CLIMB, "left_out": []}) == ()
+    (note,) = climb_notes(CLIMB)
+    assert "contact sets 2-4 of the 6 seen in the video" in note
+    assert "set 1 before the start (set 2" in note and "sets 5-6 after the climber left the wall (move 4→5" in note

@@ -12,17 +12,18 @@ __all__ = ["ClimbConfig", "KeyposesConfig"]
 class ClimbConfig(StrictModel):
     """Which contact sets seen in video are the climb proper (``pipeline/keyposes/README.md``, "The climb proper").
 
-    The climb starts at the first set with ``start_hands`` hands and ``start_feet`` feet on holds
-    (bouldering start: both hands on the start holds, off the ground; the ground is not a hold, so a
-    foot on a hold is what shows the climber weighting the wall). It ends at the last set before the
-    first later move that lets go of ``end_changed_limbs`` limbs at once and lowers the highest contact
-    by ``end_drop_m`` (a drop or jump off), or, when ``end_gap_s`` is set, comes after that long without
-    a contact set.
+    The climb starts at the first set with ``start_hands`` hands and ``start_feet`` feet on holds: the
+    climber hangs on the wall (the ground is not a hold, so a foot on a hold and a hand on one is what
+    shows the body carried by the wall). It ends at the last set before the first later move that
+    changes ``end_changed_limbs`` limbs at once and lowers the highest hold in contact by ``end_drop_m``
+    (a drop or jump off), or, when ``end_gap_s`` is set, comes that long after the previous set.
     """
 
     select: bool = Field(True, description="Keep only the climb proper of contact sets found in video (False: "
                          "every set is a move). Sets from route.yaml are never trimmed.")
-    start_hands: int = Field(2, ge=0, le=2, description="Hands on holds needed in the first set of the climb.")
+    start_hands: int = Field(1, ge=0, le=2, description="Hands on holds needed in the first set of the climb (the "
+                             "bouldering start rule is 2, both hands on the start holds; 1 because the contacts "
+                             "stage misses single contacts: pan_tall's first right hand, so 2 trims its start).")
     start_feet: int = Field(1, ge=0, le=2, description="Feet on holds needed in the first set of the climb.")
     end_changed_limbs: int = Field(3, ge=1, le=4, description="A move that changes at least this many limbs "
                                    "at once may be the climber leaving the wall (with end_drop_m or end_gap_s).")

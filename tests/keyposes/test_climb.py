@@ -28,7 +28,7 @@ def _route(sets: list[tuple], gap_s: float = 0.3) -> Route:
 def test_the_rules_are_keyposes_config_fields_with_defaults():
     cfg = KeyposesConfig()
     assert cfg.climb == ClimbConfig() and cfg.climb.select
-    assert (cfg.climb.start_hands, cfg.climb.start_feet, cfg.climb.end_changed_limbs) == (2, 1, 3)
+    assert (cfg.climb.start_hands, cfg.climb.start_feet, cfg.climb.end_changed_limbs) == (1, 1, 3)
     assert cfg.climb.end_drop_m == 0.5 and cfg.climb.end_gap_s is None
     assert KeyposesConfig.model_validate({"climb": {"start_feet": 0}}).climb.start_feet == 0
 
@@ -46,6 +46,8 @@ def test_approach_is_trimmed_and_sets_keep_their_numbers():
     route = _route(APPROACH + CLIMB)
     assert climb_start(route, ClimbConfig()) == 2
     assert climb_start(route, ClimbConfig(start_hands=0, start_feet=2)) == 1
+    missed = _route([*APPROACH, ("f1", "f2", None, "h2"), *CLIMB[1:]])  # the first right hand not seen
+    assert climb_start(missed, ClimbConfig()) == 2 and climb_start(missed, ClimbConfig(start_hands=2)) == 3
     sel = select_climb(route, ClimbConfig())
     assert (sel.first, sel.last) == (2, 6) and sel.route.n_keys == 5
     assert [cs.name for cs in sel.route.contact_sets] == ["3", "4", "5", "6", "7"]
@@ -81,7 +83,7 @@ def test_approach_and_drop_off_together_and_select_off():
 
 
 def test_everything_trimmed_is_a_clear_error():
-    with pytest.raises(InputError, match=r"none of the 4 sets has 2 hands and 1 foot.*keyposes.climb.select: false"):
+    with pytest.raises(InputError, match=r"none of the 4 sets has 1 hand and 1 foot.*keyposes.climb.select: false"):
         select_climb(_route(APPROACH + DROP), ClimbConfig())
     with pytest.raises(InputError, match=r"starts and ends at set 3 \(move 3→4 changes 4 limbs.*end_drop_m"):
         select_climb(_route([*APPROACH, CLIMB[0], *DROP]), ClimbConfig())

@@ -17,7 +17,7 @@ from pipeline.video import probe_video
 
 DEMO_CLIP = Path(__file__).parents[2] / "fixtures" / "demo" / "clip.mp4"
 CLIMB = {"format": "climbtime.climb/1", "n_sets": 6, "first": 2, "last": 4,
-         "left_out": [{"set": 1, "reason": "before the start (set 2: the first with 2 hands and 1 foot on holds)"},
+         "left_out": [{"set": 1, "reason": "before the start (set 2: the first with 1 hand and 1 foot on holds)"},
                       {"set": 5, "reason": "after the climber left the wall (move 4→5 changes 3 limbs ...)"},
                       {"set": 6, "reason": "after the climber left the wall (move 4→5 changes 3 limbs ...)"}]}
 

@@ -89,3 +89,39 @@ def test_everything_trimmed_is_a_clear_error():
         select_climb(_route([*APPROACH, CLIMB[0], *DROP]), ClimbConfig())
     with pytest.raises(InputError, match=r"starts and ends at set 2 \(the last set\)"):
         select_climb(_route([APPROACH[1], CLIMB[0]]), ClimbConfig())
+
+
+def test_stage_solves_the_climb_proper_and_the_report_names_the_same_sets(tmp_path):
+    """keyposes.run_stage on a contacts artefact with an approach and a drop-off: route.json holds the
+    climb proper under its contacts-table numbers, climb.json says what was left out and why."""
+    import json
+
+    import numpy as np
+
+    from pipeline.body import ClimberConfig
+    from pipeline.cache import Artefact
+    from pipeline.keyposes import load_climb, load_keyposes, run_stage
+    from pipeline.report import observed_sets
+    from pipeline.report._notes import climb_notes
+
+    contacts = tmp_path / "contacts"
+    contacts.mkdir()
+    (contacts / "contacts.json").write_text(json.dumps({"approximate": False}))
+    np.savez(contacts / "contacts.npz", t=np.zeros(1), path=np.zeros((1, 4, 3)), hold_per_frame=np.zeros((1, 4)),
+             holds=np.zeros((len(HOLDS), 3)))
+    (contacts / "holds.csv").write_text("id,x,y,z,observations\n" + "".join(
+        f"{h},{0.1 * i - 0.4:.2f},{y},0.02,1\n" for i, (h, y) in enumerate(HOLDS.items())))
+    sets = APPROACH + CLIMB[:3] + DROP
+    (contacts / "contact_sets.csv").write_text("index,t_start,t_end,RF,LF,RH,LH\n" + "".join(
+        f"{k},{k:.1f},{k + 0.5:.1f}," + ",".join(h or "" for h in s) + "\n" for k, s in enumerate(sets)))
+    (contacts / "intervals.csv").write_text("limb,hold,t_start,t_end\n")
+    out = tmp_path / "keyposes"
+    out.mkdir()
+    run_stage(KeyposesConfig(), ClimberConfig(), inputs={"contacts": Artefact("contacts", "c", contacts)}, out=out)
+    art = Artefact("keyposes", "k", out)
+    route, kp = load_keyposes(art)
+    assert route.n_keys == kp.q.shape[0] == 3 and [cs.t_start for cs in route.contact_sets] == [2.0, 3.0, 4.0]
+    assert observed_sets(route).names == ("3", "4", "5")  # the report's moves 3→4, 4→5: contacts rows 3-5
+    climb = load_climb(art)
+    assert (climb["first"], climb["last"], [x["set"] for x in climb["left_out"]]) == (3, 5, [1, 2, 6, 7])
+    assert "sets 6-7 after the climber left the wall (move 5→6 changes 4 limbs" in climb_notes(climb)[0]

@@ -25,7 +25,6 @@ import time
 from pathlib import Path
 
 import numpy as np
-import torch
 
 from pipeline.body import build_body_model
 from pipeline.dynamics import DynamicsConfig
@@ -111,7 +110,6 @@ def _init_spread(physics, n_keys: int) -> dict:
 
 
 def main(quick: bool, max_evals: int) -> dict:
-    torch.set_num_threads(1)
     cases, physics = {}, {}
     for name in ("boulder_dyno", "boulder_deadpoint"):
         route, physics[name] = _physics(name)

@@ -6,7 +6,7 @@ from pipeline.timing._optimize import TimingResult, optimize_timing, solve_windo
 from pipeline.timing._output import resample_at_fps, s_of_t
 from pipeline.timing._physics import PathPhysics, path_tables
 from pipeline.timing._problem import FramePhysics, FrameTerms, TimingProblem
-from pipeline.timing._sampling import TimeSampling, resample, sample_counts, subkey_grid, torch_resample
+from pipeline.timing._sampling import TimeSampling, resample, resample_jacobian, sample_counts, subkey_grid
 from pipeline.timing._solvers import SolveResult, adaptive_gradient_descent, lbfgs
 from pipeline.timing._stage import load_timing, run_stage, write_timing
 
@@ -30,13 +30,13 @@ __all__ = [
     "path_tables",
     "resample",
     "resample_at_fps",
+    "resample_jacobian",
     "run_stage",
     "s_of_t",
     "sample_counts",
     "sigmoid",
     "solve_window",
     "subkey_grid",
-    "torch_resample",
     "total_cost",
     "write_timing",
 ]

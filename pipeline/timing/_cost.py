@@ -1,4 +1,4 @@
-"""The timing cost (eq. 4.16-4.17, 4.21-4.28), for numpy arrays and torch tensors alike."""
+"""The timing cost (eq. 4.16-4.17, 4.21-4.28) on numpy arrays."""
 
 from __future__ import annotations
 
@@ -13,8 +13,7 @@ K1, K2 = 30.0, 3.0  # eq. 4.16 constants (§4.3.4)
 
 def sigmoid(x):
     """sigma(x) = (1 - tanh(k1 x - k2)) / 2 (eq. 4.16), elementwise; ``x`` >= 0 (m or m/s)."""
-    lib = _lib(x)
-    return 0.5 * (1.0 - lib.tanh(K1 * x - K2))
+    return 0.5 * (1.0 - np.tanh(K1 * x - K2))
 
 
 def dsigmoid(x: np.ndarray) -> np.ndarray:
@@ -75,8 +74,7 @@ def cost_terms(tau, f, alpha, dt, w_tau):
     (tilde_tau, tilde_f) : arrays of shapes (n_tau,) and (3 n_c,)
     """
     tt = w_tau * dt * (tau**2).sum(0)
-    air = 1.0 - alpha
-    air = np.repeat(air, 3, axis=1) if isinstance(air, np.ndarray) else air.repeat_interleave(3, 1)
+    air = np.repeat(1.0 - alpha, 3, axis=1)
     tf = dt * (air * f**2).sum(0)
     return tt, tf
 
@@ -86,10 +84,3 @@ def total_cost(tilde_tau, tilde_f) -> CostBreakdown:
     a, c = float(np.linalg.norm(tilde_tau)), float(np.linalg.norm(tilde_f))
     return CostBreakdown(a, c, float(np.hypot(a, c)))
 
-
-def _lib(x):
-    if isinstance(x, np.ndarray | float | int):
-        return np
-    import torch
-
-    return torch

@@ -6,7 +6,6 @@ import time
 from dataclasses import dataclass, field, replace
 
 import numpy as np
-import torch
 from scipy.optimize import minimize_scalar
 from threadpoolctl import threadpool_limits
 
@@ -193,8 +192,7 @@ def optimize_timing(physics: FramePhysics, n_keys: int, config: TimingConfig) ->
     ``segment_intervals`` moves centred on each move, each move's intervals post-selected among
     the windows where it is one of the three central moves (§4.4.3).
     """
-    torch.set_num_threads(1)  # tiny batched kernels: threads only add overhead on shared cores
-    with threadpool_limits(1):  # the same for numpy's BLAS (QP solves): 1.2-1.3x faster on 2 cores
+    with threadpool_limits(1):  # tiny batched kernels: BLAS threads only add overhead (1.2-1.3x on 2 cores)
         return _optimize_timing(physics, n_keys, config)
 
 

@@ -11,12 +11,11 @@ from dataclasses import dataclass
 from typing import Protocol
 
 import numpy as np
-import torch
 
 from pipeline.timing._adjoint import FrameState, TableSplines, cost_backward, cost_forward
 from pipeline.timing._cost import CostBreakdown, cost_terms, total_cost
 from pipeline.timing._kkt import ActiveSetQP
-from pipeline.timing._sampling import resample, resample_jacobian, torch_resample
+from pipeline.timing._sampling import resample, resample_jacobian
 from pipeline.timing._tables import PathTables
 from pipeline.timing._tangent import frame_jacobian
 
@@ -100,16 +99,18 @@ class TimingProblem:
 
     # -- fast twin with exact gradients --------------------------------------------------------------
     def value_and_grad(self, x: np.ndarray) -> tuple[float, np.ndarray]:
-        """Objective on the affine time-law model and its exact gradient (hand-written adjoint)."""
+        """Objective on the affine time-law model and its exact gradient (hand-written adjoint,
+        chained with the exact resampling Jacobian)."""
         self.n_fast += 1
-        xt = torch.tensor(np.asarray(x, float), requires_grad=True)
-        s_unit, dt = torch_resample(xt, self.n_id)
-        val2 = _FrameCost.apply(self.s0 + (self.s1 - self.s0) * s_unit, dt, self)
+        s_unit, ds_dx = resample_jacobian(x, self.n_id)
+        st = self._forward(self.s0 + (self.s1 - self.s0) * s_unit, float(np.sum(x)) / (self.n_id - 1))
+        g_s, g_dt = cost_backward(st, self._holds, self._w_tau, self.physics.n_root)
+        val2 = float((st.tt**2).sum() + (st.tf**2).sum())
+        grad2 = (self.s1 - self.s0) * (ds_dx.T @ g_s) + g_dt / (self.n_id - 1)
         if self.drift:
-            val2 = val2 + self._drift_t(xt)
-        val = torch.sqrt(val2)
-        (g,) = torch.autograd.grad(val, xt)
-        return float(val.detach()), g.numpy()
+            val2, grad2 = val2 + self._drift_np(x), grad2 + self._drift_grad(x)
+        val = np.sqrt(val2)
+        return float(val), grad2 / (2.0 * val)
 
     def fast_value(self, x: np.ndarray) -> float:
         """Objective on the affine time-law model, without its gradient (line searches, scalings)."""
@@ -174,8 +175,6 @@ class TimingProblem:
         D = np.diff(np.eye(x.size), axis=0)
         return 2.0 * self.drift * self._ref2 * (D.T @ D) / np.mean(x) ** 2 / x.size
 
-    def _drift_t(self, x: torch.Tensor) -> torch.Tensor:
-        return self.drift * self._ref2 * ((x[1:] - x[:-1]) ** 2).sum() / x.mean() ** 2 / x.numel()
 
 
 
@@ -183,19 +182,3 @@ def _stencil(ds_dx: np.ndarray, n_id: int) -> np.ndarray:
     """(N, 4, N_x): derivatives of (s_{k-1}, s_k, s_{k+1}, dt) of every frame k w.r.t. x (0 beyond the ends)."""
     pad = np.pad(ds_dx, ((1, 1), (0, 0)))
     return np.stack([pad[:-2], pad[1:-1], pad[2:], np.full_like(ds_dx, 1.0 / (n_id - 1))], 1)
-
-
-class _FrameCost(torch.autograd.Function):
-    """c^2 = |tt|^2 + |tf|^2 of the frames at (s, dt), with the adjoint of ``_adjoint`` as backward."""
-
-    @staticmethod
-    def forward(ctx, s, dt, problem):
-        st = problem._forward(s.detach().numpy(), float(dt))
-        ctx.state, ctx.problem = st, problem
-        return s.new_tensor(float((st.tt**2).sum() + (st.tf**2).sum()))
-
-    @staticmethod
-    def backward(ctx, grad):
-        p = ctx.problem
-        g_s, g_dt = cost_backward(ctx.state, p._holds, p._w_tau, p.physics.n_root)
-        return grad * torch.from_numpy(g_s), grad * g_dt, None

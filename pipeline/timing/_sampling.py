@@ -9,13 +9,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import torch
 from scipy.interpolate import CubicSpline
 from scipy.linalg import solve_banded
 
 from pipeline.errors import ConfigError
 
-__all__ = ["TimeSampling", "resample", "sample_counts", "subkey_grid", "torch_resample"]
+__all__ = ["TimeSampling", "resample", "resample_jacobian", "sample_counts", "subkey_grid"]
 
 
 @dataclass(frozen=True)
@@ -78,40 +77,6 @@ def resample(x: np.ndarray, n_id: int) -> TimeSampling:
     else:
         s_id = np.interp(t_id, t_sub, s_sub)
     return TimeSampling(t_sub, s_sub, t_id, np.clip(s_id, 0.0, 1.0), t_sub[-1] / (n_id - 1))
-
-
-def torch_resample(x: torch.Tensor, n_id: int) -> tuple[torch.Tensor, torch.Tensor]:
-    """Differentiable :func:`resample`: ``(s_id, dt)`` as torch tensors (same values, N_x >= 3)."""
-    t = torch.cat([x.new_zeros(1), torch.cumsum(x, 0)])
-    s = torch.linspace(0.0, 1.0, x.numel() + 1, dtype=x.dtype)
-    d = _not_a_knot_slopes(t, s)
-    t_id = torch.linspace(0.0, 1.0, n_id, dtype=x.dtype) * t[-1]
-    i = torch.clamp(torch.searchsorted(t.detach(), t_id.detach(), right=True) - 1, 0, x.numel() - 1)
-    h = x[i]
-    u = (t_id - t[i]) / h
-    h00, h10, h01, h11 = 2 * u**3 - 3 * u**2 + 1, u**3 - 2 * u**2 + u, -2 * u**3 + 3 * u**2, u**3 - u**2
-    s_id = h00 * s[i] + h10 * h * d[i] + h01 * s[i + 1] + h11 * h * d[i + 1]
-    return torch.clamp(s_id, 0.0, 1.0), t[-1] / (n_id - 1)
-
-
-def _not_a_knot_slopes(t: torch.Tensor, s: torch.Tensor) -> torch.Tensor:
-    """Knot slopes of the not-a-knot cubic spline through (t, s), shape (n,) (as scipy's CubicSpline).
-
-    The system is tridiagonal; it is assembled from its three diagonals (cheap to differentiate).
-    """
-    h = t[1:] - t[:-1]
-    delta = (s[1:] - s[:-1]) / h
-    h0, h1, hl, hm = h[:1], h[1:2], h[-1:], h[-2:-1]
-    diag = torch.cat([h1, 2 * (h[:-1] + h[1:]), hm])
-    upper = torch.cat([h0 + h1, h[:-1]])
-    lower = torch.cat([h[1:], hl + hm])
-    A = torch.diag(diag) + torch.diag(upper, 1) + torch.diag(lower, -1)
-    b = torch.cat([
-        ((h0 + 2 * (h0 + h1)) * h1 * delta[:1] + h0**2 * delta[1:2]) / (h0 + h1),
-        3 * (h[1:] * delta[:-1] + h[:-1] * delta[1:]),
-        (hl**2 * delta[-2:-1] + (2 * (hm + hl) + hl) * hm * delta[-1:]) / (hm + hl),
-    ])
-    return torch.linalg.solve(A, b)
 
 
 def resample_jacobian(x: np.ndarray, n_id: int, *, jacobian: bool = True) -> tuple[np.ndarray, np.ndarray | None]:

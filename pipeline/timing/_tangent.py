@@ -15,13 +15,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pipeline.timing._adjoint import FrameState, _mtv, _mv
+from pipeline.timing._adjoint import _LN10, FrameState, _mtv, _mv
 from pipeline.timing._cost import dsigmoid
 from pipeline.timing._kkt import solve_kkt
 
 __all__ = ["FrameJacobian", "frame_jacobian"]
 
-_LN10 = float(np.log(10.0))
 
 
 @dataclass(frozen=True)

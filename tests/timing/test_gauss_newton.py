@@ -4,24 +4,23 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-import torch
 
 from pipeline.timing import TimingConfig, solve_window
 from pipeline.timing._levenberg import levenberg_marquardt
 from pipeline.timing._problem import TimingProblem
-from pipeline.timing._sampling import resample, resample_jacobian, torch_resample
+from pipeline.timing._sampling import resample, resample_jacobian
 from pipeline.timing._solvers import adaptive_gradient_descent
 from pipeline.timing._tangent import frame_jacobian
-
-torch.set_num_threads(1)
 
 
 def test_resample_jacobian_is_exact():
     x = np.random.default_rng(3).uniform(0.02, 0.3, 11)
     s, jac = resample_jacobian(x, 37)
     assert np.allclose(s, resample(x, 37).s_id, atol=1e-14) and jac.shape == (37, 11)
-    ref = torch.autograd.functional.jacobian(lambda xt: torch_resample(xt, 37)[0], torch.tensor(x)).numpy()
-    assert np.allclose(jac, ref, atol=1e-12)
+    e = 1e-6  # central differences of scipy's spline (the faithful resampling)
+    ref = np.stack([(resample(x + e * np.eye(11)[i], 37).s_id - resample(x - e * np.eye(11)[i], 37).s_id) / (2 * e)
+                    for i in range(11)], 1)
+    assert np.allclose(jac, ref, atol=1e-8)
     values, none = resample_jacobian(x, 37, jacobian=False)
     assert none is None and np.array_equal(values, s)
     with pytest.raises(ValueError, match="N_x >= 3"):

@@ -4,17 +4,14 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-import torch
 
 from pipeline.errors import ConfigError
 from pipeline.timing._cost import availability, contact_weights, cost_terms, sigmoid, total_cost
 from pipeline.timing._kkt import ActiveSetQP, cone_rays, independent_active_rows, kkt_solve, optimality_violated
 from pipeline.timing._problem import TimingProblem
-from pipeline.timing._sampling import resample, sample_counts, subkey_grid, torch_resample
+from pipeline.timing._sampling import resample, resample_jacobian, sample_counts, subkey_grid
 from pipeline.timing._solvers import adaptive_gradient_descent, lbfgs
 from pipeline.timing._tables import PathTables, TableSplines
-
-torch.set_num_threads(1)
 
 
 def test_sample_counts_and_grid():
@@ -36,16 +33,15 @@ def test_resample_properties():
         resample(np.array([0.1, -0.1, 0.1]), 10)
 
 
-def test_torch_resample_matches_scipy_and_gradient():
+def test_resample_jacobian_matches_scipy_and_gradient():
     x = np.random.default_rng(1).uniform(0.02, 0.3, 9)
-    s, dt = torch_resample(torch.tensor(x), 30)
-    assert np.allclose(s.numpy(), resample(x, 30).s_id, atol=1e-13) and np.isclose(float(dt), x.sum() / 29)
-    xt = torch.tensor(x, requires_grad=True)
-    (g,) = torch.autograd.grad((torch_resample(xt, 30)[0] ** 3).sum(), xt)
+    s, jac = resample_jacobian(x, 30)
+    assert np.allclose(s, resample(x, 30).s_id, atol=1e-13) and np.isclose(resample(x, 30).dt, x.sum() / 29)
+    g = jac.T @ (3 * s**2)  # gradient of sum(s_id^3)
     e = 1e-6
-    fd = [((torch_resample(torch.tensor(x + e * np.eye(9)[i]), 30)[0] ** 3).sum()
-           - (torch_resample(torch.tensor(x - e * np.eye(9)[i]), 30)[0] ** 3).sum()).item() / (2 * e) for i in range(9)]
-    assert np.allclose(g.numpy(), fd, rtol=1e-5, atol=1e-6)
+    fd = [((resample(x + e * np.eye(9)[i], 30).s_id ** 3).sum()
+           - (resample(x - e * np.eye(9)[i], 30).s_id ** 3).sum()) / (2 * e) for i in range(9)]
+    assert np.allclose(g, fd, rtol=1e-5, atol=1e-6)
 
 
 def test_sigmoid_and_weights():

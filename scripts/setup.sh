@@ -29,8 +29,6 @@ want=$(cat requirements.txt requirements-dev.txt pyproject.toml | sha256sum | cu
 if [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
   echo "setup: installing Python packages into .venv"
   .venv/bin/python -m pip install -q --upgrade pip
-  # torch first, alone and pinned: otherwise kornia's unpinned torch pulls a CUDA build.
-  .venv/bin/python -m pip install -q "$(grep -E '^torch==' requirements.txt)"
   .venv/bin/python -m pip install -q -r requirements-dev.txt
   .venv/bin/python -m pip install -q --no-deps -e .
   echo "$want" > "$stamp"

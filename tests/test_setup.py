@@ -34,11 +34,11 @@ def test_dockerfile_builds_with_the_setup_script_and_same_requirements():
         assert needed in setup and needed in docker
 
 
-def test_requirements_are_pinned_and_torch_first():
+def test_requirements_are_pinned_and_free_of_torch():
     lines = [
         line.strip() for line in (ROOT / "requirements.txt").read_text().splitlines()
         if line.strip() and not line.startswith("#")
     ]
     assert all(re.fullmatch(r"[A-Za-z0-9_.\-]+==[0-9][\w.]*", line) for line in lines), lines
-    assert lines[0].startswith("torch==")
-    assert "grep -E '^torch=='" in (ROOT / "scripts" / "setup.sh").read_text()
+    # torch (multi-GB, pulled by kornia) is used by no stage: keep it out
+    assert not any(re.match(r"(torch|kornia)==", line) for line in lines), lines

@@ -45,6 +45,10 @@ class ContactsConfig(StrictModel):
         0.15, gt=0, description="A contact also ends when the point strays this far from where it landed."
     )
     min_dwell_s: float = Field(0.25, ge=0, description="Shorter still phases are not contacts.")
+    min_edge_dwell_s: float = Field(
+        0.1, ge=0, description="A still phase cut by the clip's first or last frame (it began before the clip or lasts "
+        "beyond it: its dwell is unknown) is a contact if it lasts this long in the clip.",
+    )
     max_gap_s: float = Field(0.70, ge=0, description="Low-confidence or unmapped gaps up to this long are bridged.")
     min_confidence: float = Field(0.2, ge=0, le=1, description="Limb points below this confidence are unknown.")
     smoothing_s: float = Field(0.30, ge=0, description="Width of the moving median applied to limb paths.")

@@ -40,7 +40,8 @@ class ContactsResult:
 
 def _limb_contacts(limb: int, t: np.ndarray, path: np.ndarray, config: ContactsConfig) -> list[Interval]:
     found = limb_intervals(limb, t, path, speed_on=config.speed_on_mps, speed_off=config.speed_off_mps,
-                           radius=config.anchor_radius_m, min_dwell=config.min_dwell_s)  # fmt: skip
+                           radius=config.anchor_radius_m, min_dwell=config.min_dwell_s,
+                           min_edge_dwell=config.min_edge_dwell_s)  # fmt: skip
     found = bridge_same_hold(path, found, same_m=config.hold_merge_radius_m, stray_m=config.bridge_stray_m)
     found = extend_to_clip_ends(t, path, found, edge_s=config.edge_s, radius_m=config.anchor_radius_m)
     if not config.move_fit:

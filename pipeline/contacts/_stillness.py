@@ -51,9 +51,16 @@ def _bridgeable(t: np.ndarray, valid: np.ndarray, max_gap_s: float) -> np.ndarra
 
 
 def limb_intervals(
-    limb: int, t: np.ndarray, path: np.ndarray, *, speed_on: float, speed_off: float, radius: float, min_dwell: float
-) -> list[Interval]:
-    """Contact intervals of one limb from its smoothed wall path (N, 3) (NaN = unknown)."""
+    limb: int, t: np.ndarray, path: np.ndarray, *, speed_on: float, speed_off: float, radius: float, min_dwell: float,
+    min_edge_dwell: float | None = None,
+) -> list[Interval]:  # fmt: skip
+    """Contact intervals of one limb from its smoothed wall path (N, 3) (NaN = unknown).
+
+    Still phases shorter than ``min_dwell`` s are not contacts, except that one cut by the clip's
+    first or last frame (it began before the clip or lasts beyond it, so its dwell is unknown)
+    needs only ``min_edge_dwell`` (default ``min_dwell``).
+    """
+    edge_dwell = min_dwell if min_edge_dwell is None else min_edge_dwell
     speed = _speed(t, path)
     intervals, k, floor, n = [], 0, 0, len(t)
     while k < n:
@@ -62,7 +69,9 @@ def limb_intervals(
             continue
         last = _extend(t, path, speed, k, speed_off, radius)
         interval = _refine(limb, t, path, k, last, radius, floor, still=speed < speed_on)
-        if interval.t_end - interval.t_start >= min_dwell and _holds_still(path, interval, speed_on / 2):
+        cut = interval.first == 0 or interval.last == n - 1
+        dwell = edge_dwell if cut else min_dwell
+        if interval.t_end - interval.t_start >= dwell and _holds_still(path, interval, speed_on / 2):
             intervals.append(interval)
             floor = interval.last + 1
         k = max(last, interval.last) + 1

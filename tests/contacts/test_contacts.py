@@ -112,6 +112,22 @@ def test_a_moving_limb_makes_no_contact():
     assert detect_contacts(t, xyz, np.ones((len(t), 4)), ContactsConfig()).intervals == ()
 
 
+def test_a_contact_cut_by_the_clip_start_needs_only_the_edge_dwell():
+    """A hand still for 0.15 s from the first frame, then reaching away, was on its hold before the
+    clip began (pan_tall's first right hand); the same 0.15 s pause mid-clip is no contact."""
+    t = np.arange(0, 2.0, 1 / FPS)
+    xyz = np.zeros((len(t), 4, 3))
+    pause = (t >= 0.9) & (t < 1.05)
+    xyz[:, 2, 1] = np.where(t < 0.15, 1.8, 1.8 + 1.0 * (t - 0.15))  # still, then 1 m/s up (mid-clip pause below)
+    xyz[:, 3, 1] = np.where(t < 0.9, t, np.where(pause, 0.9, 0.9 + (t - 1.05)))
+    found = detect_contacts(t, xyz, np.ones((len(t), 4)), ContactsConfig(move_fit=False)).intervals
+    hands = [iv for iv in found if iv.limb == 2]
+    assert len(hands) == 1 and hands[0].first == 0 and hands[0].t_end == pytest.approx(0.15, abs=2 / FPS)
+    assert not [iv for iv in found if iv.limb == 3]
+    strict = detect_contacts(t, xyz, np.ones((len(t), 4)), ContactsConfig(move_fit=False, min_edge_dwell_s=0.25))
+    assert not [iv for iv in strict.intervals if iv.limb == 2]
+
+
 def test_merge_holds_averages_and_numbers_bottom_up():
     ivs = [Interval(0, 0, 1, 0, 1, np.array([0.0, 1.0, 0])), Interval(2, 0, 1, 0, 1, np.array([0.02, 1.0, 0])),
            Interval(1, 0, 1, 0, 1, np.array([0.5, 0.2, 0]))]

@@ -36,8 +36,9 @@ class ContactsConfig(StrictModel):
         "on it and the body is away), where one is found; else where the limbs were (planar walls).",
     )
     hold_on_m: float = Field(
-        0.03, gt=0, description="A hold seen in the video is the contact's if the contact's point lies within this "
-        "distance of it (the pose point's error); with two such holds, neither.",
+        0.045, gt=0, description="A hold seen in the video is the contact's if the contact's point lies within this "
+        "distance of it (the pose point's error: up to 4.3 cm for the synthetic clips' feet); with two such holds, "
+        "neither.",
     )
     speed_on_mps: float = Field(0.50, gt=0, description="A limb point slower than this may be starting a contact.")
     speed_off_mps: float = Field(0.80, gt=0, description="A contact ends once the point moves faster than this.")

@@ -64,7 +64,7 @@ from pipeline.pose2d import (
     track_step,
 )
 from pipeline.pose2d._geometry import roi_from_points
-from pipeline.pose2d._limbs import limb_points
+from pipeline.pose2d._limbs import joint_points, limb_points
 from pipeline.video import iter_frames, prefetch, probe_video
 from pipeline.wall import WallConfig, WallModel, fit_homography, hole_uv
 
@@ -152,7 +152,7 @@ def front_end(models, info, cfg: Pose2dConfig, wall: WallModel) -> dict:
     The frames come as ``pose_frames`` makes them, with the producer's own time measured inside.
     """
     state, decode, pose, mapping, hits, redet = TrackState(), 0.0, 0.0, 0.0, 0, 0
-    times, limbs, xyz, marks = [], [], [], []
+    times, limbs, xyz, marks, joints, joints_xyz = [], [], [], [], [], []
     budget = decode_budget(cfg.threads)
     producer = _Timed(iter_frames(info, threads=budget["decode_threads"], copy=False))
     frames = prefetch(iter(producer), budget["prefetch"]) if budget["prefetch"] else iter(producer)
@@ -168,12 +168,15 @@ def front_end(models, info, cfg: Pose2dConfig, wall: WallModel) -> dict:
         limbs.append(limb_points(p.landmarks))
         marks.append(p.landmarks)
         xyz.append(wall.map_points(item[0], limbs[-1][:, :2]).xyz)  # as map_limbs does, frame by frame
+        joints.append(joint_points(p.landmarks))  # the move fits' points (contacts.move_fit_points: joints)
+        joints_xyz.append(wall.map_points(item[0], joints[-1][:, :2]).xyz)
         times.append(item[1])
         t3 = time.perf_counter()
         decode, pose, mapping = decode + t1 - t0, pose + t2 - t1, mapping + t3 - t2
         hits, redet = hits + p.detected, redet + p.redetected
     t4 = time.perf_counter()
-    found = detect_contacts(np.array(times), np.array(xyz), np.array(limbs)[:, :, 2], ContactsConfig())
+    timing = (np.array(joints_xyz), np.array(joints)[:, :, 2])
+    found = detect_contacts(np.array(times), np.array(xyz), np.array(limbs)[:, :, 2], ContactsConfig(), timing)
     t5 = time.perf_counter()
     found = holds_seen(found, wall, np.array(marks), (info.width, info.height), info, ContactsConfig())
     t6 = time.perf_counter()

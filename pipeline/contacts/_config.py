@@ -56,6 +56,10 @@ class ContactsConfig(StrictModel):
     hold_merge_radius_m: float = Field(0.10, gt=0, description="Contacts closer than this are the same hold.")
     min_set_s: float = Field(0.0, ge=0, description="Contact sets shorter than this are dropped.")
     move_fit: bool = Field(True, description="Re-time each move's release and landing by a minimum-jerk fit.")
+    move_fit_points: Literal["limb", "joints"] = Field(
+        "joints", description="Points whose paths the move fits see: joints (ankles and wrists: they move rigidly "
+        "with feet and hands, and BlazePose places them better than fingers, heel and toe) or limb (contact points).",
+    )
     move_fit_order: float = Field(
         3.0, ge=1.0, le=10.0, description="Profile of the fit: rest-to-rest beta order (3 minimum jerk, 2 smoothstep)."
     )

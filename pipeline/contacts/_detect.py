@@ -38,7 +38,9 @@ class ContactsResult:
     sets: tuple[ContactSetRow, ...]
 
 
-def _limb_contacts(limb: int, t: np.ndarray, path: np.ndarray, config: ContactsConfig) -> list[Interval]:
+def _limb_contacts(
+    limb: int, t: np.ndarray, path: np.ndarray, fit_path: np.ndarray, config: ContactsConfig
+) -> list[Interval]:  # fmt: skip
     found = limb_intervals(limb, t, path, speed_on=config.speed_on_mps, speed_off=config.speed_off_mps,
                            radius=config.anchor_radius_m, min_dwell=config.min_dwell_s,
                            min_edge_dwell=config.min_edge_dwell_s)  # fmt: skip
@@ -46,14 +48,21 @@ def _limb_contacts(limb: int, t: np.ndarray, path: np.ndarray, config: ContactsC
     found = extend_to_clip_ends(t, path, found, edge_s=config.edge_s, radius_m=config.anchor_radius_m)
     if not config.move_fit:
         return found
-    return refine_moves(t, path, found, margin_s=config.move_fit_margin_s, min_move_m=config.min_move_m,
+    return refine_moves(t, fit_path, found, margin_s=config.move_fit_margin_s, min_move_m=config.min_move_m,
                         max_rms=config.move_fit_max_rms, max_shift_s=config.move_fit_max_shift_s,
                         max_adjust_s=config.move_fit_max_adjust_s, order=config.move_fit_order,
                         whole=config.move_fit_whole)  # fmt: skip
 
 
-def detect_contacts(t: np.ndarray, xyz: np.ndarray, confidence: np.ndarray, config: ContactsConfig) -> ContactsResult:
+def detect_contacts(
+    t: np.ndarray, xyz: np.ndarray, confidence: np.ndarray, config: ContactsConfig,
+    timing: tuple[np.ndarray, np.ndarray] | None = None,
+) -> ContactsResult:  # fmt: skip
     """Contacts of the four limbs from their wall points ``xyz`` (N, 4, 3) m and ``confidence`` (N, 4).
+
+    ``timing``: other points of each limb ``(xyz (N, 4, 3) m, confidence (N, 4))`` that move with
+    it (``pose2d.joint_points``), whose paths the move fits see instead (``move_fit``); where they
+    and the contact points are, and when the limb is still, still come from ``xyz``.
 
     Raises
     ------
@@ -61,11 +70,12 @@ def detect_contacts(t: np.ndarray, xyz: np.ndarray, confidence: np.ndarray, conf
         If the shapes disagree.
     """
     n = len(t)
-    if xyz.shape != (n, 4, 3) or confidence.shape != (n, 4):
-        raise ValueError(f"expected xyz (N, 4, 3) and confidence (N, 4) for N={n}, got {xyz.shape}, {confidence.shape}")
-    valid = (confidence >= config.min_confidence) & np.isfinite(xyz).all(axis=2)
-    path = np.stack([smooth_path(t, xyz[:, j], valid[:, j], config.smoothing_s, config.max_gap_s) for j in range(4)], 1)
-    intervals = [iv for j in range(4) for iv in _limb_contacts(j, t, path[:, j], config)]
+    for name, (p, c) in {"xyz": (xyz, confidence), "timing": timing or (xyz, confidence)}.items():
+        if p.shape != (n, 4, 3) or c.shape != (n, 4):
+            raise ValueError(f"expected {name} (N, 4, 3) and confidence (N, 4) for N={n}, got {p.shape}, {c.shape}")
+    path = _smoothed(t, xyz, confidence, config)
+    fit_path = path if timing is None else _smoothed(t, *timing, config)
+    intervals = [iv for j in range(4) for iv in _limb_contacts(j, t, path[:, j], fit_path[:, j], config)]
     holds, observations, hold_of = merge_holds(intervals, config.hold_merge_radius_m)
     per_frame = np.full((n, 4), -1, int)
     for iv, h in zip(intervals, hold_of, strict=True):
@@ -74,6 +84,12 @@ def detect_contacts(t: np.ndarray, xyz: np.ndarray, confidence: np.ndarray, conf
     sets = contact_sets(intervals, hold_of, t_range=t_range, overlap_s=config.move_overlap_s,
                         min_set_s=config.min_set_s)  # fmt: skip
     return ContactsResult(t, path, per_frame, holds, observations, tuple(intervals), hold_of, _on_the_wall(sets))
+
+
+def _smoothed(t: np.ndarray, xyz: np.ndarray, confidence: np.ndarray, config: ContactsConfig) -> np.ndarray:
+    """Limb paths (N, 4, 3): points below ``min_confidence`` unknown, short gaps bridged, moving median."""
+    valid = (confidence >= config.min_confidence) & np.isfinite(xyz).all(axis=2)
+    return np.stack([smooth_path(t, xyz[:, j], valid[:, j], config.smoothing_s, config.max_gap_s) for j in range(4)], 1)
 
 
 def _on_the_wall(sets) -> tuple:

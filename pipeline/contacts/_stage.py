@@ -28,7 +28,7 @@ from pipeline.contacts._detect import ContactsResult, detect_contacts
 from pipeline.contacts._hold_image import BUSY_MARGIN_S, holds_from_image
 from pipeline.contacts._parallax import map_off_wall
 from pipeline.errors import EstimationError
-from pipeline.pose2d import contact_points, load_pose2d
+from pipeline.pose2d import contact_points, joint_points, load_pose2d
 from pipeline.video import VideoInfo, iter_frames, load_video
 from pipeline.wall import WallModel, load_wall, plane_to_world, world_to_plane
 
@@ -57,7 +57,12 @@ def run_stage(config: ContactsConfig, *, inputs: Mapping[str, Artefact], out: Pa
     limbs = contact_points(landmarks, foot_reach=config.foot_reach, hand_reach=config.hand_reach)
     xyz = map_limbs(wall, limbs, image_size=(pose.width, pose.height), protrusion_m=config.hold_protrusion_m,
                     prior_hfov_deg=config.camera_hfov_deg)  # fmt: skip
-    result = detect_contacts(pose.t, xyz, limbs[:, :, 2], config)
+    timing = None
+    if config.move_fit_points == "joints":
+        joints = joint_points(landmarks)
+        timing = (map_limbs(wall, joints, image_size=(pose.width, pose.height), protrusion_m=config.hold_protrusion_m,
+                            prior_hfov_deg=config.camera_hfov_deg), joints[:, :, 2])  # fmt: skip
+    result = detect_contacts(pose.t, xyz, limbs[:, :, 2], config, timing)
     if config.hold_from_image and wall.surface is None and "video" in inputs and len(result.holds):
         result = holds_seen(result, wall, pose.landmarks_raw, (pose.width, pose.height), load_video(inputs["video"]),
                             config)  # fmt: skip

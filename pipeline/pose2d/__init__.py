@@ -16,7 +16,15 @@ from pipeline.pose2d._geometry import (
     tensor_to_image,
     warp_to_tensor,
 )
-from pipeline.pose2d._limbs import LANDMARK_NAMES, LIMB_JOINTS, LIMB_LANDMARKS, LIMB_NAMES, contact_points, limb_points
+from pipeline.pose2d._limbs import (
+    LANDMARK_NAMES,
+    LIMB_JOINTS,
+    LIMB_LANDMARKS,
+    LIMB_NAMES,
+    contact_points,
+    joint_points,
+    limb_points,
+)
 from pipeline.pose2d._load import Pose2D, load_pose2d
 from pipeline.pose2d._models import (
     MODEL_DIR,
@@ -71,6 +79,7 @@ __all__ = [
     "image_from_letterbox",
     "image_from_roi",
     "initial_state",
+    "joint_points",
     "limb_points",
     "link_tracks",
     "load_models",

@@ -24,13 +24,23 @@ RF 0.83 -> 0.80, LF 0.56 -> 0.60) in a view
 of the climber's back (the toe, pointing into the wall, is hidden behind the heel): a reach of
 about 2 puts the foot's point on the sole. Hands need none: the fingers wrapping a hold are where
 BlazePose's index and pinky points are.
+
+Joint points (:func:`joint_points`, what the ``contacts`` stage times a limb's moves by) are the
+limb's last joint: ankle, wrist. They move rigidly with the foot or hand from hold to hold, and
+BlazePose places them better than the small, often hidden fingers, heel and toe: on the synthetic
+clips the hand and foot points lead the true contact point by up to 0.5 frame along a move and jump
+by up to 23 cm for a frame or two. (Knee and elbow are no substitute: they move while the limb
+holds on, as the body shifts its weight.)
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["LANDMARK_NAMES", "LIMB_JOINTS", "LIMB_LANDMARKS", "LIMB_NAMES", "contact_points", "limb_points"]
+__all__ = [
+    "LANDMARK_NAMES", "LIMB_JOINTS", "LIMB_LANDMARKS", "LIMB_NAMES", "contact_points", "joint_points",
+    "limb_points",
+]  # fmt: skip
 
 LANDMARK_NAMES = (
     "nose", "left_eye_inner", "left_eye", "left_eye_outer", "right_eye_inner", "right_eye",
@@ -47,19 +57,42 @@ LIMB_LANDMARKS = ((30, 32), (29, 31), (20, 18), (19, 17))
 LIMB_JOINTS = (28, 27, 16, 15)
 
 
+def _checked(landmarks: np.ndarray) -> np.ndarray:
+    landmarks = np.asarray(landmarks, float)
+    if landmarks.shape[-2:] != (33, 3):
+        raise ValueError(f"landmarks must have shape (..., 33, 3), got {landmarks.shape}")
+    return landmarks
+
+
+def _pair_means(landmarks: np.ndarray, pairs: tuple[tuple[int, int], ...]) -> np.ndarray:
+    """Mean (..., 4, 3) [x_px, y_px, conf] of each limb's landmark pair; conf the lower of the two."""
+    landmarks = _checked(landmarks)
+    idx = np.array(pairs)
+    a, b = landmarks[..., idx[:, 0], :], landmarks[..., idx[:, 1], :]
+    xy = (a[..., :2] + b[..., :2]) / 2.0
+    conf = np.minimum(a[..., 2], b[..., 2])
+    return np.concatenate([xy, conf[..., None]], axis=-1)
+
+
 def limb_points(landmarks: np.ndarray) -> np.ndarray:
     """Limb end points (..., 4, 3) [x_px, y_px, conf] from landmarks (..., 33, 3) [x_px, y_px, conf].
 
     NaN positions (frames without a person) stay NaN.
     """
-    landmarks = np.asarray(landmarks, float)
-    if landmarks.shape[-2:] != (33, 3):
-        raise ValueError(f"landmarks must have shape (..., 33, 3), got {landmarks.shape}")
-    pairs = np.array(LIMB_LANDMARKS)
-    a, b = landmarks[..., pairs[:, 0], :], landmarks[..., pairs[:, 1], :]
-    xy = (a[..., :2] + b[..., :2]) / 2.0
-    conf = np.minimum(a[..., 2], b[..., 2])
-    return np.concatenate([xy, conf[..., None]], axis=-1)
+    return _pair_means(landmarks, LIMB_LANDMARKS)
+
+
+def joint_points(landmarks: np.ndarray) -> np.ndarray:
+    """Joint points (..., 4, 3) [x_px, y_px, conf]: each limb's last joint (ankles, wrists; :data:`LIMB_JOINTS`).
+
+    NaN positions stay NaN.
+
+    Raises
+    ------
+    ValueError
+        If ``landmarks`` is not (..., 33, 3).
+    """
+    return _checked(landmarks)[..., list(LIMB_JOINTS), :]
 
 
 def contact_points(landmarks: np.ndarray, *, foot_reach: float = 1.0, hand_reach: float = 1.0) -> np.ndarray:

@@ -56,6 +56,28 @@ def test_detects_every_contact_with_times_within_two_frames():
             assert abs(iv.t_start - a) <= 2 / FPS and abs(iv.t_end - b) <= 2 / FPS, (limb, iv, a, b)
 
 
+def test_moves_are_timed_by_the_timing_points_when_given():
+    """Contact points that run 3 frames ahead of the limb (as BlazePose's fingers and toes can) give
+    early releases and landings; the fits on points that move with the limb (its joint) do not,
+    while positions still come from the contact points."""
+    t, xyz = _paths(arc_m=0.0)
+    ahead = np.stack([np.interp(t + 3 / FPS, t, xyz[:, j, a]) for j in range(4) for a in range(3)], 1).reshape(xyz.shape)
+    ones = np.ones((len(t), 4))
+    for timing, worst in ((None, 2.5), ((xyz + [0.0, -0.1, 0.0], ones), 0.0)):
+        result = detect_contacts(t, ahead, ones, ContactsConfig(), timing)
+        ends = [(iv, a, b) for limb, segs in TRUTH.items()
+                for iv, (_, a, b) in zip([iv for iv in result.intervals if iv.limb == limb], segs, strict=True)]  # fmt: skip
+        moved = [(iv.t_start - a, iv.t_end - b) for iv, a, b in ends if 0 < a or b < 6.0]
+        errors = np.abs([e for pair in moved for e in pair if abs(e) > 1e-9]) * FPS
+        if timing is None:
+            assert errors.max() >= worst, errors  # 3 frames early, less what the thresholds catch
+        else:
+            assert errors.max() <= 2.0, errors
+        np.testing.assert_allclose(result.holds[:, 1].min(), 0.3, atol=0.02)  # positions: the contact points'
+    with pytest.raises(ValueError, match="timing"):
+        detect_contacts(t, xyz, ones, ContactsConfig(), (xyz[:, :2], ones[:, :2]))
+
+
 def test_arcing_moves_are_found_with_landings_at_most_three_frames_early():
     """By halves (move_fit_whole false): a symmetric whole-move fit sees this skewed move land 3.2 frames early."""
     t, xyz = _paths(arc_m=0.1)  # a 10 cm arc on a 40 cm move: the fitted profile no longer matches exactly

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from pydantic import ValidationError
 
-from pipeline.pose2d import LANDMARK_NAMES, LIMB_LANDMARKS, Pose2dConfig, limb_points
+from pipeline.pose2d import LANDMARK_NAMES, LIMB_JOINTS, LIMB_LANDMARKS, Pose2dConfig, joint_points, limb_points
 
 
 def test_limb_landmarks_are_the_documented_ones():
@@ -26,6 +26,14 @@ def test_limb_points_mean_position_min_confidence():
     assert limbs.shape == (5, 4, 3)
     np.testing.assert_allclose(limbs[:, 0, :2], (lm[:, 30, :2] + lm[:, 32, :2]) / 2)
     np.testing.assert_allclose(limbs[:, 3, 2], np.minimum(lm[:, 19, 2], lm[:, 17, 2]))
+
+
+def test_joint_points_are_ankles_and_wrists():
+    assert [LANDMARK_NAMES[i] for i in LIMB_JOINTS] == ["right_ankle", "left_ankle", "right_wrist", "left_wrist"]
+    lm = np.random.default_rng(2).uniform(0, 1, size=(3, 33, 3))
+    np.testing.assert_array_equal(joint_points(lm), lm[:, [28, 27, 16, 15]])
+    with pytest.raises(ValueError, match=r"\(\.\.\., 33, 3\)"):
+        joint_points(np.zeros((33, 2)))
 
 
 def test_limb_points_keep_missing_frames_missing():

@@ -13,7 +13,9 @@ Printed: ``fps`` (frames per second through all four parts together), ``width``,
 the next decoded frame, i.e. the decoding that the overlap did not hide; ``pose2d``: tracking,
 i.e. crop + landmark model every frame + detector when lost; ``mapping``: limb points onto the
 wall with each frame's homography (``pipeline.contacts.map_limbs``); ``contacts``:
-``detect_contacts`` on the whole clip, per frame; ``holds_image``: the holds seen in the video
+``detect_contacts`` on the whole clip, per frame; ``tracking``: releases and landings re-timed from
+the limbs' image patches (``pipeline.contacts.tracked``: a decoding pass over the clip and optical
+flow around every move's ends), per frame; ``holds_image``: the holds seen in the video
 (``pipeline.contacts.holds_seen``: a second decoding pass over the clip, up to the last frame a
 hold needs, and the rectified patches), per frame; ``total``; ``decode_producer``: the producer
 thread's own time per frame (decoding + conversion), which runs *at the same time* as pose2d,
@@ -53,7 +55,7 @@ import cv2
 import numpy as np
 
 from pipeline.config import load_yaml
-from pipeline.contacts import ContactsConfig, detect_contacts, holds_seen
+from pipeline.contacts import ContactsConfig, detect_contacts, holds_seen, tracked
 from pipeline.pose2d import (
     Pose2dConfig,
     TrackState,
@@ -178,15 +180,18 @@ def front_end(models, info, cfg: Pose2dConfig, wall: WallModel) -> dict:
     timing = (np.array(joints_xyz), np.array(joints)[:, :, 2])
     found = detect_contacts(np.array(times), np.array(xyz), np.array(limbs)[:, :, 2], ContactsConfig(), timing)
     t5 = time.perf_counter()
+    found = tracked(found, wall, np.array(limbs), info, ContactsConfig())
+    t5b = time.perf_counter()
     found = holds_seen(found, wall, np.array(marks), (info.width, info.height), info, ContactsConfig())
     t6 = time.perf_counter()
-    contacts, holds_image = t5 - t4, t6 - t5
+    contacts, tracking, holds_image = t5 - t4, t5b - t5, t6 - t5b
     total, cpu = t6 - t_start, _cpu_s() - cpu_start
     n, overlapped = info.frames, producer.seconds if budget["prefetch"] else 0.0
     return {
         "fps": n / total,
         "stages_ms_per_frame": {"decode": 1e3 * decode / n, "pose2d": 1e3 * pose / n, "mapping": 1e3 * mapping / n,
-                                "contacts": 1e3 * contacts / n, "holds_image": 1e3 * holds_image / n,
+                                "contacts": 1e3 * contacts / n, "tracking": 1e3 * tracking / n,
+                                "holds_image": 1e3 * holds_image / n,
                                 "total": 1e3 * total / n,
                                 "decode_producer": 1e3 * overlapped / n},
         "budget": budget,

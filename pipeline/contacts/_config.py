@@ -66,6 +66,23 @@ class ContactsConfig(StrictModel):
     move_fit_whole: bool = Field(
         True, description="Fit each nearly straight move whole (both ends at once) before fitting its halves."
     )
+    track_moves: bool = Field(
+        True, description="Re-time each release and landing from the limb's image patch, tracked by optical flow "
+        "from where the limb rests (planar walls; needs the video).",
+    )
+    track_threshold_m: float = Field(
+        0.01, gt=0, le=0.1, description="The limb has left (not yet reached) its hold once its tracked patch has "
+        "moved this far on the wall; the minimum-jerk time to cover it is taken off.",
+    )
+    track_radius_m: float = Field(0.05, gt=0, le=0.3, description="Half-side of the tracked patch on the wall.")
+    track_percentile: float = Field(
+        75.0, ge=50, le=100, description="Patch displacement = this percentile of its tracked points' (the part on "
+        "the limb, not on the hold or the wall around it).",
+    )
+    track_rest_s: float = Field(0.12, gt=0, description="Tracks start this long before a release (after a landing).")
+    track_max_adjust_s: float = Field(
+        0.2, ge=0, description="A tracked time replaces the fits' if it is at most this far from it."
+    )
     move_fit_margin_s: float = Field(0.3, ge=0, description="Contact time on each side of a move that its fit sees.")
     move_fit_max_rms: float = Field(0.1, gt=0, description="Worse fits (rms progress residual) keep threshold times.")
     move_fit_max_shift_s: float = Field(

@@ -13,7 +13,7 @@ from pipeline.contacts._sets import ContactSetRow, contact_sets
 from pipeline.contacts._stillness import Interval, limb_intervals, smooth_path
 from pipeline.contacts._timing import refine_moves
 
-__all__ = ["ContactsResult", "detect_contacts"]
+__all__ = ["ContactsResult", "detect_contacts", "with_intervals"]
 
 
 @dataclass(frozen=True)
@@ -76,6 +76,17 @@ def detect_contacts(
     path = _smoothed(t, xyz, confidence, config)
     fit_path = path if timing is None else _smoothed(t, *timing, config)
     intervals = [iv for j in range(4) for iv in _limb_contacts(j, t, path[:, j], fit_path[:, j], config)]
+    return _assembled(t, path, intervals, config)
+
+
+def with_intervals(result: ContactsResult, intervals: list[Interval], config: ContactsConfig) -> ContactsResult:
+    """``result`` with its contacts replaced by ``intervals`` (re-timed: ``_track``), holds and sets made again."""
+    return _assembled(result.t, result.path, intervals, config)
+
+
+def _assembled(t: np.ndarray, path: np.ndarray, intervals: list[Interval], config: ContactsConfig) -> ContactsResult:
+    """Holds merged from the contacts, the hold of each limb in each frame, and the ordered sets."""
+    n = len(t)
     holds, observations, hold_of = merge_holds(intervals, config.hold_merge_radius_m)
     per_frame = np.full((n, 4), -1, int)
     for iv, h in zip(intervals, hold_of, strict=True):

@@ -24,15 +24,19 @@ import numpy as np
 
 from pipeline.cache import Artefact
 from pipeline.contacts._config import ContactsConfig
-from pipeline.contacts._detect import ContactsResult, detect_contacts
+from pipeline.contacts._detect import ContactsResult, detect_contacts, with_intervals
 from pipeline.contacts._hold_image import BUSY_MARGIN_S, holds_from_image
 from pipeline.contacts._parallax import map_off_wall
+from pipeline.contacts._track import retime_by_tracking
 from pipeline.errors import EstimationError
 from pipeline.pose2d import contact_points, joint_points, load_pose2d
 from pipeline.video import VideoInfo, iter_frames, load_video
 from pipeline.wall import WallModel, load_wall, plane_to_world, world_to_plane
 
-__all__ = ["LIMBS", "Contacts", "holds_seen", "load_contacts", "map_limbs", "run_stage"]
+__all__ = ["LIMBS", "Contacts", "holds_seen", "load_contacts", "map_limbs", "run_stage", "tracked"]
+
+#: Frames decoded ahead of the optical flow, in a producer thread.
+TRACK_PREFETCH = 3
 
 LIMBS = ("RF", "LF", "RH", "LH")
 
@@ -63,6 +67,8 @@ def run_stage(config: ContactsConfig, *, inputs: Mapping[str, Artefact], out: Pa
         timing = (map_limbs(wall, joints, image_size=(pose.width, pose.height), protrusion_m=config.hold_protrusion_m,
                             prior_hfov_deg=config.camera_hfov_deg), joints[:, :, 2])  # fmt: skip
     result = detect_contacts(pose.t, xyz, limbs[:, :, 2], config, timing)
+    if config.track_moves and wall.surface is None and "video" in inputs:
+        result = tracked(result, wall, limbs, load_video(inputs["video"]), config)
     if config.hold_from_image and wall.surface is None and "video" in inputs and len(result.holds):
         result = holds_seen(result, wall, pose.landmarks_raw, (pose.width, pose.height), load_video(inputs["video"]),
                             config)  # fmt: skip
@@ -72,6 +78,19 @@ def run_stage(config: ContactsConfig, *, inputs: Mapping[str, Artefact], out: Pa
             "pose2d detection rate in pose2d.json, or lower contacts.min_dwell_s / raise contacts.speed_on_mps"
         )
     _write(out, result, xyz, approximate=wall.approximate)
+
+
+def tracked(result: ContactsResult, wall: WallModel, limbs_px: np.ndarray, info: VideoInfo,
+            config: ContactsConfig) -> ContactsResult:  # fmt: skip
+    """``result`` with releases and landings re-timed from the limbs' image patches tracked in the
+    video ``info`` (``_track``); ``limbs_px`` (N, 4, ≥2) the contact points in pixels; a planar wall."""
+    frames = iter_frames(info, prefetch=TRACK_PREFETCH, threads=1, copy=False)  # decoding overlaps the optical flow
+    intervals = retime_by_tracking(result.t, list(result.intervals), frames, wall.wall_H_image, limbs_px,
+                                   (info.width, info.height), threshold_m=config.track_threshold_m,
+                                   radius_m=config.track_radius_m, percentile=config.track_percentile,
+                                   rest_s=config.track_rest_s,
+                                   min_move_m=config.min_move_m, max_adjust_s=config.track_max_adjust_s)  # fmt: skip
+    return with_intervals(result, intervals, config)
 
 
 def holds_seen(result: ContactsResult, wall: WallModel, landmarks_px: np.ndarray, size: tuple[int, int],

@@ -61,12 +61,13 @@ def test_moves_are_timed_by_the_timing_points_when_given():
     early releases and landings; the fits on points that move with the limb (its joint) do not,
     while positions still come from the contact points."""
     t, xyz = _paths(arc_m=0.0)
-    ahead = np.stack([np.interp(t + 3 / FPS, t, xyz[:, j, a]) for j in range(4) for a in range(3)], 1).reshape(xyz.shape)
-    ones = np.ones((len(t), 4))
-    for timing, worst in ((None, 2.5), ((xyz + [0.0, -0.1, 0.0], ones), 0.0)):
+    shifted = [np.interp(t + 3 / FPS, t, xyz[:, j, a]) for j in range(4) for a in range(3)]
+    ahead = np.stack(shifted, 1).reshape(xyz.shape)
+    ones, below = np.ones((len(t), 4)), xyz + np.array([0.0, -0.1, 0.0])  # a joint 10 cm below the contact point
+    for timing, worst in ((None, 2.5), ((below, ones), 0.0)):
         result = detect_contacts(t, ahead, ones, ContactsConfig(), timing)
-        ends = [(iv, a, b) for limb, segs in TRUTH.items()
-                for iv, (_, a, b) in zip([iv for iv in result.intervals if iv.limb == limb], segs, strict=True)]  # fmt: skip
+        per_limb = {limb: [iv for iv in result.intervals if iv.limb == limb] for limb in TRUTH}
+        ends = [(iv, a, b) for limb, segs in TRUTH.items() for iv, (_, a, b) in zip(per_limb[limb], segs, strict=True)]
         moved = [(iv.t_start - a, iv.t_end - b) for iv, a, b in ends if 0 < a or b < 6.0]
         errors = np.abs([e for pair in moved for e in pair if abs(e) > 1e-9]) * FPS
         if timing is None:

@@ -27,7 +27,7 @@ from pipeline.contacts._config import ContactsConfig
 from pipeline.contacts._detect import ContactsResult, detect_contacts, with_intervals
 from pipeline.contacts._hold_image import BUSY_MARGIN_S, holds_from_image
 from pipeline.contacts._parallax import map_off_wall
-from pipeline.contacts._track import retime_by_tracking
+from pipeline.contacts._retime import retime_by_tracking
 from pipeline.errors import EstimationError
 from pipeline.pose2d import contact_points, joint_points, load_pose2d
 from pipeline.video import VideoInfo, iter_frames, load_video
@@ -83,13 +83,10 @@ def run_stage(config: ContactsConfig, *, inputs: Mapping[str, Artefact], out: Pa
 def tracked(result: ContactsResult, wall: WallModel, limbs_px: np.ndarray, info: VideoInfo,
             config: ContactsConfig) -> ContactsResult:  # fmt: skip
     """``result`` with releases and landings re-timed from the limbs' image patches tracked in the
-    video ``info`` (``_track``); ``limbs_px`` (N, 4, ≥2) the contact points in pixels; a planar wall."""
+    video ``info`` (``_retime``); ``limbs_px`` (N, 4, ≥2) the contact points in pixels; a planar wall."""
     frames = iter_frames(info, prefetch=TRACK_PREFETCH, threads=1, copy=False)  # decoding overlaps the optical flow
     intervals = retime_by_tracking(result.t, list(result.intervals), frames, wall.wall_H_image, limbs_px,
-                                   (info.width, info.height), threshold_m=config.track_threshold_m,
-                                   radius_m=config.track_radius_m, percentile=config.track_percentile,
-                                   rest_s=config.track_rest_s,
-                                   min_move_m=config.min_move_m, max_adjust_s=config.track_max_adjust_s)  # fmt: skip
+                                   (info.width, info.height), config)  # fmt: skip
     return with_intervals(result, intervals, config)
 
 

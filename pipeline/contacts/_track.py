@@ -24,7 +24,7 @@ from __future__ import annotations
 
 from collections import deque
 from collections.abc import Iterable, Iterator
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from itertools import pairwise
 
 import cv2
@@ -34,8 +34,8 @@ from scipy.optimize import brentq
 from pipeline.contacts._stillness import Interval
 from pipeline.contacts._timing import min_jerk
 
-__all__ = ["MAX_SIDE_PX", "TrackRequest", "first_crossing", "gray_windows", "onset_fraction", "patch_displacements",
-           "retime_by_tracking", "track_requests", "tracking_scale"]  # fmt: skip
+__all__ = ["MAX_SIDE_PX", "SEARCH_S", "TrackRequest", "first_crossing", "gray_windows", "onset_fraction",
+           "patch_displacements", "track_requests", "tracking_scale"]  # fmt: skip
 
 #: Tracked points per patch side, and the forward-backward error (px) beyond which a point is lost.
 GRID, MAX_FB_PX = 7, 0.5
@@ -173,57 +173,3 @@ def tracking_scale(size: tuple[int, int]) -> float:
     """Resize factor for tracking frames of ``size`` (width, height): the longer side at most
     :data:`MAX_SIDE_PX` (optical flow on a 1080p frame costs 4x, for sub-millimetre precision not needed)."""
     return min(1.0, MAX_SIDE_PX / max(size))
-
-
-def retime_by_tracking(
-    t: np.ndarray, intervals: list[Interval], frames: Iterable[tuple[int, float, np.ndarray]], wall_H_image: np.ndarray,
-    limb_px: np.ndarray, size: tuple[int, int], *, threshold_m: float, radius_m: float, percentile: float,
-    rest_s: float, min_move_m: float, max_adjust_s: float,
-) -> list[Interval]:  # fmt: skip
-    """``intervals`` with each release and landing re-timed from the tracked limb patch (module
-    docstring), where the track crosses ``threshold_m`` within ``max_adjust_s`` of the given time.
-
-    ``frames``: the clip (``iter_frames``) of frames of ``size`` (width, height) px, ``wall_H_image``
-    (N, 3, 3) per frame (NaN: unmapped), ``limb_px`` (N, 4, ≥2) the limb points in pixels.
-    """
-    requests = track_requests(t, intervals, limb_px, rest_s=rest_s, min_move_m=min_move_m)
-    scale = tracking_scale(size)
-    small = [replace(r, centre_px=r.centre_px * scale) for r in requests]
-    H = wall_H_image @ np.diag([1.0 / scale, 1.0 / scale, 1.0])  # wall from resized-frame pixels
-    crossed: dict[tuple[int, int], dict[str, float]] = {}
-    for request, window in gray_windows(frames, small, scale=scale):
-        track = patch_displacements(window, H, request, radius_m=radius_m, percentile=percentile)
-        found = first_crossing(t, track, request.k0, threshold_m)
-        if found is not None:
-            crossed.setdefault(request.move, {})[request.end] = found
-    out = list(intervals)
-    for (i, j), ends in crossed.items():
-        _retime_move(t, out, intervals[i], intervals[j], (i, j), ends, threshold_m, max_adjust_s)
-    return _keep_order(intervals, out)
-
-
-def _retime_move(t, out: list[Interval], a: Interval, b: Interval, move: tuple[int, int], ends: dict[str, float],
-                 threshold_m: float, max_adjust_s: float) -> None:  # fmt: skip
-    """Set the release of ``a`` and the landing of ``b`` (``out[move]``) from the tracked crossings ``ends``."""
-    tau = onset_fraction(threshold_m, float(np.linalg.norm(b.position - a.position)))
-    duration = b.t_start - a.t_end
-    if len(ends) == 2 and ends["landing"] > ends["release"]:
-        duration = (ends["landing"] - ends["release"]) / (1.0 - 2.0 * tau)
-    lead, (i, j) = tau * max(duration, 1e-3), move
-    release, landing = ends.get("release", np.nan) - lead, ends.get("landing", np.nan) + lead
-    if abs(release - a.t_end) <= max_adjust_s and release >= a.t_start:
-        out[i] = replace(out[i], t_end=float(release), last=max(a.first, int(np.searchsorted(t, release, "right")) - 1))
-    if abs(landing - b.t_start) <= max_adjust_s and landing <= b.t_end:
-        out[j] = replace(out[j], t_start=float(landing), first=min(b.last, int(np.searchsorted(t, landing))))
-
-
-def _keep_order(before: list[Interval], after: list[Interval]) -> list[Interval]:
-    """``after``, except that a move whose re-timed landing is not after its re-timed release keeps
-    ``before``'s release and landing."""
-    out = list(after)
-    order = sorted(range(len(after)), key=lambda i: (after[i].limb, before[i].first))
-    for i, j in pairwise(order):
-        if out[i].limb == out[j].limb and out[j].t_start <= out[i].t_end:
-            out[i] = replace(out[i], t_end=before[i].t_end, last=before[i].last)
-            out[j] = replace(out[j], t_start=before[j].t_start, first=before[j].first)
-    return out

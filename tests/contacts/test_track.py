@@ -7,6 +7,8 @@ import cv2
 import numpy as np
 import pytest
 
+from pipeline.contacts import ContactsConfig
+from pipeline.contacts._retime import retime_by_tracking
 from pipeline.contacts._stillness import Interval
 from pipeline.contacts._timing import min_jerk, move_profile
 from pipeline.contacts._track import (
@@ -15,7 +17,6 @@ from pipeline.contacts._track import (
     gray_windows,
     onset_fraction,
     patch_displacements,
-    retime_by_tracking,
 )
 
 FPS, SIZE, PX_PER_M = 25.0, (320, 240), 100.0  # 1 cm per pixel, as a 640 x 360 clip of a 6 m wide wall
@@ -97,7 +98,6 @@ def test_retiming_puts_release_and_landing_within_a_frame_or_two(profile, tolera
     after = Interval(0, 35, len(t) - 1, LANDING - 3 / FPS, float(t[-1]), wall[-1])
     limb_px = np.repeat(centre[:, None], 4, axis=1)
     clip = ((k, float(tk), f) for k, (tk, f) in enumerate(zip(t, frames, strict=True)))
-    out = retime_by_tracking(t, [before, after], clip, _wall_from_image(len(t)), limb_px, SIZE, threshold_m=0.01,
-                             radius_m=0.05, percentile=75, rest_s=0.12, min_move_m=0.05, max_adjust_s=0.2)  # fmt: skip
+    out = retime_by_tracking(t, [before, after], clip, _wall_from_image(len(t)), limb_px, SIZE, ContactsConfig())
     assert abs(out[0].t_end - RELEASE) * FPS <= tolerance and abs(out[1].t_start - LANDING) * FPS <= tolerance, out
     assert out[0].last == int(np.searchsorted(t, out[0].t_end, "right")) - 1

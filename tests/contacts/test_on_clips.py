@@ -37,7 +37,8 @@ def _sets(contact_sets_csv: Path, names: list[str | None]) -> list[tuple[tuple, 
 
 
 def test_synthetic_clip_contact_sets_are_right(tmp_path):
-    """static_vertical (75 frames, route motion, exact truth): every contact set is found, in order."""
+    """static_vertical (75 frames, route motion, exact truth): every contact set is found, in order,
+    and timed from the video."""
     meta = json.loads((SCENE / "truth.json").read_text())
     if meta.get("motion") != "route":
         pytest.skip(f"{SCENE}: fixture has no route motion (re-render with scripts/render_fixtures.py)")
@@ -48,7 +49,8 @@ def test_synthetic_clip_contact_sets_are_right(tmp_path):
     truth = [(tuple(s["holds"]), s["t_start"], s["t_end"]) for s in meta["contact_sets"]]
     score = score_sets(_sets(found.contact_sets_csv, names), truth, fps=meta["fps"])
     assert score["exact_fraction"] >= 0.95 and score["edit_distance"] == 0, score
-    assert score["time_error_frames_median"] <= 4.0, score  # the timing limit: see pipeline/contacts/README.md
+    # 9 of 10 set ends within 2 frames (tracked ends); the tenth is the hesitation (pipeline/contacts/README.md)
+    assert score["times_within_2_frames"] >= 0.9 and score["time_error_frames_median"] <= 1.0, score
     assert (tmp_path / "run" / "contacts" / "holds.csv").is_file()
 
 

@@ -26,6 +26,7 @@ from collections import deque
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 from itertools import pairwise
+from typing import Literal
 
 import cv2
 import numpy as np
@@ -34,8 +35,8 @@ from scipy.optimize import brentq
 from pipeline.contacts._stillness import Interval
 from pipeline.contacts._timing import min_jerk
 
-__all__ = ["MAX_SIDE_PX", "SEARCH_S", "TrackRequest", "first_crossing", "gray_windows", "onset_fraction",
-           "patch_displacements", "track_requests", "tracking_scale"]  # fmt: skip
+__all__ = ["MAX_SIDE_PX", "TrackRequest", "first_crossing", "gray_windows", "onset_fraction", "patch_displacements",
+           "track_requests", "tracking_scale"]  # fmt: skip
 
 #: Tracked points per patch side, and the forward-backward error (px) beyond which a point is lost.
 GRID, MAX_FB_PX = 7, 0.5
@@ -53,7 +54,7 @@ class TrackRequest:
 
     limb: int
     move: tuple[int, int]  # indices of the contacts before and after the move, in the interval list
-    end: str  # "release" (forwards, from the first) or "landing" (backwards, from the second)
+    end: Literal["release", "landing"]  # forwards from the first contact, or backwards from the second
     k0: int
     k_end: int
     centre_px: np.ndarray

@@ -59,13 +59,14 @@ def run_stage(config: ContactsConfig, *, inputs: Mapping[str, Artefact], out: Pa
     pose, wall = load_pose2d(inputs["pose2d"]), load_wall(inputs["wall"])
     landmarks = pose.landmarks_raw if config.landmarks == "raw" else pose.landmarks
     limbs = contact_points(landmarks, foot_reach=config.foot_reach, hand_reach=config.hand_reach)
-    xyz = map_limbs(wall, limbs, image_size=(pose.width, pose.height), protrusion_m=config.hold_protrusion_m,
-                    prior_hfov_deg=config.camera_hfov_deg)  # fmt: skip
-    timing = None
+    def on_wall(points_px: np.ndarray) -> np.ndarray:
+        return map_limbs(wall, points_px, image_size=(pose.width, pose.height), protrusion_m=config.hold_protrusion_m,
+                         prior_hfov_deg=config.camera_hfov_deg)  # fmt: skip
+
+    xyz, timing = on_wall(limbs), None
     if config.move_fit_points == "joints":
         joints = joint_points(landmarks)
-        timing = (map_limbs(wall, joints, image_size=(pose.width, pose.height), protrusion_m=config.hold_protrusion_m,
-                            prior_hfov_deg=config.camera_hfov_deg), joints[:, :, 2])  # fmt: skip
+        timing = (on_wall(joints), joints[:, :, 2])
     result = detect_contacts(pose.t, xyz, limbs[:, :, 2], config, timing)
     if config.track_moves and wall.surface is None and "video" in inputs:
         result = tracked(result, wall, limbs, load_video(inputs["video"]), config)

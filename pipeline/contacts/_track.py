@@ -34,6 +34,7 @@ from scipy.optimize import brentq
 
 from pipeline.contacts._stillness import Interval
 from pipeline.contacts._timing import min_jerk
+from pipeline.wall import apply_homography
 
 __all__ = ["MAX_SIDE_PX", "TrackRequest", "first_crossing", "gray_windows", "onset_fraction", "patch_displacements",
            "track_requests", "tracking_scale"]  # fmt: skip
@@ -66,15 +67,10 @@ def onset_fraction(distance_m: float, length_m: float) -> float:
     return float(brentq(lambda tau: min_jerk(np.array([tau]))[0] - progress, 0.0, 0.5))
 
 
-def _to_wall(wall_H_image: np.ndarray, px: np.ndarray) -> np.ndarray:
-    h = np.concatenate([px, np.ones((len(px), 1))], axis=1) @ wall_H_image.T
-    return h[:, :2] / h[:, 2:]
-
-
 def _patch(centre_px: np.ndarray, wall_H_image: np.ndarray, radius_m: float) -> tuple[np.ndarray, int]:
     """GRID x GRID points (float32, (P, 1, 2)) over the patch of ``radius_m`` on the wall, and the LK window."""
-    centre_uv = _to_wall(wall_H_image, centre_px[None])[0]
-    edge = _to_wall(np.linalg.inv(wall_H_image), np.array([[centre_uv[0] + radius_m, centre_uv[1]]]))[0]
+    centre_uv = apply_homography(wall_H_image, centre_px[None])[0]
+    edge = apply_homography(np.linalg.inv(wall_H_image), np.array([[centre_uv[0] + radius_m, centre_uv[1]]]))[0]
     radius_px = float(np.clip(np.linalg.norm(edge - centre_px), 3.0, 40.0))
     offsets = np.linspace(-radius_px, radius_px, GRID)
     grid = np.stack(np.meshgrid(offsets, offsets), axis=-1).reshape(-1, 2)
@@ -90,7 +86,7 @@ def patch_displacements(frames: dict[int, np.ndarray], wall_H_image: np.ndarray,
     if request.k0 not in frames or not np.isfinite(wall_H_image[request.k0]).all():
         return []
     pts, window = _patch(request.centre_px, wall_H_image[request.k0], radius_m)
-    start_uv, alive = _to_wall(wall_H_image[request.k0], pts[:, 0]), np.ones(len(pts), bool)
+    start_uv, alive = apply_homography(wall_H_image[request.k0], pts[:, 0]), np.ones(len(pts), bool)
     step, out, k = (1 if request.k_end > request.k0 else -1), [], request.k0
     lk = {"winSize": (window, window), "maxLevel": 3}
     while k != request.k_end and k + step in frames and np.isfinite(wall_H_image[k + step]).all():
@@ -101,7 +97,7 @@ def patch_displacements(frames: dict[int, np.ndarray], wall_H_image: np.ndarray,
         if alive.mean() < MIN_ALIVE:
             out.append((k, float("inf")))
             break
-        moved = np.linalg.norm(_to_wall(wall_H_image[k], pts[:, 0]) - start_uv, axis=1)[alive]
+        moved = np.linalg.norm(apply_homography(wall_H_image[k], pts[:, 0]) - start_uv, axis=1)[alive]
         out.append((k, float(np.percentile(moved, percentile))))
     return out
 

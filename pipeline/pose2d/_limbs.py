@@ -64,22 +64,17 @@ def _checked(landmarks: np.ndarray) -> np.ndarray:
     return landmarks
 
 
-def _pair_means(landmarks: np.ndarray, pairs: tuple[tuple[int, int], ...]) -> np.ndarray:
-    """Mean (..., 4, 3) [x_px, y_px, conf] of each limb's landmark pair; conf the lower of the two."""
-    landmarks = _checked(landmarks)
-    idx = np.array(pairs)
-    a, b = landmarks[..., idx[:, 0], :], landmarks[..., idx[:, 1], :]
-    xy = (a[..., :2] + b[..., :2]) / 2.0
-    conf = np.minimum(a[..., 2], b[..., 2])
-    return np.concatenate([xy, conf[..., None]], axis=-1)
-
-
 def limb_points(landmarks: np.ndarray) -> np.ndarray:
     """Limb end points (..., 4, 3) [x_px, y_px, conf] from landmarks (..., 33, 3) [x_px, y_px, conf].
 
     NaN positions (frames without a person) stay NaN.
     """
-    return _pair_means(landmarks, LIMB_LANDMARKS)
+    landmarks = _checked(landmarks)
+    pairs = np.array(LIMB_LANDMARKS)
+    a, b = landmarks[..., pairs[:, 0], :], landmarks[..., pairs[:, 1], :]
+    xy = (a[..., :2] + b[..., :2]) / 2.0
+    conf = np.minimum(a[..., 2], b[..., 2])
+    return np.concatenate([xy, conf[..., None]], axis=-1)
 
 
 def joint_points(landmarks: np.ndarray) -> np.ndarray:
@@ -111,7 +106,7 @@ def contact_points(landmarks: np.ndarray, *, foot_reach: float = 1.0, hand_reach
     if not (foot_reach > 0 and hand_reach > 0):
         raise ValueError(f"foot_reach and hand_reach must be > 0, got {foot_reach}, {hand_reach}")
     ends = limb_points(landmarks)
-    joints = np.asarray(landmarks, float)[..., list(LIMB_JOINTS), :]
+    joints = joint_points(landmarks)
     reach = np.array([foot_reach, foot_reach, hand_reach, hand_reach])
     xy = joints[..., :2] + reach[:, None] * (ends[..., :2] - joints[..., :2])
     conf = np.where(reach == 1.0, ends[..., 2], np.minimum(ends[..., 2], joints[..., 2]))

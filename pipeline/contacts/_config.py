@@ -83,6 +83,15 @@ class ContactsConfig(StrictModel):
     track_max_adjust_s: float = Field(
         0.2, ge=0, description="A tracked time replaces the fits' if it is at most this far from it."
     )
+    split_hesitations: bool = Field(
+        True, description="Cut a contact where the limb left its hold and came back (``_hesitation``): the pose "
+        "model sure of it, its point away for a while, its tracked patch departing (planar walls; needs the video).",
+    )
+    hesitation_stray_m: float = Field(0.06, gt=0, description="A hesitation takes the limb point this far away.")
+    hesitation_min_s: float = Field(0.1, ge=0, description="A hesitation keeps the limb away at least this long.")
+    hesitation_min_confidence: float = Field(
+        0.8, ge=0, le=1, description="A hesitation is seen at this pose confidence or more (a lost limb strays too)."
+    )
     move_fit_margin_s: float = Field(0.3, ge=0, description="Contact time on each side of a move that its fit sees.")
     move_fit_max_rms: float = Field(0.1, gt=0, description="Worse fits (rms progress residual) keep threshold times.")
     move_fit_max_shift_s: float = Field(

@@ -1,9 +1,7 @@
 """Contacts re-timed from the tracked limb patches (``_track``): each move's release and landing.
 
-Not done: splitting hesitations (a limb leaving its hold and coming back) out of a contact where
-the pose point strays and the tracked patch departs. It found ``static_vertical``'s hesitation
-(10/10 set ends within 2 frames), but on the MoonBoard clip it also cut three contacts the hand
-labels keep (another limb passing over a resting hand moves its patch): 0.802 -> 0.796.
+Hesitations (a limb leaving its hold and coming back) are cut out of contacts before this, in
+``_hesitation``.
 """
 
 from __future__ import annotations

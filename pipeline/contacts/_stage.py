@@ -25,6 +25,7 @@ import numpy as np
 from pipeline.cache import Artefact
 from pipeline.contacts._config import ContactsConfig
 from pipeline.contacts._detect import ContactsResult, detect_contacts, with_intervals
+from pipeline.contacts._hesitation import Stray, hesitation_candidates, image_confirmed
 from pipeline.contacts._hold_image import BUSY_MARGIN_S, holds_from_image
 from pipeline.contacts._parallax import map_off_wall
 from pipeline.contacts._retime import retime_by_tracking
@@ -33,7 +34,7 @@ from pipeline.pose2d import contact_points, joint_points, load_pose2d
 from pipeline.video import VideoInfo, iter_frames, load_video
 from pipeline.wall import WallModel, load_wall, plane_to_world, world_to_plane
 
-__all__ = ["LIMBS", "Contacts", "holds_seen", "load_contacts", "map_limbs", "run_stage", "tracked"]
+__all__ = ["LIMBS", "Contacts", "hesitations", "holds_seen", "load_contacts", "map_limbs", "run_stage", "tracked"]
 
 #: Frames decoded ahead of the optical flow, in a producer thread.
 TRACK_PREFETCH = 3
@@ -68,6 +69,9 @@ def run_stage(config: ContactsConfig, *, inputs: Mapping[str, Artefact], out: Pa
         joints = joint_points(landmarks)
         timing = (on_wall(joints), joints[:, :, 2])
     result = detect_contacts(pose.t, xyz, limbs[:, :, 2], config, timing)
+    if config.split_hesitations and wall.surface is None and "video" in inputs:
+        off = hesitations(result, xyz, limbs, wall, load_video(inputs["video"]), config)
+        result = detect_contacts(pose.t, xyz, limbs[:, :, 2], config, timing, off) if off else result
     if config.track_moves and wall.surface is None and "video" in inputs:
         result = tracked(result, wall, limbs, load_video(inputs["video"]), config)
     if config.hold_from_image and wall.surface is None and "video" in inputs and len(result.holds):
@@ -89,6 +93,23 @@ def tracked(result: ContactsResult, wall: WallModel, limbs_px: np.ndarray, info:
     intervals = retime_by_tracking(result.t, list(result.intervals), frames, wall.wall_H_image, limbs_px,
                                    (info.width, info.height), config)  # fmt: skip
     return with_intervals(result, intervals, config)
+
+
+def hesitations(result: ContactsResult, xyz: np.ndarray, limbs_px: np.ndarray, wall: WallModel, info: VideoInfo,
+                config: ContactsConfig) -> list[Stray]:  # fmt: skip
+    """Where a limb of ``result`` left its hold and came back inside one contact (``_hesitation``):
+    strays of its raw wall points ``xyz`` (N, 4, 3) the pose model is sure of (``limbs_px`` (N, 4, 3)
+    pixels and confidence), confirmed by the limb's patch tracked in the video ``info``; a planar wall."""
+    candidates = hesitation_candidates(result.t, xyz, limbs_px[:, :, 2], list(result.intervals),
+                                       stray_m=config.hesitation_stray_m, min_s=config.hesitation_min_s,
+                                       min_confidence=config.hesitation_min_confidence,
+                                       min_dwell_s=config.min_dwell_s)  # fmt: skip
+    if not candidates:
+        return []
+    size = (info.width, info.height)
+    return image_confirmed(result.t, candidates, iter_frames(info), wall.wall_H_image, limbs_px, size,
+                           depart_m=config.hesitation_stray_m, radius_m=config.track_radius_m,
+                           percentile=config.track_percentile, lead_s=2 * config.track_rest_s)  # fmt: skip
 
 
 def holds_seen(result: ContactsResult, wall: WallModel, landmarks_px: np.ndarray, size: tuple[int, int],

@@ -53,7 +53,8 @@ def test_perfect_points_give_every_set_and_pan_tall_times_within_two_frames():
 def test_perfect_points_on_static_vertical_miss_only_the_hesitation():
     """static_vertical: 5 sets; 9 of 10 set ends within 2 frames. The tenth is the release of the
     hesitating left hand (12 cm out and back in 0.35 s before the move): the 0.3 s moving median
-    flattens that excursion to 6 cm, so the contact is taken to last until the real move, 10 frames late."""
+    flattens that excursion to 6 cm, so the kernel alone takes the contact to last until the real move,
+    10 frames late (the stage cuts the hesitation out with the video: ``_hesitation``, test_on_clips)."""
     score = _score("static_vertical", ContactsConfig())
     assert score["edit_distance"] == 0 and score["exact_fraction"] == 1.0, score
     assert score["times_within_2_frames"] >= 0.9 and score["time_error_frames_median"] <= 1.2, score

@@ -49,8 +49,8 @@ def test_synthetic_clip_contact_sets_are_right(tmp_path):
     truth = [(tuple(s["holds"]), s["t_start"], s["t_end"]) for s in meta["contact_sets"]]
     score = score_sets(_sets(found.contact_sets_csv, names), truth, fps=meta["fps"])
     assert score["exact_fraction"] >= 0.95 and score["edit_distance"] == 0, score
-    # 9 of 10 set ends within 2 frames (tracked ends); the tenth is the hesitation (pipeline/contacts/README.md)
-    assert score["times_within_2_frames"] >= 0.9 and score["time_error_frames_median"] <= 1.0, score
+    # every set end within 2 frames (tracked ends, the hesitation cut out: pipeline/contacts/_hesitation.py)
+    assert score["times_within_2_frames"] == 1.0 and score["time_error_frames_median"] <= 1.0, score
     assert (tmp_path / "run" / "contacts" / "holds.csv").is_file()
 
 

@@ -6,6 +6,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 import pytest
+from limb_frames import FPS, PX_PER_M, SIZE, limb_frames, wall_from_image
 
 from pipeline.contacts import ContactsConfig
 from pipeline.contacts._retime import retime_by_tracking
@@ -19,34 +20,15 @@ from pipeline.contacts._track import (
     patch_displacements,
 )
 
-FPS, SIZE, PX_PER_M = 25.0, (320, 240), 100.0  # 1 cm per pixel, as a 640 x 360 clip of a 6 m wide wall
 RELEASE, LANDING, START, END = 1.0, 1.5, np.array([100.0, 160.0]), np.array([130.0, 120.0])  # 50 px = 0.5 m
 
 
-def _texture(shape: tuple[int, int], seed: int, sigma: float) -> np.ndarray:
-    noise = np.random.default_rng(seed).uniform(0, 255, shape).astype(np.float32)
-    return cv2.GaussianBlur(noise, (0, 0), sigma)
-
-
 def _frames(profile=min_jerk, n: int = 60) -> tuple[np.ndarray, list[np.ndarray], np.ndarray]:
-    """Times, BGR frames and the limb's centre (N, 2) px: a textured 18 px disc over a textured wall."""
+    """Times, BGR frames and the limb's centre (N, 2) px: rests, moves with ``profile``, rests."""
     t = np.arange(n) / FPS
     u = np.clip((t - RELEASE) / (LANDING - RELEASE), 0, 1)
     centre = START + profile(u)[:, None] * (END - START)
-    wall, limb = _texture(SIZE[::-1], 1, 1.5), _texture((64, 64), 2, 1.2) * 0.5 + 100
-    frames = []
-    for c in centre:
-        shift = np.float32([[1, 0, c[0] - 32], [0, 1, c[1] - 32]])  # sub-pixel placement by warping
-        moved = cv2.warpAffine(limb, shift, SIZE, flags=cv2.INTER_CUBIC)
-        mask = cv2.warpAffine(np.float32(np.hypot(*np.mgrid[-32:32, -32:32]) < 9), shift, SIZE, flags=cv2.INTER_LINEAR)
-        frames.append(cv2.cvtColor(np.clip(wall * (1 - mask) + moved * mask, 0, 255).astype(np.uint8),
-                                   cv2.COLOR_GRAY2BGR))  # fmt: skip
-    return t, frames, centre
-
-
-def _wall_from_image(n: int) -> np.ndarray:
-    """image -> wall plane (m), y up: the same for every frame (a static camera)."""
-    return np.repeat(np.array([[1 / PX_PER_M, 0, 0], [0, -1 / PX_PER_M, SIZE[1] / PX_PER_M], [0, 0, 1]])[None], n, 0)
+    return t, limb_frames(centre), centre
 
 
 def test_onset_fraction_is_the_minimum_jerk_time_to_cover_the_distance():
@@ -69,7 +51,7 @@ def test_patch_displacement_follows_the_limb_to_a_fraction_of_a_pixel():
     t, frames, centre = _frames()
     gray = {k: cv2.cvtColor(f, cv2.COLOR_BGR2GRAY) for k, f in enumerate(frames)}
     request = TrackRequest(0, (0, 1), "release", 15, 30, centre[15])
-    track = dict(patch_displacements(gray, _wall_from_image(len(t)), request, radius_m=0.05, percentile=75))
+    track = dict(patch_displacements(gray, wall_from_image(len(t)), request, radius_m=0.05, percentile=75))
     truth = np.linalg.norm(centre - centre[15], axis=1) / PX_PER_M
     resting = [k for k in track if t[k] < RELEASE]
     assert max(track[k] for k in resting) < 0.0005  # still: under 0.05 px
@@ -98,6 +80,6 @@ def test_retiming_puts_release_and_landing_within_a_frame_or_two(profile, tolera
     after = Interval(0, 35, len(t) - 1, LANDING - 3 / FPS, float(t[-1]), wall[-1])
     limb_px = np.repeat(centre[:, None], 4, axis=1)
     clip = ((k, float(tk), f) for k, (tk, f) in enumerate(zip(t, frames, strict=True)))
-    out = retime_by_tracking(t, [before, after], clip, _wall_from_image(len(t)), limb_px, SIZE, ContactsConfig())
+    out = retime_by_tracking(t, [before, after], clip, wall_from_image(len(t)), limb_px, SIZE, ContactsConfig())
     assert abs(out[0].t_end - RELEASE) * FPS <= tolerance and abs(out[1].t_start - LANDING) * FPS <= tolerance, out
     assert out[0].last == int(np.searchsorted(t, out[0].t_end, "right")) - 1

@@ -15,7 +15,8 @@ i.e. crop + landmark model every frame + detector when lost; ``mapping``: limb p
 wall with each frame's homography (``pipeline.contacts.map_limbs``); ``contacts``:
 ``detect_contacts`` on the whole clip, per frame; ``tracking``: releases and landings re-timed from
 the limbs' image patches (``pipeline.contacts.tracked``: a decoding pass over the clip and optical
-flow around every move's ends), per frame; ``holds_image``: the holds seen in the video
+flow around every move's ends and every stray that may be a hesitation), per frame;
+``holds_image``: the holds seen in the video
 (``pipeline.contacts.holds_seen``: a second decoding pass over the clip, up to the last frame a
 hold needs, and the rectified patches), per frame; ``total``; ``decode_producer``: the producer
 thread's own time per frame (decoding + conversion), which runs *at the same time* as pose2d,
@@ -180,7 +181,7 @@ def front_end(models, info, cfg: Pose2dConfig, wall: WallModel) -> dict:
     timing = (np.array(joints_xyz), np.array(joints)[:, :, 2])
     found = detect_contacts(np.array(times), np.array(xyz), np.array(limbs)[:, :, 2], ContactsConfig(), timing)
     t5 = time.perf_counter()
-    found = tracked(found, wall, np.array(limbs), info, ContactsConfig())
+    found = tracked(found, wall, np.array(limbs), info, ContactsConfig(), np.array(xyz))
     t5b = time.perf_counter()
     found = holds_seen(found, wall, np.array(marks), (info.width, info.height), info, ContactsConfig())
     t6 = time.perf_counter()

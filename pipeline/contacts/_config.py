@@ -85,7 +85,7 @@ class ContactsConfig(StrictModel):
     )
     split_hesitations: bool = Field(
         True, description="Cut a contact where the limb left its hold and came back (``_hesitation``): the pose "
-        "model sure of it, its point away for a while, its tracked patch departing (planar walls; needs the video).",
+        "model sure of it, its point away for a while, its tracked patch going as far (needs track_moves).",
     )
     hesitation_stray_m: float = Field(0.06, gt=0, description="A hesitation takes the limb point this far away.")
     hesitation_min_s: float = Field(0.1, ge=0, description="A hesitation keeps the limb away at least this long.")

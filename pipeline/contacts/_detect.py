@@ -2,13 +2,11 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from pipeline.contacts._config import ContactsConfig
-from pipeline.contacts._hesitation import Stray, cut_strays
 from pipeline.contacts._holds import merge_holds
 from pipeline.contacts._repair import bridge_same_hold, extend_to_clip_ends
 from pipeline.contacts._sets import ContactSetRow, contact_sets
@@ -41,15 +39,13 @@ class ContactsResult:
 
 
 def _limb_contacts(
-    limb: int, t: np.ndarray, path: np.ndarray, fit_path: np.ndarray, config: ContactsConfig,
-    off: list[tuple[int, int]],
+    limb: int, t: np.ndarray, path: np.ndarray, fit_path: np.ndarray, config: ContactsConfig
 ) -> list[Interval]:  # fmt: skip
     found = limb_intervals(limb, t, path, speed_on=config.speed_on_mps, speed_off=config.speed_off_mps,
                            radius=config.anchor_radius_m, min_dwell=config.min_dwell_s,
                            min_edge_dwell=config.min_edge_dwell_s)  # fmt: skip
     found = bridge_same_hold(path, found, same_m=config.hold_merge_radius_m, stray_m=config.bridge_stray_m)
     found = extend_to_clip_ends(t, path, found, edge_s=config.edge_s, radius_m=config.anchor_radius_m)
-    found = cut_strays(t, found, off, min_dwell_s=config.min_dwell_s)
     if not config.move_fit:
         return found
     return refine_moves(t, fit_path, found, margin_s=config.move_fit_margin_s, min_move_m=config.min_move_m,
@@ -60,7 +56,7 @@ def _limb_contacts(
 
 def detect_contacts(
     t: np.ndarray, xyz: np.ndarray, confidence: np.ndarray, config: ContactsConfig,
-    timing: tuple[np.ndarray, np.ndarray] | None = None, off: Sequence[Stray] = (),
+    timing: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> ContactsResult:  # fmt: skip
     """Contacts of the four limbs from their wall points ``xyz`` (N, 4, 3) m and ``confidence`` (N, 4).
 
@@ -79,8 +75,7 @@ def detect_contacts(
             raise ValueError(f"expected {name} (N, 4, 3) and confidence (N, 4) for N={n}, got {p.shape}, {c.shape}")
     path = _smoothed(t, xyz, confidence, config)
     fit_path = path if timing is None else _smoothed(t, *timing, config)
-    cuts = [[(s.first, s.last) for s in off if s.limb == j] for j in range(4)]
-    intervals = [iv for j in range(4) for iv in _limb_contacts(j, t, path[:, j], fit_path[:, j], config, cuts[j])]
+    intervals = [iv for j in range(4) for iv in _limb_contacts(j, t, path[:, j], fit_path[:, j], config)]
     return _assembled(t, path, intervals, config)
 
 

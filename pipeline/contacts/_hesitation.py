@@ -19,23 +19,24 @@ glitch; its patch moves 0.7 cm) and the hesitation (its patch is lost 5 frames i
 hesitation passes 4. On the MoonBoard clip seven strays pass 1-3 and none passes 4: their patches
 move 0.2-4.4 cm and stop (a foot settling on the kicker board, a shadow), where a limb that lets
 go takes its patch away.
-A confirmed hesitation cuts the contact (``detect_contacts(..., off=...)``): the piece before ends
-where the stray begins and is re-timed like any release; the piece after is a contact if it lasts
-``min_dwell_s``.
+
+The patches are tracked in the same pass over the video as the moves' ends (``_retime``). A
+hesitation cuts its contact: the piece before it ends at the release seen in the tracked patch
+(its crossing of ``track_threshold_m``, less the minimum-jerk time to cover it on the way out to
+the stray's farthest point); the piece after it is a contact if it lasts ``min_dwell_s``.
 """
 
 from __future__ import annotations
 
 import warnings
-from collections.abc import Iterable
 from dataclasses import dataclass, replace
 
 import numpy as np
 
 from pipeline.contacts._stillness import Interval
-from pipeline.contacts._track import TrackRequest, gray_windows, patch_displacements, tracking_scale
+from pipeline.contacts._track import TrackRequest, first_crossing, onset_fraction
 
-__all__ = ["Stray", "cut_strays", "hesitation_candidates", "image_confirmed"]
+__all__ = ["Stray", "cut_at_hesitations", "hesitation_candidates", "hesitation_release", "stray_requests"]
 
 
 @dataclass(frozen=True)
@@ -46,6 +47,8 @@ class Stray:
     contact: int  # index in the interval list the candidates were found in
     first: int
     last: int
+    peak_m: float  # farthest the limb point went
+    t_peak: float  # when
 
 
 def hesitation_candidates(t: np.ndarray, xyz: np.ndarray, confidence: np.ndarray, intervals: list[Interval], *,
@@ -70,7 +73,9 @@ def hesitation_candidates(t: np.ndarray, xyz: np.ndarray, confidence: np.ndarray
             long_enough = (b - a + 1) * dt >= min_s - 1e-9
             settled = t[a] - t[iv.first] >= min_dwell_s
             if long_enough and settled and b < iv.last and sure[a - 1, iv.limb]:
-                out.append(Stray(iv.limb, c, a, b))
+                away = np.linalg.norm(median3[a : b + 1, iv.limb] - iv.position, axis=1)
+                peak = int(np.argmax(away))
+                out.append(Stray(iv.limb, c, int(a), int(b), float(away[peak]), float(t[a + peak])))
     return out
 
 
@@ -80,44 +85,51 @@ def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
     return list(zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1) - 1, strict=True))
 
 
-def image_confirmed(t: np.ndarray, strays: list[Stray], frames: Iterable[tuple[int, float, np.ndarray]],
-                    wall_H_image: np.ndarray, limb_px: np.ndarray, size: tuple[int, int], *, depart_m: float,
-                    radius_m: float, percentile: float, lead_s: float) -> list[Stray]:  # fmt: skip
-    """The ``strays`` whose limb patch departs (test 4: moves ``depart_m`` on the wall, or is lost),
-    tracked from ``lead_s`` before the stray to its last frame, in one pass over ``frames``
-    (``iter_frames``, images of ``size`` px); ``limb_px`` (N, 4, ≥2) the limb points in pixels."""
+def stray_requests(t: np.ndarray, strays: list[Stray], limb_px: np.ndarray, *, lead_s: float) -> list[TrackRequest]:
+    """A track per stray (``move`` = (its index in ``strays``, -1)): its limb's patch, centred on the
+    limb points ``limb_px`` (N, 4, ≥2) px, from ``lead_s`` before it to its last frame."""
     dt = float(np.median(np.diff(t))) if len(t) > 1 else 1.0
-    requests = []
+    out = []
     for i, s in enumerate(strays):
         k0 = max(s.first - max(1, round(lead_s / dt)), 0)
         centre = np.nanmedian(limb_px[max(0, k0 - 3) : k0 + 1, s.limb, :2], axis=0)
         if np.isfinite(centre).all():
-            requests.append(TrackRequest(s.limb, (i, -1), "release", k0, s.last, centre))
-    scale = tracking_scale(size)
-    H = wall_H_image @ np.diag([1.0 / scale, 1.0 / scale, 1.0])  # wall from resized-frame pixels
-    small = [replace(r, centre_px=r.centre_px * scale) for r in requests]
-    departed = set()
-    for request, window in gray_windows(frames, small, scale=scale):
-        track = patch_displacements(window, H, request, radius_m=radius_m, percentile=percentile)
-        if max((d for _, d in track), default=0.0) >= depart_m:  # inf: lost
-            departed.add(request.move[0])
-    return [s for i, s in enumerate(strays) if i in departed]
+            out.append(TrackRequest(s.limb, (i, -1), "release", k0, s.last, centre))
+    return out
 
 
-def cut_strays(t: np.ndarray, intervals: list[Interval], strays: list[tuple[int, int]], *,
-               min_dwell_s: float) -> list[Interval]:  # fmt: skip
-    """One limb's ``intervals`` cut where it was off (``strays``: (first, last) frames): the piece
-    before a stray ends at the frame before it, the piece after starts at the frame after it; pieces
-    shorter than ``min_dwell_s`` are dropped. Contacts keep their positions (the same hold)."""
-    out = list(intervals)
-    for first, last in strays:
-        cut = []
-        for iv in out:
-            if not (iv.first < first and last < iv.last):
-                cut.append(iv)
-                continue
-            before = replace(iv, last=first - 1, t_end=float(t[first - 1]))
-            after = replace(iv, first=last + 1, t_start=float(t[last + 1]))
-            cut += [p for p in (before, after) if p.t_end - p.t_start >= min_dwell_s]
-        out = cut
+def hesitation_release(t: np.ndarray, stray: Stray, track: list[tuple[int, float]], k0: int, *, depart_m: float,
+                       threshold_m: float) -> float | None:  # fmt: skip
+    """When the limb let go, from its patch ``track`` (``patch_displacements`` from frame ``k0``), or
+    None if the patch did not go ``depart_m`` (test 4). The patch crossed ``threshold_m`` at ``c``;
+    a minimum-jerk move out to the stray's farthest point (``peak_m`` at ``t_peak``) covers that in
+    ``τ`` of its duration ``D``: ``D = (t_peak − c) / (1 − τ)``, the release ``c − τ D``."""
+    if max((d for _, d in track), default=0.0) < depart_m:  # inf: lost
+        return None
+    crossed = first_crossing(t, track, k0, threshold_m)
+    if crossed is None:
+        return None
+    tau = onset_fraction(threshold_m, max(stray.peak_m, 2 * threshold_m))
+    duration = max(stray.t_peak - crossed, 0.0) / (1.0 - tau)
+    return crossed - tau * duration
+
+
+def cut_at_hesitations(t: np.ndarray, intervals: list[Interval], releases: dict[int, tuple[Stray, float]], *,
+                       min_dwell_s: float) -> list[Interval]:  # fmt: skip
+    """``intervals`` with each contact ``c`` of ``releases`` (``c`` -> (its stray, release time s))
+    cut: the piece before ends at the release (at the stray's start if that is not inside the
+    contact), the piece after starts the frame after the stray and is kept if it lasts
+    ``min_dwell_s``. Both keep the contact's position (the same hold)."""
+    out: list[Interval] = []
+    for c, iv in enumerate(intervals):
+        if c not in releases:
+            out.append(iv)
+            continue
+        stray, release = releases[c]
+        if not t[iv.first] < release <= t[stray.first]:
+            release = float(t[stray.first - 1])
+        last = max(iv.first, int(np.searchsorted(t, release, "right")) - 1)
+        out.append(replace(iv, last=last, t_end=float(release)))
+        if stray.last + 1 <= iv.last and iv.t_end - t[stray.last + 1] >= min_dwell_s:
+            out.append(replace(iv, first=stray.last + 1, t_start=float(t[stray.last + 1])))
     return out

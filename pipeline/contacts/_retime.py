@@ -1,18 +1,19 @@
 """Contacts re-timed from the tracked limb patches (``_track``): each move's release and landing.
 
-Hesitations (a limb leaving its hold and coming back) are cut out of contacts before this, in
-``_hesitation``.
+The same pass over the video tracks the strays that may be hesitations (a limb leaving its hold
+and coming back, ``_hesitation``), and the contacts are cut where they are.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from dataclasses import replace
 from itertools import pairwise
 
 import numpy as np
 
 from pipeline.contacts._config import ContactsConfig
+from pipeline.contacts._hesitation import Stray, cut_at_hesitations, hesitation_release, stray_requests
 from pipeline.contacts._stillness import Interval
 from pipeline.contacts._track import (
     TrackRequest,
@@ -28,36 +29,49 @@ __all__ = ["retime_by_tracking"]
 
 def retime_by_tracking(
     t: np.ndarray, intervals: list[Interval], frames: Iterable[tuple[int, float, np.ndarray]], wall_H_image: np.ndarray,
-    limb_px: np.ndarray, size: tuple[int, int], config: ContactsConfig,
+    limb_px: np.ndarray, size: tuple[int, int], config: ContactsConfig, strays: Sequence[Stray] = (),
 ) -> list[Interval]:  # fmt: skip
     """``intervals`` with each release and landing re-timed from the tracked limb patch (``_track``),
-    where the track crosses ``track_threshold_m`` within ``track_max_adjust_s`` of the given time.
+    where the track crosses ``track_threshold_m`` within ``track_max_adjust_s`` of the given time, and
+    cut at the ``strays`` (``_hesitation.hesitation_candidates`` of these ``intervals``) the video
+    confirms as hesitations.
 
     ``frames``: the clip (``iter_frames``) of frames of ``size`` (width, height) px, ``wall_H_image``
     (N, 3, 3) per frame (NaN: unmapped), ``limb_px`` (N, 4, ≥2) the limb points in pixels.
     """
     requests = track_requests(t, intervals, limb_px, rest_s=config.track_rest_s, min_move_m=config.min_move_m)
-    crossed = _crossings(t, frames, wall_H_image, size, requests, config)
+    requests += stray_requests(t, list(strays), limb_px, lead_s=2 * config.track_rest_s)
+    crossed, released = _tracked(t, frames, wall_H_image, size, requests, list(strays), config)
     out = list(intervals)
     for (i, j), ends in crossed.items():
         _retime_move(t, out, intervals[i], intervals[j], (i, j), ends, config)
-    return _keep_order(intervals, out)
+    return cut_at_hesitations(t, _keep_order(intervals, out), released, min_dwell_s=config.min_dwell_s)
 
 
-def _crossings(t, frames, wall_H_image, size, requests: list[TrackRequest], config: ContactsConfig
-               ) -> dict[tuple[int, int], dict[str, float]]:  # fmt: skip
-    """Per move (or contact, for excursions) and end, the time its tracked patch departed."""
+def _tracked(t, frames, wall_H_image, size, requests: list[TrackRequest], strays: list[Stray], config: ContactsConfig
+             ) -> tuple[dict[tuple[int, int], dict[str, float]], dict[int, tuple[Stray, float]]]:  # fmt: skip
+    """Per move and end, the time its tracked patch departed; per contact with a confirmed
+    hesitation (its first), the stray and the release."""
     scale = tracking_scale(size)
     small = [replace(r, centre_px=r.centre_px * scale) for r in requests]
     H = wall_H_image @ np.diag([1.0 / scale, 1.0 / scale, 1.0])  # wall from resized-frame pixels
     crossed: dict[tuple[int, int], dict[str, float]] = {}
+    released: dict[int, tuple[Stray, float]] = {}
     for request, window in gray_windows(frames, small, scale=scale):
         track = patch_displacements(window, H, request, radius_m=config.track_radius_m,
                                     percentile=config.track_percentile)  # fmt: skip
+        if request.move[1] < 0:  # a stray
+            stray = strays[request.move[0]]
+            release = hesitation_release(t, stray, track, request.k0, depart_m=config.hesitation_stray_m,
+                                         threshold_m=config.track_threshold_m)  # fmt: skip
+            earlier = released.get(stray.contact)
+            if release is not None and (earlier is None or stray.first < earlier[0].first):
+                released[stray.contact] = (stray, release)
+            continue
         found = first_crossing(t, track, request.k0, config.track_threshold_m)
         if found is not None:
             crossed.setdefault(request.move, {})[request.end] = found
-    return crossed
+    return crossed, released
 
 
 def _retime_move(t, out: list[Interval], a: Interval, b: Interval, move: tuple[int, int], ends: dict[str, float],

@@ -25,7 +25,7 @@ import numpy as np
 from pipeline.cache import Artefact
 from pipeline.contacts._config import ContactsConfig
 from pipeline.contacts._detect import ContactsResult, detect_contacts, with_intervals
-from pipeline.contacts._hesitation import Stray, hesitation_candidates, image_confirmed
+from pipeline.contacts._hesitation import hesitation_candidates
 from pipeline.contacts._hold_image import BUSY_MARGIN_S, holds_from_image
 from pipeline.contacts._parallax import map_off_wall
 from pipeline.contacts._retime import retime_by_tracking
@@ -34,7 +34,7 @@ from pipeline.pose2d import contact_points, joint_points, load_pose2d
 from pipeline.video import VideoInfo, iter_frames, load_video
 from pipeline.wall import WallModel, load_wall, plane_to_world, world_to_plane
 
-__all__ = ["LIMBS", "Contacts", "hesitations", "holds_seen", "load_contacts", "map_limbs", "run_stage", "tracked"]
+__all__ = ["LIMBS", "Contacts", "holds_seen", "load_contacts", "map_limbs", "run_stage", "tracked"]
 
 #: Frames decoded ahead of the optical flow, in a producer thread.
 TRACK_PREFETCH = 3
@@ -69,11 +69,8 @@ def run_stage(config: ContactsConfig, *, inputs: Mapping[str, Artefact], out: Pa
         joints = joint_points(landmarks)
         timing = (on_wall(joints), joints[:, :, 2])
     result = detect_contacts(pose.t, xyz, limbs[:, :, 2], config, timing)
-    if config.split_hesitations and wall.surface is None and "video" in inputs:
-        off = hesitations(result, xyz, limbs, wall, load_video(inputs["video"]), config)
-        result = detect_contacts(pose.t, xyz, limbs[:, :, 2], config, timing, off) if off else result
     if config.track_moves and wall.surface is None and "video" in inputs:
-        result = tracked(result, wall, limbs, load_video(inputs["video"]), config)
+        result = tracked(result, wall, limbs, load_video(inputs["video"]), config, xyz)
     if config.hold_from_image and wall.surface is None and "video" in inputs and len(result.holds):
         result = holds_seen(result, wall, pose.landmarks_raw, (pose.width, pose.height), load_video(inputs["video"]),
                             config)  # fmt: skip
@@ -86,30 +83,21 @@ def run_stage(config: ContactsConfig, *, inputs: Mapping[str, Artefact], out: Pa
 
 
 def tracked(result: ContactsResult, wall: WallModel, limbs_px: np.ndarray, info: VideoInfo,
-            config: ContactsConfig) -> ContactsResult:  # fmt: skip
+            config: ContactsConfig, xyz: np.ndarray | None = None) -> ContactsResult:  # fmt: skip
     """``result`` with releases and landings re-timed from the limbs' image patches tracked in the
-    video ``info`` (``_retime``); ``limbs_px`` (N, 4, ≥2) the contact points in pixels; a planar wall."""
-    frames = iter_frames(info, prefetch=TRACK_PREFETCH, threads=1, copy=False)  # decoding overlaps the optical flow
-    intervals = retime_by_tracking(result.t, list(result.intervals), frames, wall.wall_H_image, limbs_px,
-                                   (info.width, info.height), config)  # fmt: skip
-    return with_intervals(result, intervals, config)
-
-
-def hesitations(result: ContactsResult, xyz: np.ndarray, limbs_px: np.ndarray, wall: WallModel, info: VideoInfo,
-                config: ContactsConfig) -> list[Stray]:  # fmt: skip
-    """Where a limb of ``result`` left its hold and came back inside one contact (``_hesitation``):
-    strays of its raw wall points ``xyz`` (N, 4, 3) the pose model is sure of (``limbs_px`` (N, 4, 3)
-    pixels and confidence), confirmed by the limb's patch tracked in the video ``info``; a planar wall."""
-    candidates = hesitation_candidates(result.t, xyz, limbs_px[:, :, 2], list(result.intervals),
-                                       stray_m=config.hesitation_stray_m, min_s=config.hesitation_min_s,
-                                       min_confidence=config.hesitation_min_confidence,
+    video ``info`` (``_retime``); ``limbs_px`` (N, 4, 3) the contact points in pixels and their
+    confidence; a planar wall. With ``xyz`` (N, 4, 3), the raw contact points on the wall, and
+    ``split_hesitations``, contacts are cut where the limb left and came back (``_hesitation``)."""
+    intervals = list(result.intervals)
+    strays = []
+    if xyz is not None and config.split_hesitations:
+        strays = hesitation_candidates(result.t, xyz, limbs_px[:, :, 2], intervals, stray_m=config.hesitation_stray_m,
+                                       min_s=config.hesitation_min_s, min_confidence=config.hesitation_min_confidence,
                                        min_dwell_s=config.min_dwell_s)  # fmt: skip
-    if not candidates:
-        return []
-    size = (info.width, info.height)
-    return image_confirmed(result.t, candidates, iter_frames(info), wall.wall_H_image, limbs_px, size,
-                           depart_m=config.hesitation_stray_m, radius_m=config.track_radius_m,
-                           percentile=config.track_percentile, lead_s=2 * config.track_rest_s)  # fmt: skip
+    frames = iter_frames(info, prefetch=TRACK_PREFETCH, threads=1, copy=False)  # decoding overlaps the optical flow
+    intervals = retime_by_tracking(result.t, intervals, frames, wall.wall_H_image, limbs_px, (info.width, info.height),
+                                   config, strays)  # fmt: skip
+    return with_intervals(result, intervals, config)
 
 
 def holds_seen(result: ContactsResult, wall: WallModel, landmarks_px: np.ndarray, size: tuple[int, int],

@@ -6,8 +6,9 @@ from __future__ import annotations
 import numpy as np
 from limb_frames import FPS, SIZE, limb_frames, wall_from_image
 
-from pipeline.contacts import ContactsConfig, detect_contacts
-from pipeline.contacts._hesitation import Stray, cut_strays, hesitation_candidates, image_confirmed
+from pipeline.contacts import ContactsConfig
+from pipeline.contacts._hesitation import Stray, cut_at_hesitations, hesitation_candidates
+from pipeline.contacts._retime import retime_by_tracking
 from pipeline.contacts._stillness import Interval
 
 N = 60
@@ -35,7 +36,8 @@ def test_a_sure_far_long_stray_that_comes_back_is_a_candidate():
     xyz[30:32, 0, 1] += 0.11  # two frames only: a glitch
     xyz[2:6, 2, 1] += 0.11  # before the contact settled (landing noise)
     found = hesitation_candidates(T, xyz, conf, [_whole(j) for j in range(4)], **KW)
-    assert found == [Stray(3, 3, 25, 28)]
+    assert [(s.limb, s.contact, s.first, s.last) for s in found] == [(3, 3, 25, 28)]
+    assert abs(found[0].peak_m - 0.11) < 1e-9 and T[25] <= found[0].t_peak <= T[28]
 
 
 def test_a_stray_at_the_end_of_a_contact_is_its_release_not_a_hesitation():
@@ -44,14 +46,17 @@ def test_a_stray_at_the_end_of_a_contact_is_its_release_not_a_hesitation():
     assert hesitation_candidates(T, xyz, conf, [_whole(3)], **KW) == []
 
 
-def test_cut_keeps_the_pieces_that_last_and_their_hold():
+def test_cut_ends_the_contact_at_the_release_and_keeps_the_piece_after_if_it_lasts():
     iv = _whole(3)
-    pieces = cut_strays(T, [iv], [(25, 28)], min_dwell_s=0.25)
-    assert [(p.first, p.last) for p in pieces] == [(0, 24), (29, 59)]
-    assert pieces[0].t_end == T[24] and pieces[1].t_start == T[29]
+    stray = Stray(3, 0, 25, 28, 0.11, float(T[26]))
+    pieces = cut_at_hesitations(T, [iv], {0: (stray, 0.9)}, min_dwell_s=0.25)
+    assert len(pieces) == 2 and (pieces[0].first, pieces[0].last, pieces[0].t_end) == (0, 22, 0.9)
+    assert (pieces[1].first, pieces[1].last, pieces[1].t_start) == (29, N - 1, T[29])
     assert all(np.array_equal(p.position, iv.position) for p in pieces)
-    short = cut_strays(T, [iv], [(25, 56)], min_dwell_s=0.25)  # 3 frames after it: no contact
-    assert [(p.first, p.last) for p in short] == [(0, 24)]
+    late = Stray(3, 0, 25, 56, 0.11, float(T[40]))  # 3 frames after it: no contact
+    assert [(p.first, p.last) for p in cut_at_hesitations(T, [iv], {0: (late, 0.9)}, min_dwell_s=0.25)] == [(0, 22)]
+    outside = cut_at_hesitations(T, [iv], {0: (stray, 1.5)}, min_dwell_s=0.25)  # a release after the stray began
+    assert outside[0].t_end == T[24]
 
 
 def _hesitating_limb(peak_px: float, rise: int) -> np.ndarray:
@@ -62,27 +67,19 @@ def _hesitating_limb(peak_px: float, rise: int) -> np.ndarray:
     return centre
 
 
-def test_the_image_confirms_a_limb_that_leaves_and_not_one_that_shifts():
-    stray = Stray(3, 0, 25, 28)
-    H = wall_from_image(N)
-    kw = {"depart_m": 0.06, "radius_m": 0.05, "percentile": 75.0, "lead_s": 0.24}
-    for peak_px, rise, confirmed in ((12.0, 2, True), (3.0, 3, False)):  # 12 cm away, or a 3 cm shift
+def test_the_video_cuts_a_limb_that_leaves_and_not_one_that_shifts():
+    """In the tracking pass (``retime_by_tracking``): a limb 12 cm away and back is cut, its release
+    within a frame of the truth (it starts moving after frame 21); a 3 cm shift is no hesitation."""
+    iv = Interval(3, 0, N - 1, 0.0, float(T[-1]), np.array([1.2, 0.9, 0.0]))
+    stray = Stray(3, 0, 24, 27, 0.12, float(T[23]))
+    for peak_px, rise, cut in ((12.0, 2, True), (3.0, 3, False)):
         centre = _hesitating_limb(peak_px, rise)
         limb_px = np.zeros((N, 4, 3))
         limb_px[:, 3, :2] = centre
         clip = ((k, T[k], f) for k, f in enumerate(limb_frames(centre)))
-        found = image_confirmed(T, [stray], clip, H, limb_px, SIZE, **kw)
-        assert found == ([stray] if confirmed else []), (peak_px, found)
-
-
-def test_detect_contacts_cuts_a_contact_where_the_limb_was_off():
-    """A 3-frame excursion vanishes under the 0.3 s (7-frame) moving median: the contact is one unless
-    the hesitation is given; with it, two contacts on the same hold."""
-    xyz, conf = _still(), np.full((N, 4), 0.95)
-    xyz[25:28, 3, 1] += 0.11
-    config = ContactsConfig()
-    whole = [iv for iv in detect_contacts(T, xyz, conf, config).intervals if iv.limb == 3]
-    cut = [iv for iv in detect_contacts(T, xyz, conf, config, off=[Stray(3, 0, 25, 27)]).intervals if iv.limb == 3]
-    assert len(whole) == 1 and (whole[0].first, whole[0].last) == (0, N - 1)
-    assert [(iv.first, iv.last) for iv in cut] == [(0, 24), (28, N - 1)]
-    assert np.linalg.norm(cut[0].position - cut[1].position) < 0.01
+        out = retime_by_tracking(T, [iv], clip, wall_from_image(N), limb_px, SIZE, ContactsConfig(), [stray])
+        if not cut:
+            assert out == [iv], (peak_px, out)
+            continue
+        assert [(p.first, p.last) for p in out] == [(0, 20), (28, N - 1)], out
+        assert abs(out[0].t_end - T[21]) < 1.0 / FPS, out[0]

@@ -21,10 +21,13 @@ from collections.abc import Iterable
 import cv2
 import numpy as np
 
+from pipeline.contacts._blobs import HOLD_SIZE_M, PATCH_PPM, one_blob_offset, wall_colour_mask
+from pipeline.contacts._hold_under_limb import FEET, LIMB_BONES, bone_in_patch, partly_seen_offset
+
 __all__ = ["MAX_FRAMES", "blob_offset", "free_frames", "holds_from_image", "patch_homographies", "rectified_patches"]
 
-#: Side of the square patch around a contact (m) and its resolution (pixels per metre).
-PATCH_M, PATCH_PPM = 0.30, 250.0
+#: Side of the square patch around a contact (m).
+PATCH_M = 0.30
 #: Rectified patches whose median is the hold's image.
 MAX_FRAMES = 25
 #: Skeleton bones (BlazePose landmark pairs): limbs, then the torso and head.
@@ -34,12 +37,8 @@ _TORSO_BONES = ((11, 12), (23, 24), (11, 23), (12, 24), (0, 11), (0, 12))
 #: Distance (m) from a bone within which the body may cover a hold: a limb's half-width (5-7 cm)
 #: plus a hold's (3-5 cm); the torso's half-width is ~17 cm.
 LIMB_CLEARANCE_M, TORSO_CLEARANCE_M = 0.12, 0.22
-#: Blob sizes (m, side of the square of the same area) of a hold: a small foothold to a big sloper.
-HOLD_SIZE_M = (0.03, 0.25)
 #: Frames before a limb lands on a hold and after it leaves in which it is still over it (s).
 BUSY_MARGIN_S = 0.2
-#: Colour difference (CIELAB) below which a pixel is wall, whatever Otsu's threshold says.
-MIN_CONTRAST = 20.0
 
 
 def _to_plane(H: np.ndarray, px: np.ndarray) -> np.ndarray:
@@ -116,46 +115,41 @@ def blob_offset(patch: np.ndarray, on_m: float) -> np.ndarray | None:
     differs by more than Otsu's threshold (at least :data:`MIN_CONTRAST`); blobs of
     :data:`HOLD_SIZE_M` only.
     """
-    lab = cv2.cvtColor(patch, cv2.COLOR_BGR2LAB).astype(float)
-    border = np.concatenate([lab[:4].reshape(-1, 3), lab[-4:].reshape(-1, 3), lab[:, :4].reshape(-1, 3),
-                             lab[:, -4:].reshape(-1, 3)])  # fmt: skip
-    diff = np.linalg.norm(lab - np.median(border, axis=0), axis=2)
-    otsu, _ = cv2.threshold(np.clip(diff, 0, 255).astype(np.uint8), 0, 255, cv2.THRESH_BINARY + cv2.THRESH_OTSU)
-    hold = (diff > max(otsu, MIN_CONTRAST)).astype(np.uint8)
-    mask = cv2.morphologyEx(hold, cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))
-    count, labels, stats, centres = cv2.connectedComponentsWithStats(mask)
-    centre = (np.array(patch.shape[1::-1]) - 1) / 2.0
-    found = []
-    for i in range(1, count):
-        side = np.sqrt(stats[i, cv2.CC_STAT_AREA]) / PATCH_PPM
-        if not HOLD_SIZE_M[0] <= side <= HOLD_SIZE_M[1]:
-            continue
-        ys, xs = np.nonzero(labels == i)
-        if np.min(np.hypot(xs - centre[0], ys - centre[1])) / PATCH_PPM <= on_m:
-            found.append(centres[i])
-    if len(found) != 1:
-        return None
-    x, y = found[0] - centre
-    return np.array([x, -y]) / PATCH_PPM
+    _, not_wall = wall_colour_mask(patch)
+    return one_blob_offset(not_wall, on_m, HOLD_SIZE_M)
 
 
 def holds_from_image(holds_uv: np.ndarray, busy: np.ndarray, frames: Iterable[tuple[int, float, np.ndarray]],
                      wall_H_image: np.ndarray, mapped: np.ndarray, landmarks_px: np.ndarray, size: tuple[int, int],
-                     *, on_m: float) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+                     *, on_m: float, resting: tuple[np.ndarray, np.ndarray] | None = None,
+                     ) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
     """Hold centres (H, 2) wall-plane m from the image where found, else ``holds_uv``; and which were found (H,).
 
     ``busy`` (N, H): frames a limb is on each hold (widen by :data:`BUSY_MARGIN_S` first); the rest
-    as :func:`free_frames`, :func:`rectified_patches` and :func:`blob_offset`.
+    as :func:`free_frames`, :func:`rectified_patches` and :func:`blob_offset`. ``resting``: the
+    frames (N, H) bool a limb rests on each hold and which limb (H,) (-1: none): a foothold with no
+    free frame is looked for beside the foot in them (``_hold_under_limb``).
     """
     free = free_frames(wall_H_image, mapped, landmarks_px, holds_uv, busy, size)
-    chosen = []
+    chosen, beside = [], {}
     for h in range(len(holds_uv)):
         ks = np.flatnonzero(free[:, h])
+        if not len(ks) and resting is not None and resting[1][h] in FEET:
+            ks = np.flatnonzero(resting[0][:, h] & mapped)
+            beside[h] = resting[1][h]
         chosen.append(ks[np.linspace(0, len(ks) - 1, min(MAX_FRAMES, len(ks))).astype(int)] if len(ks) else ks)
     patches = rectified_patches(frames, wall_H_image, holds_uv, chosen)
     out, found = np.array(holds_uv, float), np.zeros(len(holds_uv), bool)
     for h, patch in enumerate(patches):
-        offset = None if patch is None else blob_offset(patch, on_m)
+        if patch is None:
+            continue
+        if h in beside:
+            patch_H_image = np.linalg.inv(patch_homographies(wall_H_image[chosen[h]], holds_uv[h]))
+            bone_px = np.asarray(landmarks_px, float)[chosen[h]][:, LIMB_BONES[beside[h]], :2]
+            bone = bone_in_patch(patch_H_image, bone_px)
+            offset = partly_seen_offset(patch, bone, on_m)
+        else:
+            offset = blob_offset(patch, on_m)
         if offset is not None:
             out[h], found[h] = out[h] + offset, True
     return out, found

@@ -108,12 +108,16 @@ def holds_seen(result: ContactsResult, wall: WallModel, landmarks_px: np.ndarray
     limbs were; a planar wall's mapping."""
     n, dt = len(result.t), float(np.median(np.diff(result.t))) if len(result.t) > 1 else 1.0
     busy, margin = np.zeros((n, len(result.holds)), bool), round(BUSY_MARGIN_S / dt)
+    on, frames_by_limb = np.zeros_like(busy), np.zeros((len(result.holds), 4), int)
     for iv, h in zip(result.intervals, result.interval_holds, strict=True):
         busy[max(0, iv.first - margin) : iv.last + margin + 1, h] = True
+        on[iv.first : iv.last + 1, h] = True
+        frames_by_limb[h, iv.limb] += iv.last - iv.first + 1
+    limb_of = np.where(frames_by_limb.any(axis=1), np.argmax(frames_by_limb, axis=1), -1)  # the limb most on it
     out_of_wall = config.hold_protrusion_m * wall.normal
     uv = world_to_plane(result.holds - out_of_wall, wall.tilt_deg)
     uv, _ = holds_from_image(uv, busy, iter_frames(info), wall.wall_H_image, wall.mapped, landmarks_px, size,
-                             on_m=config.hold_on_m)  # fmt: skip
+                             on_m=config.hold_on_m, resting=(on, limb_of))  # fmt: skip
     return replace(result, holds=plane_to_world(uv, wall.tilt_deg) + out_of_wall)
 
 

@@ -38,7 +38,7 @@ def _sets(contact_sets_csv: Path, names: list[str | None]) -> list[tuple[tuple, 
 
 def test_synthetic_clip_contact_sets_are_right(tmp_path):
     """static_vertical (75 frames, route motion, exact truth): every contact set is found, in order,
-    and timed from the video."""
+    timed from the video, on its holds."""
     meta = json.loads((SCENE / "truth.json").read_text())
     if meta.get("motion") != "route":
         pytest.skip(f"{SCENE}: fixture has no route motion (re-render with scripts/render_fixtures.py)")
@@ -51,6 +51,11 @@ def test_synthetic_clip_contact_sets_are_right(tmp_path):
     assert score["exact_fraction"] >= 0.95 and score["edit_distance"] == 0, score
     # every set end within 2 frames (tracked ends, the hesitation cut out: pipeline/contacts/_hesitation.py)
     assert score["times_within_2_frames"] == 1.0 and score["time_error_frames_median"] <= 1.0, score
+    # every hold a truth set uses, within 3 cm in the wall plane (f3 and f4 only from beside the feet)
+    used = sorted({h for holds, _, _ in truth for h in holds if h})
+    ids = [h["id"] for h in meta["holds"]]
+    errors = {h: float(np.min(np.linalg.norm(found.holds[:, :2] - truth_xyz[ids.index(h), :2], axis=1))) for h in used}
+    assert len(used) == 8 and max(errors.values()) <= 0.03, errors
     assert (tmp_path / "run" / "contacts" / "holds.csv").is_file()
 
 

@@ -16,7 +16,7 @@ covers the wall), widened by :data:`LIMB_CLEARANCE_M` around limb bones and
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Callable, Collection, Iterable
 
 import cv2
 import numpy as np
@@ -119,14 +119,17 @@ def blob_offset(patch: np.ndarray, on_m: float) -> np.ndarray | None:
     return one_blob_offset(not_wall, on_m, HOLD_SIZE_M)
 
 
-def holds_from_image(holds_uv: np.ndarray, busy: np.ndarray, frames: Iterable[tuple[int, float, np.ndarray]],
+def holds_from_image(holds_uv: np.ndarray, busy: np.ndarray,
+                     read_frames: Callable[[Collection[int]], Iterable[tuple[int, float, np.ndarray]]],
                      wall_H_image: np.ndarray, mapped: np.ndarray, landmarks_px: np.ndarray, size: tuple[int, int],
                      *, on_m: float, resting: tuple[np.ndarray, np.ndarray] | None = None,
                      ) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
     """Hold centres (H, 2) wall-plane m from the image where found, else ``holds_uv``; and which were found (H,).
 
-    ``busy`` (N, H): frames a limb is on each hold (widen by :data:`BUSY_MARGIN_S` first); the rest
-    as :func:`free_frames`, :func:`rectified_patches` and :func:`blob_offset`. ``resting``: the
+    ``busy`` (N, H): frames a limb is on each hold (widen by :data:`BUSY_MARGIN_S` first);
+    ``read_frames(needed)``: the clip's frames ``(index, t, image)`` in order, at least ``needed``
+    (``iter_frames(info, only=needed)``); the rest as :func:`free_frames`, :func:`rectified_patches`
+    and :func:`blob_offset`. ``resting``: the
     frames (N, H) bool a limb rests on each hold and which limb (H,) (-1: none): a foothold with no
     free frame is looked for beside the foot in them (``_hold_under_limb``).
     """
@@ -138,7 +141,8 @@ def holds_from_image(holds_uv: np.ndarray, busy: np.ndarray, frames: Iterable[tu
             ks = np.flatnonzero(resting[0][:, h] & mapped)
             beside[h] = resting[1][h]
         chosen.append(ks[np.linspace(0, len(ks) - 1, min(MAX_FRAMES, len(ks))).astype(int)] if len(ks) else ks)
-    patches = rectified_patches(frames, wall_H_image, holds_uv, chosen)
+    needed = {int(k) for ks in chosen for k in ks}
+    patches = rectified_patches(read_frames(needed), wall_H_image, holds_uv, chosen)
     out, found = np.array(holds_uv, float), np.zeros(len(holds_uv), bool)
     for h, patch in enumerate(patches):
         if patch is None:

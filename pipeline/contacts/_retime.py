@@ -6,7 +6,7 @@ and coming back, ``_hesitation``), and the contacts are cut where they are.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Collection, Iterable, Sequence
 from dataclasses import replace
 from itertools import pairwise
 
@@ -25,10 +25,14 @@ from pipeline.contacts._track import (
     tracking_scale,
 )
 
-__all__ = ["retime_by_tracking"]
+__all__ = ["FrameReader", "retime_by_tracking"]
+
+#: The clip's frames ``(index, t, image)`` in order, at least those asked for (``iter_frames(info, only=...)``).
+FrameReader = Callable[[Collection[int]], Iterable[tuple[int, float, np.ndarray]]]
+
 
 def retime_by_tracking(
-    t: np.ndarray, intervals: list[Interval], frames: Iterable[tuple[int, float, np.ndarray]], wall_H_image: np.ndarray,
+    t: np.ndarray, intervals: list[Interval], read_frames: FrameReader, wall_H_image: np.ndarray,
     limb_px: np.ndarray, size: tuple[int, int], config: ContactsConfig, strays: Sequence[Stray] = (),
 ) -> list[Interval]:  # fmt: skip
     """``intervals`` with each release and landing re-timed from the tracked limb patch (``_track``),
@@ -36,12 +40,13 @@ def retime_by_tracking(
     cut at the ``strays`` (``_hesitation.hesitation_candidates`` of these ``intervals``) the video
     confirms as hesitations.
 
-    ``frames``: the clip (``iter_frames``) of frames of ``size`` (width, height) px, ``wall_H_image``
+    ``read_frames``: the clip's frames of ``size`` (width, height) px that the tracks need, ``wall_H_image``
     (N, 3, 3) per frame (NaN: unmapped), ``limb_px`` (N, 4, ≥2) the limb points in pixels.
     """
     requests = track_requests(t, intervals, limb_px, rest_s=config.track_rest_s, min_move_m=config.min_move_m)
     requests += stray_requests(t, list(strays), limb_px, lead_s=2 * config.track_rest_s)
-    crossed, released = _tracked(t, frames, wall_H_image, size, requests, list(strays), config)
+    needed = {k for r in requests for k in range(min(r.k0, r.k_end), max(r.k0, r.k_end) + 1)}
+    crossed, released = _tracked(t, read_frames(needed), wall_H_image, size, requests, list(strays), config)
     out = list(intervals)
     for (i, j), ends in crossed.items():
         _retime_move(t, out, intervals[i], intervals[j], (i, j), ends, config)

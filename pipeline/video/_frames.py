@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Collection, Iterator
 from pathlib import Path
 
 import av
@@ -35,10 +35,12 @@ def _ahead(items: Iterator, prefetch: int) -> Iterator:
 
 
 def _upright(
-    info: VideoInfo, items: Iterator[tuple[int, av.VideoFrame]], copy: bool
+    info: VideoInfo, items: Iterator[tuple[int, av.VideoFrame]], copy: bool, only: frozenset[int] | None = None
 ) -> Iterator[tuple[int, float, np.ndarray]]:
     turns = info.rotation_deg // 90
     for index, frame in items:
+        if only is not None and index not in only:
+            continue
         image = np.rot90(frame.to_ndarray(format="bgr24"), turns)
         yield index, info.timestamps_s[index], np.ascontiguousarray(image) if copy or turns else image
 
@@ -51,8 +53,9 @@ def iter_frames(
     prefetch: int = 0,
     threads: int = 0,
     copy: bool = True,
+    only: Collection[int] | None = None,
 ) -> Iterator[tuple[int, float, np.ndarray]]:
-    """Yield ``(index, t_s, image)`` for frames ``start <= index < stop``.
+    """Yield ``(index, t_s, image)`` for frames ``start <= index < stop`` (and in ``only``, if given).
 
     ``image`` is (H, W, 3) uint8 BGR (OpenCV order), already rotated upright per
     ``info.rotation_deg``, C-contiguous; ``t_s`` is ``info.timestamps_s[index]``.
@@ -68,8 +71,15 @@ def iter_frames(
         False: a frame that needs no rotation comes as swscale's own array, rows padded (a
         strided view, same pixels), instead of a contiguous copy: enough for OpenCV, which
         takes strided rows, and ~2 ms less per 1080p frame.
+    only : collection of int
+        The frames wanted: the others are decoded (a video decodes in order) but not converted to
+        BGR or yielded, and decoding stops after the last one (conversion and copy are more than
+        half of the cost of a 1080p frame).
     """
-    return _ahead(_upright(info, _decoded(info, start, stop, threads), copy), prefetch)
+    if only is not None:
+        only = frozenset(int(k) for k in only)
+        stop = min(info.frames if stop is None else stop, max(only, default=-1) + 1)
+    return _ahead(_upright(info, _decoded(info, start, stop, threads), copy, only), prefetch)
 
 
 def read_frame(info: VideoInfo, index: int) -> np.ndarray:

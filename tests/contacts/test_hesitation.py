@@ -4,7 +4,7 @@ inside what looks like one contact, told from pose strays by the pose confidence
 from __future__ import annotations
 
 import numpy as np
-from limb_frames import FPS, SIZE, limb_frames, wall_from_image
+from limb_frames import FPS, SIZE, frame_reader, limb_frames, wall_from_image
 
 from pipeline.contacts import ContactsConfig
 from pipeline.contacts._hesitation import Stray, cut_at_hesitations, hesitation_candidates
@@ -76,7 +76,7 @@ def test_the_video_cuts_a_limb_that_leaves_and_not_one_that_shifts():
         centre = _hesitating_limb(peak_px, rise)
         limb_px = np.zeros((N, 4, 3))
         limb_px[:, 3, :2] = centre
-        clip = ((k, T[k], f) for k, f in enumerate(limb_frames(centre)))
+        clip = frame_reader([(k, float(T[k]), f) for k, f in enumerate(limb_frames(centre))])
         out = retime_by_tracking(T, [iv], clip, wall_from_image(N), limb_px, SIZE, ContactsConfig(), [stray])
         if not cut:
             assert out == [iv], (peak_px, out)

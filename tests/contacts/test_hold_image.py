@@ -4,12 +4,14 @@ from __future__ import annotations
 
 import cv2
 import numpy as np
+from limb_frames import frame_reader
 
 from pipeline.contacts._hold_image import PATCH_M, PATCH_PPM, blob_offset, free_frames, holds_from_image
 from pipeline.wall._synthetic import WallTexture, look_at_wall, render_view
 
 SIZE = (640, 360)
 HOLD_UV = np.array([0.5, 1.8])
+
 
 
 def _texture(holds_uv=(HOLD_UV,), radius_m: float = 0.04) -> WallTexture:
@@ -78,8 +80,8 @@ def test_holds_from_image_puts_a_contact_on_its_hold():
     covered ones an arm lies over it); a contact with no hold under it keeps its position."""
     frames, H, landmarks = _clip()
     contacts = np.array([HOLD_UV + np.array([0.02, -0.01]), [1.2, 1.2]])
-    uv, found = holds_from_image(contacts, np.zeros((10, 2), bool), iter(frames), H, np.ones(10, bool), landmarks,
-                                 SIZE, on_m=0.03)  # fmt: skip
+    uv, found = holds_from_image(contacts, np.zeros((10, 2), bool), frame_reader(frames), H, np.ones(10, bool),
+                                 landmarks, SIZE, on_m=0.03)  # fmt: skip
     assert found.tolist() == [True, False]
     np.testing.assert_allclose(uv[0], HOLD_UV, atol=0.005)
     np.testing.assert_allclose(uv[1], contacts[1])

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import cv2
 import numpy as np
+from limb_frames import frame_reader
 
 from pipeline.contacts._blobs import PATCH_PPM
 from pipeline.contacts._hold_image import PATCH_M, blob_offset, holds_from_image
@@ -12,6 +13,7 @@ from pipeline.contacts._hold_under_limb import bone_in_patch, partly_seen_offset
 N_PX = round(PATCH_M * PATCH_PPM)
 WALL, HOLD, SHANK, SHOE = (150, 190, 210), (170, 170, 20), (90, 40, 30), (20, 20, 20)
 HOLD_OFFSET = np.array([0.01, -0.02])  # m from the patch centre (the pose point) to the hold's centre
+
 
 
 def _px(offset_m: np.ndarray) -> np.ndarray:
@@ -69,8 +71,8 @@ def test_holds_from_image_looks_beside_the_foot_when_the_hold_is_never_free():
     landmarks[:, 26, :2], landmarks[:, 28, :2] = bone[0], bone[1]  # right knee, right ankle
     on, busy = np.ones((n, 1), bool), np.ones((n, 1), bool)
     for limb, found_expected in ((0, True), (2, False)):  # right foot, right hand
-        uv, found = holds_from_image(contact[None], busy, iter(frames), H, np.ones(n, bool), landmarks, (N_PX, N_PX),
-                                     on_m=0.045, resting=(on, np.array([limb])))  # fmt: skip
+        uv, found = holds_from_image(contact[None], busy, frame_reader(frames), H, np.ones(n, bool), landmarks,
+                                     (N_PX, N_PX), on_m=0.045, resting=(on, np.array([limb])))  # fmt: skip
         assert found.tolist() == [found_expected]
         if found_expected:
             assert np.linalg.norm(uv[0] - (contact + HOLD_OFFSET)) < 0.02, uv

@@ -6,7 +6,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 import pytest
-from limb_frames import FPS, PX_PER_M, SIZE, limb_frames, wall_from_image
+from limb_frames import FPS, PX_PER_M, SIZE, frame_reader, limb_frames, wall_from_image
 
 from pipeline.contacts import ContactsConfig
 from pipeline.contacts._retime import retime_by_tracking
@@ -79,7 +79,7 @@ def test_retiming_puts_release_and_landing_within_a_frame_or_two(profile, tolera
     before = Interval(0, 0, 27, 0.0, RELEASE + 3 / FPS, wall[0])
     after = Interval(0, 35, len(t) - 1, LANDING - 3 / FPS, float(t[-1]), wall[-1])
     limb_px = np.repeat(centre[:, None], 4, axis=1)
-    clip = ((k, float(tk), f) for k, (tk, f) in enumerate(zip(t, frames, strict=True)))
+    clip = frame_reader([(k, float(t[k]), f) for k, f in enumerate(frames)])
     out = retime_by_tracking(t, [before, after], clip, wall_from_image(len(t)), limb_px, SIZE, ContactsConfig())
     assert abs(out[0].t_end - RELEASE) * FPS <= tolerance and abs(out[1].t_start - LANDING) * FPS <= tolerance, out
     assert out[0].last == int(np.searchsorted(t, out[0].t_end, "right")) - 1

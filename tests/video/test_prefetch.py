@@ -104,3 +104,13 @@ def test_iter_frames_without_copy_has_the_same_pixels(clip_factory, rotation):
     assert all(image.flags.c_contiguous for _, _, image in copied)
     # 100 px x 3 bytes = 300 B rows, padded by swscale: uncopied frames are strided views
     assert all(image.flags.c_contiguous == (rotation is not None) for _, _, image in views)
+
+
+def test_iter_frames_only_yields_the_wanted_frames_and_stops_after_the_last(clip_factory):
+    info = probe_video(clip_factory("only.mp4", [0.0, 0.04, 0.08, 0.12, 0.16], size=(64, 48)))
+    every = list(iter_frames(info))
+    some = list(iter_frames(info, only={3, 1}, prefetch=1))
+    assert [k for k, _, _ in some] == [1, 3]
+    assert all(t == every[k][1] and np.array_equal(image, every[k][2]) for k, t, image in some)
+    assert list(iter_frames(info, only=())) == []
+    assert [k for k, _, _ in iter_frames(info, start=2, only={1, 2})] == [2]

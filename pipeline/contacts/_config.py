@@ -46,6 +46,10 @@ class ContactsConfig(StrictModel):
         0.15, gt=0, description="A contact also ends when the point strays this far from where it landed."
     )
     min_dwell_s: float = Field(0.25, ge=0, description="Shorter still phases are not contacts.")
+    position_min_visibility: float = Field(
+        0.5, ge=0, le=1, description="A contact's position is the median of its raw points at this pose visibility "
+        "or more (pose2d's landmark_min_conf: below it a landmark is occluded and its point wanders), if 3 or more.",
+    )
     min_edge_dwell_s: float = Field(
         0.1, ge=0, description="A still phase cut by the clip's first or last frame (it began before the clip or lasts "
         "beyond it: its dwell is unknown) is a contact if it lasts this long in the clip.",

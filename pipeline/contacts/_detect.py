@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -10,7 +10,7 @@ from pipeline.contacts._config import ContactsConfig
 from pipeline.contacts._holds import merge_holds
 from pipeline.contacts._repair import bridge_same_hold, extend_to_clip_ends
 from pipeline.contacts._sets import ContactSetRow, contact_sets
-from pipeline.contacts._stillness import Interval, limb_intervals, smooth_path
+from pipeline.contacts._stillness import Interval, limb_intervals, smooth_path, sure_position
 from pipeline.contacts._timing import refine_moves
 
 __all__ = ["ContactsResult", "detect_contacts", "with_intervals"]
@@ -39,19 +39,28 @@ class ContactsResult:
 
 
 def _limb_contacts(
-    limb: int, t: np.ndarray, path: np.ndarray, fit_path: np.ndarray, config: ContactsConfig
+    limb: int, t: np.ndarray, path: np.ndarray, fit_path: np.ndarray, config: ContactsConfig,
+    raw: tuple[np.ndarray, np.ndarray],
 ) -> list[Interval]:  # fmt: skip
     found = limb_intervals(limb, t, path, speed_on=config.speed_on_mps, speed_off=config.speed_off_mps,
                            radius=config.anchor_radius_m, min_dwell=config.min_dwell_s,
                            min_edge_dwell=config.min_edge_dwell_s)  # fmt: skip
     found = bridge_same_hold(path, found, same_m=config.hold_merge_radius_m, stray_m=config.bridge_stray_m)
     found = extend_to_clip_ends(t, path, found, edge_s=config.edge_s, radius_m=config.anchor_radius_m)
+    found = [_placed_where_seen(iv, *raw, config.position_min_visibility) for iv in found]
     if not config.move_fit:
         return found
     return refine_moves(t, fit_path, found, margin_s=config.move_fit_margin_s, min_move_m=config.min_move_m,
                         max_rms=config.move_fit_max_rms, max_shift_s=config.move_fit_max_shift_s,
                         max_adjust_s=config.move_fit_max_adjust_s, order=config.move_fit_order,
                         whole=config.move_fit_whole)  # fmt: skip
+
+
+def _placed_where_seen(iv: Interval, xyz: np.ndarray, confidence: np.ndarray, min_visibility: float) -> Interval:
+    """``iv`` at its ``sure_position`` (where the pose model saw the limb), if it has one."""
+    frames = slice(iv.first, iv.last + 1)
+    position = sure_position(xyz[frames], confidence[frames], min_visibility)
+    return iv if position is None else replace(iv, position=position)
 
 
 def detect_contacts(
@@ -75,7 +84,8 @@ def detect_contacts(
             raise ValueError(f"expected {name} (N, 4, 3) and confidence (N, 4) for N={n}, got {p.shape}, {c.shape}")
     path = _smoothed(t, xyz, confidence, config)
     fit_path = path if timing is None else _smoothed(t, *timing, config)
-    intervals = [iv for j in range(4) for iv in _limb_contacts(j, t, path[:, j], fit_path[:, j], config)]
+    intervals = [iv for j in range(4)
+                 for iv in _limb_contacts(j, t, path[:, j], fit_path[:, j], config, (xyz[:, j], confidence[:, j]))]
     return _assembled(t, path, intervals, config)
 
 

@@ -8,7 +8,7 @@ from itertools import pairwise
 import numpy as np
 from scipy.ndimage import median_filter
 
-__all__ = ["Interval", "limb_intervals", "smooth_path", "still_position"]
+__all__ = ["Interval", "limb_intervals", "smooth_path", "still_position", "sure_position"]
 
 
 @dataclass(frozen=True)
@@ -122,3 +122,13 @@ def still_position(path: np.ndarray, still: np.ndarray) -> np.ndarray:
     frames (all frames when fewer than 3 are still); NaN rows are ignored."""
     rows = path[still] if np.count_nonzero(still & np.isfinite(path).all(axis=1)) >= 3 else path
     return np.nanmedian(rows, axis=0)
+
+
+def sure_position(points: np.ndarray, confidence: np.ndarray, min_visibility: float) -> np.ndarray | None:
+    """Position (3,) of a contact from its raw points (K, 3) in the frames where the pose model saw
+    the limb: the per-axis median over the frames whose ``confidence`` (K,, BlazePose's visibility)
+    is at least ``min_visibility``; None with fewer than 3 such frames. An occluded limb's point
+    wanders while its visibility drops (the MoonBoard's right hand behind the hip: within 3 cm of
+    its hold at 0.6-0.7, 10-18 cm above it at 0.15-0.4)."""
+    seen = np.isfinite(points).all(axis=1) & (confidence >= min_visibility)
+    return np.median(points[seen], axis=0) if np.count_nonzero(seen) >= 3 else None

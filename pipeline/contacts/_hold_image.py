@@ -16,13 +16,14 @@ covers the wall), widened by :data:`LIMB_CLEARANCE_M` around limb bones and
 
 from __future__ import annotations
 
-from collections.abc import Callable, Collection, Iterable
+from collections.abc import Iterable
 
 import cv2
 import numpy as np
 
 from pipeline.contacts._blobs import HOLD_SIZE_M, PATCH_PPM, one_blob_offset, wall_colour_mask
 from pipeline.contacts._hold_under_limb import FEET, LIMB_BONES, bone_in_patch, partly_seen_offset
+from pipeline.video import FrameReader
 
 __all__ = ["MAX_FRAMES", "blob_offset", "free_frames", "holds_from_image", "patch_homographies", "rectified_patches"]
 
@@ -119,8 +120,7 @@ def blob_offset(patch: np.ndarray, on_m: float) -> np.ndarray | None:
     return one_blob_offset(not_wall, on_m, HOLD_SIZE_M)
 
 
-def holds_from_image(holds_uv: np.ndarray, busy: np.ndarray,
-                     read_frames: Callable[[Collection[int]], Iterable[tuple[int, float, np.ndarray]]],
+def holds_from_image(holds_uv: np.ndarray, busy: np.ndarray, read_frames: FrameReader,
                      wall_H_image: np.ndarray, mapped: np.ndarray, landmarks_px: np.ndarray, size: tuple[int, int],
                      *, on_m: float, resting: tuple[np.ndarray, np.ndarray] | None = None,
                      ) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip

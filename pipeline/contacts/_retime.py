@@ -6,7 +6,7 @@ and coming back, ``_hesitation``), and the contacts are cut where they are.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Collection, Iterable, Sequence
+from collections.abc import Sequence
 from dataclasses import replace
 from itertools import pairwise
 
@@ -24,12 +24,9 @@ from pipeline.contacts._track import (
     track_requests,
     tracking_scale,
 )
+from pipeline.video import FrameReader
 
-__all__ = ["FrameReader", "retime_by_tracking"]
-
-#: The clip's frames ``(index, t, image)`` in order, at least those asked for (``iter_frames(info, only=...)``).
-FrameReader = Callable[[Collection[int]], Iterable[tuple[int, float, np.ndarray]]]
-
+__all__ = ["retime_by_tracking"]
 
 def retime_by_tracking(
     t: np.ndarray, intervals: list[Interval], read_frames: FrameReader, wall_H_image: np.ndarray,

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import csv
 import json
-from collections.abc import Collection, Iterator, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -31,7 +31,7 @@ from pipeline.contacts._parallax import map_off_wall
 from pipeline.contacts._retime import retime_by_tracking
 from pipeline.errors import EstimationError
 from pipeline.pose2d import contact_points, joint_points, load_pose2d
-from pipeline.video import VideoInfo, iter_frames, load_video
+from pipeline.video import VideoInfo, frame_reader, load_video
 from pipeline.wall import WallModel, load_wall, plane_to_world, world_to_plane
 
 __all__ = ["LIMBS", "Contacts", "holds_seen", "load_contacts", "map_limbs", "run_stage", "tracked"]
@@ -94,9 +94,7 @@ def tracked(result: ContactsResult, wall: WallModel, limbs_px: np.ndarray, info:
         strays = hesitation_candidates(result.t, xyz, limbs_px[:, :, 2], intervals, stray_m=config.hesitation_stray_m,
                                        min_s=config.hesitation_min_s, min_confidence=config.hesitation_min_confidence,
                                        min_dwell_s=config.min_dwell_s)  # fmt: skip
-    def read_frames(needed: Collection[int]) -> Iterator[tuple[int, float, np.ndarray]]:
-        return iter_frames(info, prefetch=TRACK_PREFETCH, threads=1, copy=False, only=needed)  # overlaps the flow
-
+    read_frames = frame_reader(info, prefetch=TRACK_PREFETCH, threads=1, copy=False)  # decoding overlaps the flow
     intervals = retime_by_tracking(result.t, intervals, read_frames, wall.wall_H_image, limbs_px,
                                    (info.width, info.height), config, strays)  # fmt: skip
     return with_intervals(result, intervals, config)
@@ -118,11 +116,8 @@ def holds_seen(result: ContactsResult, wall: WallModel, landmarks_px: np.ndarray
     limb_of = np.where(frames_by_limb.any(axis=1), np.argmax(frames_by_limb, axis=1), -1)  # the limb most on it
     out_of_wall = config.hold_protrusion_m * wall.normal
     uv = world_to_plane(result.holds - out_of_wall, wall.tilt_deg)
-    def read_frames(needed: Collection[int]) -> Iterator[tuple[int, float, np.ndarray]]:
-        return iter_frames(info, copy=False, only=needed)
-
-    uv, _ = holds_from_image(uv, busy, read_frames, wall.wall_H_image, wall.mapped, landmarks_px, size,
-                             on_m=config.hold_on_m, resting=(on, limb_of))  # fmt: skip
+    uv, _ = holds_from_image(uv, busy, frame_reader(info, copy=False), wall.wall_H_image, wall.mapped, landmarks_px,
+                             size, on_m=config.hold_on_m, resting=(on, limb_of))  # fmt: skip
     return replace(result, holds=plane_to_world(uv, wall.tilt_deg) + out_of_wall)
 
 

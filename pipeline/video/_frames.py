@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Collection, Iterator
+from collections.abc import Callable, Collection, Iterable, Iterator
 from pathlib import Path
 
 import av
@@ -11,7 +11,10 @@ import numpy as np
 from pipeline.video._prefetch import prefetch as _prefetch
 from pipeline.video._probe import VideoInfo
 
-__all__ = ["iter_frames", "read_frame"]
+__all__ = ["FrameReader", "frame_reader", "iter_frames", "read_frame"]
+
+#: A clip's frames ``(index, t_s, image)`` in order, at least the indices asked for.
+FrameReader = Callable[[Collection[int]], Iterable[tuple[int, float, np.ndarray]]]
 
 
 def _decoded(info: VideoInfo, start: int, stop: int | None, threads: int) -> Iterator[tuple[int, av.VideoFrame]]:
@@ -80,6 +83,11 @@ def iter_frames(
         only = frozenset(int(k) for k in only)
         stop = min(info.frames if stop is None else stop, max(only, default=-1) + 1)
     return _ahead(_upright(info, _decoded(info, start, stop, threads), copy, only), prefetch)
+
+
+def frame_reader(info: VideoInfo, **options: int | bool) -> FrameReader:
+    """A :data:`FrameReader` of ``info``'s clip: ``iter_frames(info, only=needed, **options)``."""
+    return lambda needed: iter_frames(info, only=needed, **options)
 
 
 def read_frame(info: VideoInfo, index: int) -> np.ndarray:

@@ -7,7 +7,7 @@ import threading
 import numpy as np
 import pytest
 
-from pipeline.video import iter_frames, prefetch, probe_video
+from pipeline.video import frame_reader, iter_frames, prefetch, probe_video
 
 
 def _alive_prefetch_threads() -> list[threading.Thread]:
@@ -114,3 +114,4 @@ def test_iter_frames_only_yields_the_wanted_frames_and_stops_after_the_last(clip
     assert all(t == every[k][1] and np.array_equal(image, every[k][2]) for k, t, image in some)
     assert list(iter_frames(info, only=())) == []
     assert [k for k, _, _ in iter_frames(info, start=2, only={1, 2})] == [2]
+    assert [k for k, _, _ in frame_reader(info, copy=False)([4, 0])] == [0, 4]

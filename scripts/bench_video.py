@@ -14,11 +14,11 @@ the next decoded frame, i.e. the decoding that the overlap did not hide; ``pose2
 i.e. crop + landmark model every frame + detector when lost; ``mapping``: limb points onto the
 wall with each frame's homography (``pipeline.contacts.map_limbs``); ``contacts``:
 ``detect_contacts`` on the whole clip, per frame; ``tracking``: releases and landings re-timed from
-the limbs' image patches (``pipeline.contacts.tracked``: a decoding pass over the clip and optical
-flow around every move's ends and every stray that may be a hesitation), per frame;
-``holds_image``: the holds seen in the video
-(``pipeline.contacts.holds_seen``: a second decoding pass over the clip, up to the last frame a
-hold needs, and the rectified patches), per frame; ``total``; ``decode_producer``: the producer
+the limbs' image patches (``pipeline.contacts.tracked``: a decoding pass over the clip, up to the
+last frame a track needs, converting only the frames tracks need, and optical flow around every
+move's ends and every stray that may be a hesitation), per frame; ``holds_image``: the holds seen
+in the video (``pipeline.contacts.holds_seen``: a second such pass, for the frames the holds'
+patches need, and the rectified patches), per frame; ``total``; ``decode_producer``: the producer
 thread's own time per frame (decoding + conversion), which runs *at the same time* as pose2d,
 so the parts no longer add up to ``total`` when it is non-zero), ``budget`` (model threads,
 decode threads, prefetch depth), ``cpu_ms_per_frame`` (process CPU time, all

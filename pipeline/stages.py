@@ -23,7 +23,7 @@ STAGES: tuple[StageSpec, ...] = (
     StageSpec("video", inputs=("source:clip",), sections=("video",), version="2", run=_video),
     StageSpec("pose2d", inputs=("video",), sections=("pose2d",), version="1", run=_pose2d),
     StageSpec("wall", inputs=("video", "pose2d"), sections=("wall", "climber"), version="6", run=_wall),
-    StageSpec("contacts", inputs=("video", "wall", "pose2d"), sections=("contacts",), version="14", run=_contacts),
+    StageSpec("contacts", inputs=("video", "wall", "pose2d"), sections=("contacts",), version="15", run=_contacts),
     StageSpec("keyposes", inputs=("contacts",), sections=("keyposes", "climber"), version="4", run=_keyposes),
     StageSpec("trajectory", inputs=("keyposes",), sections=("trajectory", "climber"), version="4", run=_trajectory),
     StageSpec(

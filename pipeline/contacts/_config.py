@@ -35,6 +35,10 @@ class ContactsConfig(StrictModel):
         True, description="Place each hold at the centre of the hold seen in the video (frames in which no limb is "
         "on it and the body is away), where one is found; else where the limbs were (planar walls).",
     )
+    hold_name_radius_m: float = Field(
+        0.15, gt=0, description="holds.csv names a hold after the wall's nearest known hold (a grid hole, e.g. a "
+        "MoonBoard's F13) within this distance (the one scripts/score_contacts.py names holds with).",
+    )
     hold_on_m: float = Field(
         0.045, gt=0, description="A hold seen in the video is the contact's if the contact's point lies within this "
         "distance of it (the pose point's error: up to 4.3 cm for the synthetic clips' feet); with two such holds, "

@@ -2,8 +2,10 @@
 
 Files written:
 
-- ``holds.csv`` — ``id, x, y, z, observations`` (wall frame, m; ids "1", "2", … from the lowest;
-  on a planar wall the grip points, ``hold_protrusion_m`` out of the wall, as in route files);
+- ``holds.csv`` — ``id, x, y, z, observations, name`` (wall frame, m; ids "1", "2", … from the
+  lowest; on a planar wall the grip points, ``hold_protrusion_m`` out of the wall, as in route
+  files; ``name``: the wall's nearest known hold within ``hold_name_radius_m``, e.g. a MoonBoard
+  grid hole "F13", empty if none);
 - ``contact_sets.csv`` — ``index, t_start, t_end, RF, LF, RH, LH`` (hold id; empty = no contact);
 - ``intervals.csv`` — ``limb, hold, t_start, t_end, first_frame, last_frame``: every contact;
 - ``contacts.npz`` — ``t`` (N,) s, ``limb_xyz`` (N, 4, 3) raw mapped points, ``path`` (N, 4, 3)
@@ -25,6 +27,7 @@ import numpy as np
 from pipeline.cache import Artefact
 from pipeline.contacts._config import ContactsConfig
 from pipeline.contacts._detect import ContactsResult, detect_contacts, with_intervals
+from pipeline.contacts._evaluate import name_holds
 from pipeline.contacts._hesitation import hesitation_candidates
 from pipeline.contacts._hold_image import BUSY_MARGIN_S, holds_from_image
 from pipeline.contacts._parallax import map_off_wall
@@ -79,7 +82,10 @@ def run_stage(config: ContactsConfig, *, inputs: Mapping[str, Artefact], out: Pa
             "contacts: no contact set found (no limb was still on the wall long enough); check the "
             "pose2d detection rate in pose2d.json, or lower contacts.min_dwell_s / raise contacts.speed_on_mps"
         )
-    _write(out, result, xyz, approximate=wall.approximate)
+    names = list(wall.holds)
+    hold_names = name_holds(result.holds, names, np.array([wall.holds[k] for k in names]).reshape(-1, 3),
+                            radius_m=config.hold_name_radius_m)  # fmt: skip
+    _write(out, result, xyz, hold_names, approximate=wall.approximate)
 
 
 def tracked(result: ContactsResult, wall: WallModel, limbs_px: np.ndarray, info: VideoInfo,
@@ -121,12 +127,12 @@ def holds_seen(result: ContactsResult, wall: WallModel, landmarks_px: np.ndarray
     return replace(result, holds=plane_to_world(uv, wall.tilt_deg) + out_of_wall)
 
 
-def _write(out: Path, r: ContactsResult, xyz: np.ndarray, *, approximate: bool) -> None:
+def _write(out: Path, r: ContactsResult, xyz: np.ndarray, hold_names: list[str | None], *, approximate: bool) -> None:
     with open(out / "holds.csv", "w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(["id", "x", "y", "z", "observations"])
-        for h, (p, n) in enumerate(zip(r.holds, r.observations, strict=True)):
-            w.writerow([str(h + 1), *(f"{v:.4f}" for v in p), int(n)])
+        w.writerow(["id", "x", "y", "z", "observations", "name"])
+        for h, (p, n, name) in enumerate(zip(r.holds, r.observations, hold_names, strict=True)):
+            w.writerow([str(h + 1), *(f"{v:.4f}" for v in p), int(n), name or ""])
     with open(out / "contact_sets.csv", "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["index", "t_start", "t_end", *LIMBS])

@@ -74,3 +74,5 @@ def test_moonboard_clip_agrees_with_hand_labels(tmp_path):
     score = label_agreement(detected, labels, LIMBS)
     assert score["labels"] == 329 and score["agreement"] >= 0.80, score
     assert all(v["agreement"] >= 0.5 for v in score["per_limb"].values()), score
+    with open(found.holds_csv, newline="") as f:  # holds.csv names the holds after the grid holes
+        assert [r["name"] or None for r in csv.DictReader(f)] == names

@@ -33,7 +33,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from pipeline.contacts._stillness import Interval
+from pipeline.contacts._stillness import Interval, frame_step
 from pipeline.contacts._track import TrackRequest, first_crossing, onset_fraction
 
 __all__ = ["Stray", "cut_at_hesitations", "hesitation_candidates", "hesitation_release", "stray_requests"]
@@ -56,8 +56,7 @@ def hesitation_candidates(t: np.ndarray, xyz: np.ndarray, confidence: np.ndarray
                           min_dwell_s: float) -> list[Stray]:  # fmt: skip
     """Strays inside ``intervals`` that pass tests 1-3 of the module docstring; ``xyz`` (N, 4, 3) m the
     raw limb points on the wall, ``confidence`` (N, 4)."""
-    n = len(t)
-    dt = float(np.median(np.diff(t))) if n > 1 else 1.0
+    dt = frame_step(t)
     sure = (confidence >= min_confidence) & np.isfinite(xyz).all(axis=2)
     points = np.where(sure[..., None], xyz, np.nan)
     padded = np.concatenate([points[:1], points, points[-1:]])
@@ -88,7 +87,7 @@ def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
 def stray_requests(t: np.ndarray, strays: list[Stray], limb_px: np.ndarray, *, lead_s: float) -> list[TrackRequest]:
     """A track per stray (``move`` = (its index in ``strays``, -1)): its limb's patch, centred on the
     limb points ``limb_px`` (N, 4, ≥2) px, from ``lead_s`` before it to its last frame."""
-    dt = float(np.median(np.diff(t))) if len(t) > 1 else 1.0
+    dt = frame_step(t)
     out = []
     for i, s in enumerate(strays):
         k0 = max(s.first - max(1, round(lead_s / dt)), 0)

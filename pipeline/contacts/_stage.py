@@ -32,6 +32,7 @@ from pipeline.contacts._hesitation import hesitation_candidates
 from pipeline.contacts._hold_image import BUSY_MARGIN_S, holds_from_image
 from pipeline.contacts._parallax import map_off_wall
 from pipeline.contacts._retime import retime_by_tracking
+from pipeline.contacts._stillness import frame_step
 from pipeline.errors import EstimationError
 from pipeline.pose2d import contact_points, joint_points, load_pose2d
 from pipeline.video import VideoInfo, frame_reader, load_video
@@ -112,7 +113,7 @@ def holds_seen(result: ContactsResult, wall: WallModel, landmarks_px: np.ndarray
     found (``_hold_image``: frames in which no limb is on it and the body, BlazePose's
     ``landmarks_px`` (N, 33, ≥2) in images of ``size`` (width, height) px, is away), else where the
     limbs were; a planar wall's mapping."""
-    n, dt = len(result.t), float(np.median(np.diff(result.t))) if len(result.t) > 1 else 1.0
+    n, dt = len(result.t), frame_step(result.t)
     busy, margin = np.zeros((n, len(result.holds)), bool), round(BUSY_MARGIN_S / dt)
     on, frames_by_limb = np.zeros_like(busy), np.zeros((len(result.holds), 4), int)
     for iv, h in zip(result.intervals, result.interval_holds, strict=True):

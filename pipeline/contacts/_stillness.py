@@ -8,7 +8,7 @@ from itertools import pairwise
 import numpy as np
 from scipy.ndimage import median_filter
 
-__all__ = ["Interval", "limb_intervals", "smooth_path", "still_position", "sure_position"]
+__all__ = ["Interval", "frame_step", "limb_intervals", "smooth_path", "still_position", "sure_position"]
 
 
 @dataclass(frozen=True)
@@ -23,6 +23,11 @@ class Interval:
     position: np.ndarray
 
 
+def frame_step(t: np.ndarray) -> float:
+    """The clip's typical frame interval (s): the median step of ``t`` (1 for fewer than 2 frames)."""
+    return float(np.median(np.diff(t))) if len(t) > 1 else 1.0
+
+
 def smooth_path(t: np.ndarray, xyz: np.ndarray, valid: np.ndarray, window_s: float, max_gap_s: float) -> np.ndarray:
     """Fill gaps up to ``max_gap_s`` by linear interpolation, then a moving median; (N, 3), NaN elsewhere."""
     out = np.full_like(xyz, np.nan)
@@ -33,7 +38,7 @@ def smooth_path(t: np.ndarray, xyz: np.ndarray, valid: np.ndarray, window_s: flo
         out[:, a] = np.interp(t, t[idx], xyz[idx, a])
     gap_ok = _bridgeable(t, valid, max_gap_s)
     out[~gap_ok] = np.nan
-    dt = float(np.median(np.diff(t))) if len(t) > 1 else 1.0
+    dt = frame_step(t)
     size = max(1, round(window_s / dt) | 1)
     if size > 1:
         filled = np.where(np.isnan(out), 0.0, out)

@@ -7,6 +7,7 @@ invalidates its cached artefacts and those of every stage after it.
 from __future__ import annotations
 
 from pipeline.cache import StageSpec
+from pipeline.contacts import model_digest
 from pipeline.contacts import run_stage as _contacts
 from pipeline.dynamics import run_stage as _dynamics
 from pipeline.keyposes import run_stage as _keyposes
@@ -21,9 +22,11 @@ __all__ = ["STAGES", "stage_named"]
 
 STAGES: tuple[StageSpec, ...] = (
     StageSpec("video", inputs=("source:clip",), sections=("video",), version="2", run=_video),
-    StageSpec("pose2d", inputs=("video",), sections=("pose2d",), version="1", run=_pose2d),
+    StageSpec("pose2d", inputs=("video",), sections=("pose2d",), version="2", run=_pose2d),
     StageSpec("wall", inputs=("video", "pose2d"), sections=("wall", "climber"), version="6", run=_wall),
-    StageSpec("contacts", inputs=("video", "wall", "pose2d"), sections=("contacts",), version="15", run=_contacts),
+    # the shipped contact model is part of the stage's code: refitting it recomputes contacts
+    StageSpec("contacts", inputs=("video", "wall", "pose2d"), sections=("contacts",), version=f"16.{model_digest()}",
+              run=_contacts),
     StageSpec("keyposes", inputs=("contacts",), sections=("keyposes", "climber"), version="4", run=_keyposes),
     StageSpec("trajectory", inputs=("keyposes",), sections=("trajectory", "climber"), version="4", run=_trajectory),
     StageSpec(

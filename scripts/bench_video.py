@@ -13,12 +13,12 @@ Printed: ``fps`` (frames per second through all four parts together), ``width``,
 the next decoded frame, i.e. the decoding that the overlap did not hide; ``pose2d``: tracking,
 i.e. crop + landmark model every frame + detector when lost; ``mapping``: limb points onto the
 wall with each frame's homography (``pipeline.contacts.map_limbs``); ``contacts``:
-``detect_contacts`` on the whole clip, per frame; ``tracking``: releases and landings re-timed from
-the limbs' image patches (``pipeline.contacts.tracked``: a decoding pass over the clip, up to the
-last frame a track needs, converting only the frames tracks need, and optical flow around every
-move's ends and every stray that may be a hesitation), per frame; ``holds_image``: the holds seen
-in the video (``pipeline.contacts.holds_seen``: a second such pass, for the frames the holds'
-patches need, and the rectified patches), per frame; ``total``; ``decode_producer``: the producer
+``detect_contacts`` on the whole clip (features, the contact model decoded by Viterbi), per frame;
+``tracking``: the limbs' image flow (``pipeline.contacts.limb_flow_speeds``: a decoding pass over
+the clip, optical flow of the four limb patches from each frame to the next), per frame;
+``holds_image``: the holds seen in the video (``pipeline.contacts.holds_seen``: a second such
+pass, for the frames the holds' patches need, and the rectified patches), per frame; ``total``;
+``decode_producer``: the producer
 thread's own time per frame (decoding + conversion), which runs *at the same time* as pose2d,
 so the parts no longer add up to ``total`` when it is non-zero), ``budget`` (model threads,
 decode threads, prefetch depth), ``cpu_ms_per_frame`` (process CPU time, all
@@ -56,7 +56,7 @@ import cv2
 import numpy as np
 
 from pipeline.config import load_yaml
-from pipeline.contacts import ContactsConfig, detect_contacts, holds_seen, tracked
+from pipeline.contacts import ContactsConfig, detect_contacts, holds_seen, limb_flow_speeds
 from pipeline.pose2d import (
     Pose2dConfig,
     TrackState,
@@ -68,7 +68,7 @@ from pipeline.pose2d import (
 )
 from pipeline.pose2d._geometry import roi_from_points
 from pipeline.pose2d._limbs import joint_points, limb_points
-from pipeline.video import iter_frames, prefetch, probe_video
+from pipeline.video import frame_reader, iter_frames, prefetch, probe_video
 from pipeline.wall import WallConfig, WallModel, fit_homography, hole_uv
 
 SOURCE = Path("../shared/data/clips/moonboard_bluebird.mp4")
@@ -171,21 +171,23 @@ def front_end(models, info, cfg: Pose2dConfig, wall: WallModel) -> dict:
         limbs.append(limb_points(p.landmarks))
         marks.append(p.landmarks)
         xyz.append(wall.map_points(item[0], limbs[-1][:, :2]).xyz)  # as map_limbs does, frame by frame
-        joints.append(joint_points(p.landmarks))  # the move fits' points (contacts.move_fit_points: joints)
+        joints.append(joint_points(p.landmarks))  # the contact model's joint_speed feature
         joints_xyz.append(wall.map_points(item[0], joints[-1][:, :2]).xyz)
         times.append(item[1])
         t3 = time.perf_counter()
         decode, pose, mapping = decode + t1 - t0, pose + t2 - t1, mapping + t3 - t2
         hits, redet = hits + p.detected, redet + p.redetected
     t4 = time.perf_counter()
-    timing = (np.array(joints_xyz), np.array(joints)[:, :, 2])
-    found = detect_contacts(np.array(times), np.array(xyz), np.array(limbs)[:, :, 2], ContactsConfig(), timing)
+    t_all, limbs_px = np.array(times), np.array(limbs)
+    flow = limb_flow_speeds(frame_reader(info, prefetch=3, threads=1, copy=False)(range(len(t_all))), t_all,
+                            wall.wall_H_image, limbs_px, (info.width, info.height))  # fmt: skip
     t5 = time.perf_counter()
-    found = tracked(found, wall, np.array(limbs), info, ContactsConfig(), np.array(xyz))
+    found = detect_contacts(t_all, np.array(xyz), limbs_px[:, :, 2], ContactsConfig(), joints=np.array(joints_xyz),
+                            flow_speed=flow)  # fmt: skip
     t5b = time.perf_counter()
     found = holds_seen(found, wall, np.array(marks), (info.width, info.height), info, ContactsConfig())
     t6 = time.perf_counter()
-    contacts, tracking, holds_image = t5 - t4, t5b - t5, t6 - t5b
+    tracking, contacts, holds_image = t5 - t4, t5b - t5, t6 - t5b
     total, cpu = t6 - t_start, _cpu_s() - cpu_start
     n, overlapped = info.frames, producer.seconds if budget["prefetch"] else 0.0
     return {

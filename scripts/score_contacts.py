@@ -13,6 +13,13 @@ Prints one JSON object (and writes it to ``--out``):
   ``fixtures/labels/moonboard_bluebird_contacts.csv``: per labelled frame and limb, the detected
   hold (named after the nearest grid hole within ``--hole-radius``; none when the limb has no
   contact or its hold is off the grid, e.g. on the kicker board) equals the label.
+- ``real``: every real clip of ``../shared/data/clips/`` with labels made by eye in
+  ``fixtures/labels/<clip>_intervals.csv``, scored per limb (``pipeline.contacts._events``):
+  landing / release precision, recall and F1 within ±3 frames (one-to-one matching), the median
+  timing error of the matched events (frames) and the support agreement (share of labelled frames
+  whose on/off state the stage gets right). These score the stage as shipped, whose contact
+  model was fitted on these clips too (``in_sample``): the held-out scores come from
+  ``scripts/fit_contact_model.py``.
 - ``scenes``: every synthetic fixture scene with route motion (``fixtures/scenes/*/truth.json``
   ``motion == "route"``): contact-set sequence edit distance (sets compared whole, detected holds
   named after the nearest truth hold within ``--hold-radius``), fraction of truth sets exactly
@@ -34,7 +41,17 @@ import yaml
 
 from pipeline.cache import Artefact
 from pipeline.config import PipelineConfig, load_pipeline_config, load_yaml
-from pipeline.contacts import LIMBS, ContactsConfig, label_agreement, load_contacts, name_holds, score_sets
+from pipeline.contacts import (
+    LIMBS,
+    ContactsConfig,
+    label_agreement,
+    load_contact_model,
+    load_contacts,
+    name_holds,
+    score_sets,
+)
+from pipeline.contacts._events import score_limbs
+from pipeline.contacts._labels import read_interval_labels
 from pipeline.runner import create_run_folder, run_stages
 from pipeline.wall import WallConfig, load_wall, plane_to_world, world_to_plane
 
@@ -42,6 +59,9 @@ ROOT = Path(__file__).resolve().parents[1]
 MOONBOARD_CLIP = ROOT.parent / "shared" / "data" / "clips" / "moonboard_bluebird.mp4"
 MOONBOARD_WALL = ROOT / "fixtures" / "walls" / "moonboard_bluebird.yaml"
 MOONBOARD_LABELS = ROOT / "fixtures" / "labels" / "moonboard_bluebird_contacts.csv"
+CLIPS = ROOT.parent / "shared" / "data" / "clips"
+LABELS = ROOT / "fixtures" / "labels"
+WALLS = {"moonboard_bluebird": MOONBOARD_WALL}
 SCENES = ROOT / "fixtures" / "scenes"
 FRONT_END = {"video", "wall", "pose2d", "contacts"}
 
@@ -85,6 +105,22 @@ def score_moonboard(work: Path, contacts: ContactsConfig, hole_radius: float) ->
     ]  # fmt: skip
     score["hole_radius_m"] = hole_radius
     return score
+
+
+def score_real(work: Path, contacts: ContactsConfig) -> dict:
+    """Every labelled real clip present: per-limb event and support scores of the stage's contacts."""
+    out = {}
+    for labels in sorted(LABELS.glob("*_intervals.csv")):
+        name = labels.name.removesuffix("_intervals.csv")
+        clip = CLIPS / f"{name}.mp4"
+        if not clip.is_file():
+            continue
+        config = load_pipeline_config(wall=WALLS.get(name)).model_copy(update={"contacts": contacts})
+        found = load_contacts(run_front_end(clip, config, work / name)["contacts"])
+        truth = read_interval_labels(labels, len(found.t))
+        out[name] = {"in_sample": name in load_contact_model(contacts.model).fitted_on,
+                     **score_limbs(found.hold_per_frame >= 0, truth, LIMBS)}  # fmt: skip
+    return out
 
 
 def scene_wall_config(scene: Path) -> WallConfig:
@@ -170,6 +206,7 @@ def main() -> None:
     result: dict = {"contacts_config": contacts.model_dump(mode="json")}
     if not args.no_moonboard and MOONBOARD_CLIP.is_file():
         result["moonboard"] = score_moonboard(args.work, contacts, args.hole_radius)
+    result["real"] = score_real(args.work, contacts)
     scenes = route_scenes(args.scenes)
     result["scenes"] = {s.name: score_scene(s, args.work, contacts, args.hold_radius) for s in scenes}
     text = json.dumps(result, indent=1)

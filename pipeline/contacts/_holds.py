@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.cluster.hierarchy import fcluster, linkage
 
-from pipeline.contacts._stillness import Interval
+from pipeline.contacts._intervals import Interval
 
 __all__ = ["merge_holds"]
 

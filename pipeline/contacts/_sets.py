@@ -17,7 +17,7 @@ from itertools import pairwise
 
 import numpy as np
 
-from pipeline.contacts._stillness import Interval
+from pipeline.contacts._intervals import Interval
 
 __all__ = ["ContactSetRow", "contact_sets"]
 

@@ -9,7 +9,8 @@ Files written:
 - ``contact_sets.csv`` — ``index, t_start, t_end, RF, LF, RH, LH`` (hold id; empty = no contact);
 - ``intervals.csv`` — ``limb, hold, t_start, t_end, first_frame, last_frame``: every contact;
 - ``contacts.npz`` — ``t`` (N,) s, ``limb_xyz`` (N, 4, 3) raw mapped points, ``path`` (N, 4, 3)
-  smoothed, ``hold_per_frame`` (N, 4) int (−1 none), ``holds`` (H, 3) m;
+  3-frame median, ``hold_per_frame`` (N, 4) int (−1 none), ``holds`` (H, 3) m, ``states`` (N, 4) int
+  (the contact model's decoded state: 0 on a hold, 1 moving);
 - ``contacts.json`` — summary; ``approximate`` is true when the wall mapping was the
   fronto-parallel fallback (positions then carry its scale error).
 """
@@ -25,20 +26,21 @@ from pathlib import Path
 import numpy as np
 
 from pipeline.cache import Artefact
+from pipeline.contacts._climber import check_climber_seen
 from pipeline.contacts._config import ContactsConfig
-from pipeline.contacts._detect import ContactsResult, detect_contacts, with_intervals
+from pipeline.contacts._detect import ContactsResult, detect_contacts
 from pipeline.contacts._evaluate import name_holds
-from pipeline.contacts._hesitation import hesitation_candidates
+from pipeline.contacts._flow import limb_flow_speeds
 from pipeline.contacts._hold_image import BUSY_MARGIN_S, holds_from_image
+from pipeline.contacts._intervals import frame_step
 from pipeline.contacts._parallax import map_off_wall
-from pipeline.contacts._retime import retime_by_tracking
-from pipeline.contacts._stillness import frame_step
 from pipeline.errors import EstimationError
-from pipeline.pose2d import contact_points, joint_points, load_pose2d
+from pipeline.pose2d import Pose2D, contact_points, joint_points, load_pose2d
 from pipeline.video import VideoInfo, frame_reader, load_video
 from pipeline.wall import WallModel, load_wall, plane_to_world, world_to_plane
 
-__all__ = ["LIMBS", "Contacts", "holds_seen", "load_contacts", "map_limbs", "run_stage", "tracked"]
+__all__ = ["LIMBS", "Contacts", "LimbEvidence", "holds_seen", "limb_evidence", "load_contacts", "map_limbs",
+           "run_stage"]  # fmt: skip
 
 #: Frames decoded ahead of the optical flow, in a producer thread.
 TRACK_PREFETCH = 3
@@ -62,49 +64,51 @@ def map_limbs(wall: WallModel, limbs_px: np.ndarray, *, image_size: tuple[int, i
 def run_stage(config: ContactsConfig, *, inputs: Mapping[str, Artefact], out: Path) -> None:
     """Detect contacts and write the files listed in the module docstring into ``out``."""
     pose, wall = load_pose2d(inputs["pose2d"]), load_wall(inputs["wall"])
-    landmarks = pose.landmarks_raw if config.landmarks == "raw" else pose.landmarks
-    limbs = contact_points(landmarks, foot_reach=config.foot_reach, hand_reach=config.hand_reach)
-    def on_wall(points_px: np.ndarray) -> np.ndarray:
-        return map_limbs(wall, points_px, image_size=(pose.width, pose.height), protrusion_m=config.hold_protrusion_m,
-                         prior_hfov_deg=config.camera_hfov_deg)  # fmt: skip
-
-    xyz, timing = on_wall(limbs), None
-    if config.move_fit_points == "joints":
-        joints = joint_points(landmarks)
-        timing = (on_wall(joints), joints[:, :, 2])
-    result = detect_contacts(pose.t, xyz, limbs[:, :, 2], config, timing)
-    if config.track_moves and wall.surface is None and "video" in inputs:
-        result = tracked(result, wall, limbs, load_video(inputs["video"]), config, xyz)
+    check_climber_seen(pose.landmarks_raw, min_share=config.min_climber_share)
+    ev = limb_evidence(pose, wall, load_video(inputs["video"]) if "video" in inputs else None, config)
+    result = detect_contacts(pose.t, ev.xyz, ev.confidence, config, joints=ev.joints, flow_speed=ev.flow_speed)
     if config.hold_from_image and wall.surface is None and "video" in inputs and len(result.holds):
         result = holds_seen(result, wall, pose.landmarks_raw, (pose.width, pose.height), load_video(inputs["video"]),
                             config)  # fmt: skip
     if not result.sets:
         raise EstimationError(
-            "contacts: no contact set found (no limb was still on the wall long enough); check the "
-            "pose2d detection rate in pose2d.json, or lower contacts.min_dwell_s / raise contacts.speed_on_mps"
+            "contacts: no contact set found (no limb was seen resting on the wall); check the pose2d detection "
+            "rate in pose2d.json and that the climber is in view (--climber-box X0,Y0,X1,Y1 picks the climber)"
         )
     names = list(wall.holds)
     hold_names = name_holds(result.holds, names, np.array([wall.holds[k] for k in names]).reshape(-1, 3),
                             radius_m=config.hold_name_radius_m)  # fmt: skip
-    _write(out, result, xyz, hold_names, approximate=wall.approximate)
+    _write(out, result, ev.xyz, hold_names, approximate=wall.approximate)
 
 
-def tracked(result: ContactsResult, wall: WallModel, limbs_px: np.ndarray, info: VideoInfo,
-            config: ContactsConfig, xyz: np.ndarray | None = None) -> ContactsResult:  # fmt: skip
-    """``result`` with releases and landings re-timed from the limbs' image patches tracked in the
-    video ``info`` (``_retime``); ``limbs_px`` (N, 4, 3) the contact points in pixels and their
-    confidence; a planar wall. With ``xyz`` (N, 4, 3), the raw contact points on the wall, and
-    ``split_hesitations``, contacts are cut where the limb left and came back (``_hesitation``)."""
-    intervals = list(result.intervals)
-    strays = []
-    if xyz is not None and config.split_hesitations:
-        strays = hesitation_candidates(result.t, xyz, limbs_px[:, :, 2], intervals, stray_m=config.hesitation_stray_m,
-                                       min_s=config.hesitation_min_s, min_confidence=config.hesitation_min_confidence,
-                                       min_dwell_s=config.min_dwell_s)  # fmt: skip
-    read_frames = frame_reader(info, prefetch=TRACK_PREFETCH, threads=1, copy=False)  # decoding overlaps the flow
-    intervals = retime_by_tracking(result.t, intervals, read_frames, wall.wall_H_image, limbs_px,
-                                   (info.width, info.height), config, strays)  # fmt: skip
-    return with_intervals(result, intervals, config)
+@dataclass(frozen=True)
+class LimbEvidence:
+    """What the contact model sees of the limbs: contact points ``xyz`` and last joints ``joints``
+    (N, 4, 3) m on the wall, the limbs' pose ``confidence`` (N, 4), their image ``flow_speed``
+    (N, 4) m/s (None without a video or on an SfM wall), and the contact points in pixels ``px``."""
+
+    xyz: np.ndarray
+    joints: np.ndarray
+    confidence: np.ndarray
+    flow_speed: np.ndarray | None
+    px: np.ndarray
+
+
+def limb_evidence(pose: Pose2D, wall: WallModel, info: VideoInfo | None, config: ContactsConfig) -> LimbEvidence:
+    """The limbs' evidence from a pose2d result, its wall mapping and (for the flow) the video ``info``."""
+    lm = pose.landmarks_raw
+    limbs = contact_points(lm, foot_reach=config.foot_reach, hand_reach=config.hand_reach)
+
+    def on_wall(points_px: np.ndarray) -> np.ndarray:
+        return map_limbs(wall, points_px, image_size=(pose.width, pose.height), protrusion_m=config.hold_protrusion_m,
+                         prior_hfov_deg=config.camera_hfov_deg)  # fmt: skip
+
+    flow = None
+    if config.flow and wall.surface is None and info is not None:
+        frames = frame_reader(info, prefetch=TRACK_PREFETCH, threads=1, copy=False)(range(len(pose.t)))
+        flow = limb_flow_speeds(frames, pose.t, wall.wall_H_image, limbs, (info.width, info.height),
+                                radius_m=config.flow_radius_m)  # fmt: skip
+    return LimbEvidence(on_wall(limbs), on_wall(joint_points(lm)), limbs[:, :, 2], flow, limbs)
 
 
 def holds_seen(result: ContactsResult, wall: WallModel, landmarks_px: np.ndarray, size: tuple[int, int],
@@ -144,7 +148,8 @@ def _write(out: Path, r: ContactsResult, xyz: np.ndarray, hold_names: list[str |
         w.writerow(["limb", "hold", "t_start", "t_end", "first_frame", "last_frame"])
         for iv, h in zip(r.intervals, r.interval_holds, strict=True):
             w.writerow([LIMBS[iv.limb], str(h + 1), f"{iv.t_start:.4f}", f"{iv.t_end:.4f}", iv.first, iv.last])
-    np.savez(out / "contacts.npz", t=r.t, limb_xyz=xyz, path=r.path, hold_per_frame=r.hold_per_frame, holds=r.holds)
+    np.savez(out / "contacts.npz", t=r.t, limb_xyz=xyz, path=r.path, hold_per_frame=r.hold_per_frame, holds=r.holds,
+             states=r.states)
     summary = {"format": "climbtime.contacts/1", "sets": len(r.sets), "holds": len(r.holds),
                "contacts": len(r.intervals), "approximate": approximate}
     (out / "contacts.json").write_text(json.dumps(summary, indent=1) + "\n")

@@ -147,7 +147,11 @@ def analysis_availability(
     for i, spans in enumerate(intervals):
         for t_on, t_off in spans:
             if t_off < t_on:
-                raise InputError(f"contact point {i}: interval ({t_on}, {t_off}) ends before it starts")
+                raise InputError(
+                    f"dynamics: contact point {i}: interval ({t_on}, {t_off}) s ends before it starts; the "
+                    "contact intervals (the contacts stage's intervals.csv, or the --contacts file) must have "
+                    "t_start <= t_end: re-run the contacts stage (climbtime stage contacts --force) or fix the file"
+                )
             ramp = np.minimum((t - t_on) / transition_s, (t_off - t) / transition_s)
             alpha[:, i] = np.maximum(alpha[:, i], np.clip(ramp, 0.0, 1.0))
     return alpha

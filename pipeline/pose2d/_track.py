@@ -5,7 +5,9 @@ person's presence score drops below ``presence_min`` (or no ROI is known) the de
 the whole frame and the candidate that is the climber (:func:`pick_candidate`) gives a new ROI.
 Until the climber is first found, a ``climber_box`` hint with no detection inside it is itself
 used as the ROI (the landmark model finds people the detector misses), accepted only if the
-presence score passes.
+presence score passes. When the detector finds nobody, the landmark model searches the frame
+itself (``_search``, at most every ``SEARCH_EVERY_S``): the detector boxes faces, and a climber
+seen from behind shows none.
 The next frame's ROI comes from this frame's auxiliary landmarks (hip centre, size point).
 While the climber is lost, the last ROI is still tried first for ``lost_hold_s`` (they often
 reappear where they were hidden), then the detector.
@@ -23,12 +25,15 @@ from pipeline.pose2d._config import Pose2dConfig
 from pipeline.pose2d._filter import OneEuroParams, OneEuroState, one_euro_step
 from pipeline.pose2d._geometry import Roi, roi_from_box, roi_from_points
 from pipeline.pose2d._models import LandmarkResult, PoseModels, detect_people, estimate_landmarks
+from pipeline.pose2d._search import search_person
 from pipeline.pose2d._select import choose_climber, link_tracks, pick_candidate
 
 __all__ = ["FramePose", "TrackState", "initial_state", "track_step"]
 
 # While the climber is lost, the re-detection gate grows by this many ROI sides per second.
 GATE_GROWTH_PER_S = 0.5
+#: While the detector finds nobody, the landmark model searches the frame at most this often (s).
+SEARCH_EVERY_S = 0.5
 
 
 @dataclass(frozen=True)
@@ -59,6 +64,7 @@ class TrackState:
     t_seen: float = 0.0
     filt: OneEuroState | None = None
     box: tuple[float, float, float, float] | None = None
+    t_searched: float = -np.inf
 
 
 def _missing(redetected: bool) -> FramePose:
@@ -91,10 +97,18 @@ def _redetect(models: PoseModels, image: np.ndarray, t: float, state: TrackState
         pick = pick_candidate(found, box=state.box)
         if pick is None and state.box is not None:  # the detector may miss a small or dark climber
             return roi_from_box(state.box, scale=cfg.roi_scale)
+        near = None
     else:
         gate = state.anchor_size * (cfg.max_jump + GATE_GROWTH_PER_S * max(t - state.t_seen, 0.0))
         pick = pick_candidate(found, anchor=state.anchor, gate_px=gate)
-    return None if pick is None else roi_from_points(pick.keypoints[0], pick.keypoints[1], scale=cfg.roi_scale)
+        near = (state.anchor, gate)
+    if pick is not None:
+        return roi_from_points(pick.keypoints[0], pick.keypoints[1], scale=cfg.roi_scale)
+    if t - state.t_searched < SEARCH_EVERY_S:
+        return None
+    state.t_searched = t
+    res = search_person(models, image, min_score=cfg.presence_min, near=near)
+    return None if res is None else roi_from_points(res.aux_xy[0], res.aux_xy[1], scale=cfg.roi_scale)
 
 
 def _landmarks(models: PoseModels, image: np.ndarray, roi: Roi | None, cfg: Pose2dConfig) -> LandmarkResult | None:

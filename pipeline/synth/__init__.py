@@ -4,7 +4,7 @@
 ``truth.json`` (and ``sweep/`` photos); the formats are documented in ``fixtures/scenes/README.md``.
 """
 
-from pipeline.synth._api import RenderResult, SceneWorld, build_world, render_scene
+from pipeline.synth._api import RenderResult, SceneWorld, build_world, render_empty_wall, render_scene
 from pipeline.synth._camera import Camera, camera_path, intrinsics, look_at, project
 from pipeline.synth._io import write_json, write_mp4, write_npz
 from pipeline.synth._scene import Scene, load_scene
@@ -25,6 +25,7 @@ __all__ = [
     "look_at",
     "make_surface",
     "project",
+    "render_empty_wall",
     "render_scene",
     "write_json",
     "write_mp4",

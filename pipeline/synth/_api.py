@@ -26,7 +26,7 @@ from pipeline.synth._texture import make_texture
 from pipeline.synth._truth import truth_arrays, write_truth
 from pipeline.synth._visibility import visible_points
 
-__all__ = ["RenderResult", "SceneWorld", "build_world", "render_scene"]
+__all__ = ["RenderResult", "SceneWorld", "build_world", "render_empty_wall", "render_scene"]
 
 #: A truth point belongs to the body parts whose surface is this close (m, for a 1.75 m climber).
 _OWNER_TOL_M = 0.03
@@ -130,3 +130,17 @@ def render_scene(scene: Scene, out: Path) -> RenderResult:
     write_truth(out, scene, world.motion, figure, world.holds, truth)
     sweep = write_sweep(out / "sweep", scene.sweep, world.look, scene.render, scene.seed) if scene.sweep.views else []
     return RenderResult(out / "clip.mp4", out / "truth.npz", out / "truth.json", tuple(sweep), n)
+
+
+def render_empty_wall(scene: Scene, out: Path, *, frames: int | None = None) -> Path:
+    """The clip of ``scene`` with nobody on the wall (same walls, holds, camera path, lens and
+    noise), its first ``frames`` frames (default all), as ``out`` (an .mp4): the input that the
+    contacts stage must refuse with "no climber found"."""
+    world = build_world(scene)
+    cam0 = world.cameras[0]
+    renderer = make_renderer(world.look, None, scene.render, cam0.K, cam0.dist, cam0.size, scene.seed)
+    n = len(world.cameras) if frames is None else min(frames, len(world.cameras))
+    images = (render_frame_with_ids(renderer, world.cameras[k], [], np.random.default_rng([scene.seed, 505, k]))[0]
+              for k in range(n))  # fmt: skip
+    write_mp4(Path(out), images, fps=scene.video.fps, crf=scene.video.crf, preset=scene.video.preset)
+    return Path(out)

@@ -1,7 +1,7 @@
 """The contacts kernel on perfect limb points: the synthetic clips' true contact points, seen by
 their true cameras on the holds' grip plane (what a perfect pose model and wall stage would give).
 
-This separates the kernel (stillness, repairs, minimum-jerk re-timing, sets) from the pose model:
+This separates the kernel (the contact model decoded by Viterbi, holds, sets) from the pose model:
 the end-to-end scores of ``scripts/score_contacts.py`` are lower only by what BlazePose adds.
 """
 
@@ -42,19 +42,22 @@ def _score(scene: str, config: ContactsConfig) -> dict:
                       fps=float(meta["fps"]))  # fmt: skip
 
 
-def test_perfect_points_give_every_set_and_pan_tall_times_within_two_frames():
-    """pan_tall: 25 sets, 48 set ends, all within 2 frames (median 0.9: the renderer moves a contact
-    point with smoothstep(smoothstep(u)), flatter ends than the fitted minimum jerk)."""
+def test_perfect_points_give_every_set_and_pan_tall_ends_within_three_frames():
+    """pan_tall: 25 sets, all exact; every set end within 3 frames (2.75 at worst, median 2.0: the
+    renderer moves a limb with smoothstep(smoothstep(u)), whose first and last frames barely move,
+    and the shipped model, fitted on real clips, calls a limb on a hold until it visibly moves)."""
     score = _score("pan_tall", ContactsConfig())
     assert score["edit_distance"] == 0 and score["exact_fraction"] == 1.0, score
-    assert score["times_within_2_frames"] == 1.0 and score["time_error_frames_median"] <= 1.2, score
+    assert max(score["start_error_frames_max"], score["end_error_frames_max"]) <= 3.0, score
+    assert score["time_error_frames_median"] <= 2.1, score
 
 
 def test_perfect_points_on_static_vertical_miss_only_the_hesitation():
-    """static_vertical: 5 sets; 9 of 10 set ends within 2 frames. The tenth is the release of the
-    hesitating left hand (12 cm out and back in 0.35 s before the move): the 0.3 s moving median
-    flattens that excursion to 6 cm, so the kernel alone takes the contact to last until the real move,
-    10 frames late (the stage cuts the hesitation out with the video: ``_hesitation``, test_on_clips)."""
+    """static_vertical: 5 sets, all exact; set starts within 3.5 frames. One set end is the release of
+    the hesitating left hand (12 cm out and back in 0.35 s before the move): without the video's flow
+    the pose points' 5-frame windows see too little of that excursion, and the contact is kept whole
+    until the real move, 11 frames late."""
     score = _score("static_vertical", ContactsConfig())
     assert score["edit_distance"] == 0 and score["exact_fraction"] == 1.0, score
-    assert score["times_within_2_frames"] >= 0.9 and score["time_error_frames_median"] <= 1.2, score
+    assert score["start_error_frames_max"] <= 3.5 and score["end_error_frames_max"] <= 11.0, score
+    assert score["time_error_frames_median"] <= 2.5, score

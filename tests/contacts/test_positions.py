@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from pipeline.contacts import ContactsConfig, detect_contacts
-from pipeline.contacts._stillness import sure_position
+from pipeline.contacts._intervals import sure_position
 
 
 def test_occluded_frames_do_not_place_the_hold():

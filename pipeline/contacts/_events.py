@@ -1,0 +1,90 @@
+"""Scoring per-limb contact events and on/off support against labels (issue 15).
+
+A limb's state per frame is 1 on a hold, 0 off (moving, in the air) or −1 unknown (not scored:
+hidden, on the floor). An *event* is a landing (the first frame of an on run, unless it is the
+clip's first frame) or a release (the last frame of an on run, unless it is the clip's last);
+events next to an unknown frame are not scored, since the label cannot tell when they were.
+Detected and labelled events of the same limb and kind are matched one to one (the assignment
+that minimises the total timing error, Hungarian), a pair counting only within ``tolerance``
+frames.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+from scipy.optimize import linear_sum_assignment
+
+__all__ = ["events_of", "match_events", "score_limbs", "support_agreement"]
+
+
+def events_of(on: np.ndarray) -> dict[str, np.ndarray]:
+    """``{"landing": frames, "release": frames}`` of a state path (N,) (1 on, 0 off, −1 unknown)."""
+    on = np.asarray(on, int)
+    n = len(on)
+    landing, release = [], []
+    for k in range(n):
+        if on[k] != 1:
+            continue
+        if k > 0 and on[k - 1] == 0:
+            landing.append(k)
+        if k < n - 1 and on[k + 1] == 0:
+            release.append(k)
+    return {"landing": np.array(landing, int), "release": np.array(release, int)}
+
+
+def match_events(detected: np.ndarray, truth: np.ndarray, tolerance: int) -> list[tuple[int, int]]:
+    """One-to-one pairs ``(detected frame, truth frame)`` within ``tolerance`` frames."""
+    if not len(detected) or not len(truth):
+        return []
+    cost = np.abs(np.asarray(detected)[:, None] - np.asarray(truth)[None, :]).astype(float)
+    big = 1e6
+    rows, cols = linear_sum_assignment(np.where(cost <= tolerance, cost, big))
+    return [(int(detected[r]), int(truth[c])) for r, c in zip(rows, cols, strict=True) if cost[r, c] <= tolerance]
+
+
+def support_agreement(detected_on: np.ndarray, label: np.ndarray) -> tuple[float, int]:
+    """Share of the labelled frames (``label`` 0 or 1) where the detection (bool) agrees, and their count."""
+    known = np.asarray(label) >= 0
+    if not known.any():
+        return float("nan"), 0
+    return float(np.mean(np.asarray(detected_on, bool)[known] == (np.asarray(label)[known] == 1))), int(known.sum())
+
+
+def _f1(tp: int, n_det: int, n_truth: int) -> dict:
+    p = tp / n_det if n_det else float("nan")
+    r = tp / n_truth if n_truth else float("nan")
+    f1 = 2 * tp / (n_det + n_truth) if n_det + n_truth else float("nan")
+    return {"precision": p, "recall": r, "f1": f1, "matched": tp, "detected": n_det, "labelled": n_truth}
+
+
+def score_limbs(detected_on: np.ndarray, labels: np.ndarray, limbs: Sequence[str], *, tolerance: int = 3) -> dict:
+    """Per limb and over all: event precision / recall / F1 within ``tolerance`` frames, the median
+    timing error of the matched events (frames), and the support agreement.
+
+    ``detected_on`` (N, L) bool, ``labels`` (N, L) int (1 on, 0 off, −1 unknown). Detected events
+    in frames the labels leave unknown are not counted.
+    """
+    out, totals, errors_all, agree = {}, np.zeros(3, int), [], []
+    for j, limb in enumerate(limbs):
+        lab = np.asarray(labels[:, j], int)
+        det = np.where(lab >= 0, np.asarray(detected_on[:, j], int), -1)  # unknown frames: no event either side
+        det_ev, lab_ev = events_of(det), events_of(lab)
+        tp, n_det, n_lab, errors = 0, 0, 0, []
+        for kind in ("landing", "release"):
+            pairs = match_events(det_ev[kind], lab_ev[kind], tolerance)
+            tp, n_det, n_lab = tp + len(pairs), n_det + len(det_ev[kind]), n_lab + len(lab_ev[kind])
+            errors += [d - t for d, t in pairs]
+        share, frames = support_agreement(detected_on[:, j], lab)
+        out[limb] = {**_f1(tp, n_det, n_lab), "timing_error_frames_median": float(np.median(np.abs(errors)))
+                     if errors else float("nan"), "support_agreement": share, "support_frames": frames}  # fmt: skip
+        totals += (tp, n_det, n_lab)
+        errors_all += errors
+        agree.append((share * frames, frames))
+    known = sum(f for _, f in agree)
+    out["all"] = {**_f1(*totals.tolist()), "timing_error_frames_median": float(np.median(np.abs(errors_all)))
+                  if errors_all else float("nan"),
+                  "support_agreement": sum(a for a, _ in agree) / known if known else float("nan"),
+                  "support_frames": known}  # fmt: skip
+    return out

@@ -1,0 +1,42 @@
+"""Reading contact labels made by eye (``fixtures/labels/*_intervals.csv``) as per-frame states.
+
+A file has one row per on-hold interval of a limb: ``limb, hold, first_frame, first_unc,
+last_frame, last_unc`` (frames inclusive, uncertainties in frames). ``hold`` is a hold's id, or
+``floor`` (standing on the ground) or ``unknown`` (the labeller could not tell): both unscored.
+Frames of a limb that no row covers are off the wall (moving, in the air).
+"""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["UNSCORED_HOLDS", "read_interval_labels"]
+
+UNSCORED_HOLDS = ("floor", "unknown")
+LIMBS = ("RF", "LF", "RH", "LH")
+
+
+def read_interval_labels(path: Path, n_frames: int) -> np.ndarray:
+    """States (N, 4) int of the labelled clip: 1 on a hold, 0 off, −1 unscored (floor, unknown).
+
+    Raises
+    ------
+    ValueError
+        A row names an unknown limb, runs backwards or outside the clip, or overlaps another.
+    """
+    states = np.zeros((n_frames, 4), int)
+    covered = np.zeros((n_frames, 4), bool)
+    with open(path, newline="") as f:
+        for line, row in enumerate(csv.DictReader(f), start=2):
+            limb, first, last = row["limb"].strip(), int(row["first_frame"]), int(row["last_frame"])
+            if limb not in LIMBS or not 0 <= first <= last < n_frames:
+                raise ValueError(f"{path}:{line}: bad row {row} (limb one of {LIMBS}, 0 <= first <= last < {n_frames})")
+            j = LIMBS.index(limb)
+            if covered[first : last + 1, j].any():
+                raise ValueError(f"{path}:{line}: {limb} frames {first}..{last} overlap an earlier row")
+            covered[first : last + 1, j] = True
+            states[first : last + 1, j] = -1 if row["hold"].strip() in UNSCORED_HOLDS else 1
+    return states

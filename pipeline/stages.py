@@ -35,7 +35,7 @@ STAGES: tuple[StageSpec, ...] = (
     StageSpec("timing", inputs=("trajectory",), sections=("timing", "dynamics", "climber"), version="4", run=_timing),
     StageSpec(
         "report", inputs=("video", "wall", "pose2d", "contacts", "keyposes", "trajectory", "dynamics", "timing"),
-        sections=("report", "dynamics", "climber"), version="3", run=_report,
+        sections=("report", "dynamics", "climber"), version="4", run=_report,
     ),
 )
 

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
-__all__ = ["climb_notes", "plausibility_notes"]
+import numpy as np
+
+__all__ = ["climb_notes", "plausibility_notes", "unseen_notes"]
 
 #: Keypose contact points farther than this from their hold make the optimal timing unreliable, m.
 REACH_TOLERANCE_M = 0.05
@@ -41,6 +43,26 @@ def climb_notes(climb: dict | None) -> tuple[str, ...]:
     parts = [f"{_span(sets)} {reason}" for reason, sets in groups.items()]
     return (f"The moves are those of the climb proper, contact sets {climb['first']}-{climb['last']} of the "
             f"{climb['n_sets']} seen in the video (keyposes.climb); left out: {'; '.join(parts)}.",)
+
+
+def unseen_notes(t: np.ndarray, seen: np.ndarray, *, min_s: float = 0.3) -> tuple[str, ...]:
+    """Where the video did not show the climber (``seen`` (N,) bool per frame at times ``t`` (N,) s,
+    ``contacts.climber_frames``): spans of at least ``min_s``, whose contacts are not measured."""
+    spans, k, n = [], 0, len(t)
+    while k < n:
+        if seen[k]:
+            k += 1
+            continue
+        j = k
+        while j + 1 < n and not seen[j + 1]:
+            j += 1
+        if t[j] - t[k] >= min_s:
+            spans.append(f"{t[k]:.1f}-{t[j]:.1f} s")
+        k = j + 1
+    if not spans:
+        return ()
+    return (f"The climber was not seen (no person with a hand or foot in view) at {', '.join(spans)} of the clip: "
+            "no contact is measured there, and the moves there come from the contacts on either side.",)
 
 
 def _span(sets: list[int]) -> str:

@@ -16,7 +16,7 @@ import numpy as np
 
 from pipeline.body import BodyModel, ClimberConfig, body_data, build_body_model, com
 from pipeline.cache import Artefact
-from pipeline.contacts import load_contacts
+from pipeline.contacts import climber_frames, load_contacts
 from pipeline.dynamics import DynamicsConfig, load_dynamics
 from pipeline.keyposes import load_climb
 from pipeline.pose2d import load_pose2d
@@ -24,7 +24,7 @@ from pipeline.report._build import Motion, ReportData, build_report
 from pipeline.report._config import ReportConfig
 from pipeline.report._layers import clip_layers, replay_layer, wall_image
 from pipeline.report._moves import ObservedSets
-from pipeline.report._notes import climb_notes, plausibility_notes
+from pipeline.report._notes import climb_notes, plausibility_notes, unseen_notes
 from pipeline.report._optimal import move_energy, optimal_motion
 from pipeline.route import Route
 from pipeline.timing import load_timing
@@ -90,5 +90,7 @@ def _notes(inputs, optimal_s: float, observed_s: float) -> tuple[str, ...]:
     if load_contacts(inputs["contacts"]).approximate:
         notes.append("The wall mapping is approximate (no references: fronto-parallel plane scaled by the "
                      "climber's height): positions and forces carry its scale error.")
+    pose = load_pose2d(inputs["pose2d"])
+    notes += unseen_notes(pose.t, climber_frames(pose.landmarks_raw))
     reach = json.loads(inputs["trajectory"].file("trajectory.json").read_text())["max_contact_distance_m"]
     return tuple(notes) + plausibility_notes(float(reach), optimal_s, observed_s)

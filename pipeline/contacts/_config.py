@@ -15,16 +15,19 @@ class ContactsConfig(StrictModel):
     """Where limb points are, how the contact model sees them, and how contacts become holds and sets."""
 
     foot_reach: float = Field(
-        2.0, gt=0, description="Foot point = ankle + foot_reach (mid heel-toe - ankle): the sole (contact_points)."
+        2.0, gt=0, description="Foot point = ankle + foot_reach (mid heel-toe - ankle): the sole (contact_points; "
+        "on the synthetic clips BlazePose's heel and toe lie half-way to the sole: reach 1 put feet 5-12 cm off, 2 "
+        "puts them 1.5-6 cm off)."
     )
-    hand_reach: float = Field(1.0, gt=0, description="Hand point = wrist + hand_reach (mid index-pinky - wrist).")
+    hand_reach: float = Field(1.0, gt=0, description="Hand point = wrist + hand_reach (mid index-pinky - wrist): the "
+                              "palm, where a hand grips.")  # fmt: skip
     hold_protrusion_m: float = Field(
         0.04, ge=0, le=0.3, description="Distance of a hold's grip point from the wall (route files' and the "
         "synthetic holds' 4 cm): limb points are where their camera ray meets the plane this far out (planar walls).",
     )
     camera_hfov_deg: float = Field(
         65.0, gt=10.0, lt=170.0, description="Field of view of the camera when its homographies do not give "
-        "the focal length (a camera square on to the wall); used for hold_protrusion_m only.",
+        "the focal length (a camera square on to the wall; 65: a phone's main camera); for hold_protrusion_m only.",
     )
     hold_from_image: bool = Field(
         True, description="Place each hold at the centre of the hold seen in the video (frames in which no limb is "
@@ -59,12 +62,14 @@ class ContactsConfig(StrictModel):
         "as evidence beside the pose points.",
     )
     flow_radius_m: float = Field(
-        0.05, gt=0, le=0.3, description="Half-side of the limb patch whose flow is measured (a hand or shoe).",
+        0.05, gt=0, le=0.3, description="Half-side of the limb patch whose flow is measured: 5 cm, a "
+        "hand's or a shoe's half-width, so that the patch is mostly limb.",
     )
     min_climber_share: float = Field(
         0.25, ge=0, le=1, description="The stage stops with 'no climber' when fewer of the clip's frames than this "
-        "share show a person with at least one limb seen (the empty-wall clip's false detections: see README).",
+        "share show a person with at least one limb seen (empty walls: 0 and 0.3 %; the real clips: 100 %; README).",
     )
     move_overlap_s: float = Field(
-        0.1, ge=0, description="Moves of two limbs overlapping less than this are successive: a set lies between them."
+        0.1, ge=0, description="Moves of two limbs overlapping less than this are successive: a set lies between them "
+        "(3 frames at 30 fps, the timing error of matched events on the real clips is 1-2)."
     )

@@ -187,3 +187,9 @@ def test_sets_before_the_first_and_after_the_last_hold_are_dropped():
             ContactSetRow((0, 1, 2, -1), 2.5, 3.0), ContactSetRow(free, 3.5, 4.0)]
     assert [s.t_start for s in _on_the_wall(sets)] == [1.0, 2.1, 2.5]
     assert _on_the_wall([ContactSetRow(free, 0.0, 1.0)]) == ()
+
+
+def test_the_config_is_small_and_every_field_says_what_it_is():
+    fields = ContactsConfig.model_fields
+    assert len(fields) <= 15  # 41 before the contact model replaced the threshold chain
+    assert all(f.description and len(f.description) > 40 for f in fields.values())

@@ -25,7 +25,7 @@ STAGES: tuple[StageSpec, ...] = (
     StageSpec("pose2d", inputs=("video",), sections=("pose2d",), version="2", run=_pose2d),
     StageSpec("wall", inputs=("video", "pose2d"), sections=("wall", "climber"), version="6", run=_wall),
     # the shipped contact model is part of the stage's code: refitting it recomputes contacts
-    StageSpec("contacts", inputs=("video", "wall", "pose2d"), sections=("contacts",), version=f"16.{model_digest()}",
+    StageSpec("contacts", inputs=("video", "wall", "pose2d"), sections=("contacts",), version=f"17.{model_digest()}",
               run=_contacts),
     StageSpec("keyposes", inputs=("contacts",), sections=("keyposes", "climber"), version="4", run=_keyposes),
     StageSpec("trajectory", inputs=("keyposes",), sections=("trajectory", "climber"), version="4", run=_trajectory),

@@ -21,6 +21,7 @@ and writes ``pipeline/contacts/contact_model.json``. Prints one JSON object (and
 from __future__ import annotations
 
 import argparse
+import hashlib
 import itertools
 import json
 import sys
@@ -69,6 +70,13 @@ VISIBILITY_POWERS = (1.0,)
 HYPER = ("features", "emission_scale", "adapt_prior_frames", "synthetic_weight", "visibility_power")
 
 
+def _evidence_code_digest() -> str:
+    """Hash of the code that computes the evidence, so that a change to it recomputes the cache."""
+    files = ("_stage.py", "_features.py", "_flow.py", "_parallax.py")
+    text = b"".join((ROOT / "pipeline" / "contacts" / f).read_bytes() for f in files)
+    return hashlib.sha256(text).hexdigest()[:12]
+
+
 def clip_data(name: str, clip: Path, config: PipelineConfig, work: Path) -> dict:
     """The front end's artefacts of ``clip``, and its contact evidence (cached in ``work``)."""
     run_dir = work / name
@@ -77,7 +85,7 @@ def clip_data(name: str, clip: Path, config: PipelineConfig, work: Path) -> dict
     outcomes, _ = run_stages(run, only={"video", "wall", "pose2d"})
     art = {o.name: Artefact(o.name, o.key, run_dir / o.name) for o in outcomes}
     pose = load_pose2d(art["pose2d"])
-    key = "".join(a.key for a in art.values())
+    key = "".join(a.key for a in art.values()) + _evidence_code_digest()
     if cache.is_file():
         z = np.load(cache, allow_pickle=False)
         if str(z["key"]) == key:

@@ -25,6 +25,8 @@ GRID, MAX_FB_PX = 7, 0.5
 MIN_ALIVE = 0.25
 #: Frames are resized to at most this many pixels on their longer side.
 MAX_SIDE_PX = 960
+#: Pyramid levels of the Lucas-Kanade tracker, and the largest window it is given (px).
+LEVELS, MAX_WINDOW = 3, 31
 
 
 def tracking_scale(size: tuple[int, int]) -> float:
@@ -39,24 +41,33 @@ def _patch(centre_px: np.ndarray, wall_H_image: np.ndarray, radius_m: float) -> 
     radius_px = float(np.clip(np.linalg.norm(edge - centre_px), 3.0, 40.0))
     offsets = np.linspace(-radius_px, radius_px, GRID)
     grid = np.stack(np.meshgrid(offsets, offsets), axis=-1).reshape(-1, 2)
-    window = int(np.clip(2 * round(0.75 * radius_px) + 1, 9, 31))
+    window = int(np.clip(2 * round(0.75 * radius_px) + 1, 9, MAX_WINDOW))
     return (centre_px + grid).astype(np.float32)[:, None], window
 
 
-def _step_speed(prev: np.ndarray, cur: np.ndarray, centre_px: np.ndarray, H_prev: np.ndarray, H_cur: np.ndarray,
-                radius_m: float, dt: float) -> float:  # fmt: skip
-    """Speed (m/s) of the patch around ``centre_px`` from gray frame ``prev`` to ``cur``; NaN if lost."""
-    if not (np.isfinite(centre_px).all() and np.isfinite(H_prev).all() and np.isfinite(H_cur).all() and dt > 0):
-        return float("nan")
-    pts, window = _patch(centre_px, H_prev, radius_m)
-    lk = {"winSize": (window, window), "maxLevel": 3}
+def _step_speeds(prev: np.ndarray, cur: np.ndarray, centres_px: np.ndarray, H_prev: np.ndarray, H_cur: np.ndarray,
+                 radius_m: float, dt: float) -> np.ndarray:  # fmt: skip
+    """Speed (L,) m/s of the patches around ``centres_px`` (L, 2) from gray frame ``prev`` to ``cur``
+    (NaN where lost or unknown): every limb's points in one forward and one backward LK call."""
+    out = np.full(len(centres_px), np.nan)
+    if not (np.isfinite(H_prev).all() and np.isfinite(H_cur).all() and dt > 0):
+        return out
+    limbs = [j for j in range(len(centres_px)) if np.isfinite(centres_px[j]).all()]
+    if not limbs:
+        return out
+    patches = [_patch(centres_px[j], H_prev, radius_m) for j in limbs]
+    pts = np.concatenate([p for p, _ in patches])
+    window = max(w for _, w in patches)
+    lk = {"winSize": (window, window), "maxLevel": LEVELS}
     nxt, ok, _ = cv2.calcOpticalFlowPyrLK(prev, cur, pts, None, **lk)
     back, ok_back, _ = cv2.calcOpticalFlowPyrLK(cur, prev, nxt, None, **lk)
     alive = (ok[:, 0] == 1) & (ok_back[:, 0] == 1) & (np.linalg.norm(back - pts, axis=2)[:, 0] < MAX_FB_PX)
-    if alive.mean() < MIN_ALIVE:
-        return float("nan")
-    moved = np.linalg.norm(apply_homography(H_cur, nxt[alive, 0]) - apply_homography(H_prev, pts[alive, 0]), axis=1)
-    return float(np.median(moved)) / dt
+    moved = np.linalg.norm(apply_homography(H_cur, nxt[:, 0]) - apply_homography(H_prev, pts[:, 0]), axis=1)
+    for i, j in enumerate(limbs):
+        part = slice(i * GRID * GRID, (i + 1) * GRID * GRID)
+        if alive[part].mean() >= MIN_ALIVE:
+            out[j] = float(np.median(moved[part][alive[part]])) / dt
+    return out
 
 
 def limb_flow_speeds(frames: Iterable[tuple[int, float, np.ndarray]], t: np.ndarray, wall_H_image: np.ndarray,
@@ -80,8 +91,7 @@ def limb_flow_speeds(frames: Iterable[tuple[int, float, np.ndarray]], t: np.ndar
         if scale != 1.0:
             gray = cv2.resize(gray, None, fx=scale, fy=scale, interpolation=cv2.INTER_AREA)
         if prev is not None and prev[0] == k - 1:
-            for j in range(4):
-                step[k, j] = _step_speed(prev[1], gray, centres[k - 1, j], H[k - 1], H[k], radius_m, t[k] - t[k - 1])
+            step[k] = _step_speeds(prev[1], gray, centres[k - 1], H[k - 1], H[k], radius_m, t[k] - t[k - 1])
         prev = (k, gray)
     into, out = step, np.concatenate([step[1:], np.full((1, 4), np.nan)])
     both = np.stack([into, out])

@@ -3,7 +3,7 @@
 from pipeline.contacts._climber import check_climber_seen, climber_frames
 from pipeline.contacts._config import ContactsConfig
 from pipeline.contacts._decode import decode_states, limb_contacts
-from pipeline.contacts._detect import ContactsResult, detect_contacts, with_intervals
+from pipeline.contacts._detect import ContactsResult, detect_contacts
 from pipeline.contacts._evaluate import label_agreement, name_holds, score_sets, set_edit_distance
 from pipeline.contacts._features import FEATURES, limb_features
 from pipeline.contacts._flow import limb_flow_speeds
@@ -54,5 +54,4 @@ __all__ = [
     "run_stage",
     "score_sets",
     "set_edit_distance",
-    "with_intervals",
 ]

@@ -16,7 +16,7 @@ from pipeline.contacts._intervals import Interval, frame_step
 from pipeline.contacts._model import ContactModel, load_contact_model
 from pipeline.contacts._sets import ContactSetRow, contact_sets
 
-__all__ = ["ContactsResult", "detect_contacts", "with_intervals"]
+__all__ = ["ContactsResult", "detect_contacts"]
 
 
 @dataclass(frozen=True)
@@ -72,11 +72,6 @@ def detect_contacts(
         iv for j in range(4) for iv in limb_contacts(j, t, states[:, j], seen[:, j], xyz[:, j], confidence[:, j], *spot)
     ]
     return _assembled(t, _median3(np.where(seen[..., None], xyz, np.nan)), intervals, config, states)
-
-
-def with_intervals(result: ContactsResult, intervals: list[Interval], config: ContactsConfig) -> ContactsResult:
-    """``result`` with its contacts replaced by ``intervals``, holds and sets made again."""
-    return _assembled(result.t, result.path, intervals, config, result.states)
 
 
 def _assembled(t: np.ndarray, path: np.ndarray, intervals: list[Interval], config: ContactsConfig,

@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from pipeline.contacts._hmm import ON, log_transitions, viterbi
-from pipeline.contacts._intervals import Interval, frame_step, sure_position
+from pipeline.contacts._intervals import Interval, frame_step, runs_of, sure_position
 from pipeline.contacts._model import ContactModel
 
 __all__ = ["MIN_SEEN_FRAMES", "decode_states", "limb_contacts"]
@@ -30,12 +30,6 @@ def decode_states(t: np.ndarray, features: np.ndarray, weights: np.ndarray, mode
     in the model's feature order."""
     log_a = log_transitions(frame_step(t), model.mean_on_s, model.mean_moving_s)
     return viterbi(model.log_emissions(features, weights), log_a)
-
-
-def _on_runs(states: np.ndarray) -> list[tuple[int, int]]:
-    on = np.concatenate([[False], states == ON, [False]])
-    edges = np.flatnonzero(np.diff(on.astype(int)))
-    return [(int(a), int(b) - 1) for a, b in zip(edges[::2], edges[1::2], strict=True)]
 
 
 def _on_one_spot(points: np.ndarray, sure: np.ndarray, radius_m: float) -> bool:
@@ -53,7 +47,7 @@ def limb_contacts(limb: int, t: np.ndarray, states: np.ndarray, seen: np.ndarray
     median of its raw ``points`` (N, 3) m where the pose model saw it (``sure_position``), else of its
     seen points."""
     out = []
-    for a, b in _on_runs(states):
+    for a, b in runs_of(states == ON):
         idx = a + np.flatnonzero(seen[a : b + 1])
         cuts = np.flatnonzero(np.diff(idx) > max_gap) + 1 if max_gap is not None and len(idx) else []
         out += _contacts_of_pieces(limb, t, np.split(idx, cuts), points, confidence, min_visibility, radius_m)

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -10,7 +9,7 @@ import numpy as np
 from pipeline.contacts._adapt import adapt_to_clip
 from pipeline.contacts._config import ContactsConfig
 from pipeline.contacts._decode import decode_states, limb_contacts
-from pipeline.contacts._features import FEATURES, limb_features
+from pipeline.contacts._features import FEATURES, limb_features, median3
 from pipeline.contacts._holds import merge_holds
 from pipeline.contacts._intervals import Interval, frame_step
 from pipeline.contacts._model import ContactModel, load_contact_model
@@ -25,7 +24,7 @@ class ContactsResult:
 
     Attributes
     ----------
-    t : (N,) s.  path : (N, 4, 3) limb points on the wall, 3-frame median, m (NaN unknown).
+    t : (N,) s.  path : (N, 4, 3) limb points on the wall, 3-frame median (``median3``), m (NaN unknown).
     hold_per_frame : (N, 4) int, hold index or −1.  holds : (H, 3) m.  observations : (H,) int.
     intervals : per-limb contacts, with ``hold`` indices in ``interval_holds``.
     sets : the ordered contact sets.  states : (N, 4) int, the decoded state (0 on, 1 moving).
@@ -71,7 +70,7 @@ def detect_contacts(
     intervals = [
         iv for j in range(4) for iv in limb_contacts(j, t, states[:, j], seen[:, j], xyz[:, j], confidence[:, j], *spot)
     ]
-    return _assembled(t, _median3(np.where(seen[..., None], xyz, np.nan)), intervals, config, states)
+    return _assembled(t, median3(np.where(seen[..., None], xyz, np.nan)), intervals, config, states)
 
 
 def _assembled(t: np.ndarray, path: np.ndarray, intervals: list[Interval], config: ContactsConfig,
@@ -86,16 +85,6 @@ def _assembled(t: np.ndarray, path: np.ndarray, intervals: list[Interval], confi
     sets = contact_sets(intervals, hold_of, t_range=t_range, overlap_s=config.move_overlap_s)
     return ContactsResult(t, path, per_frame, holds, observations, tuple(intervals), hold_of, _on_the_wall(sets),
                           states)  # fmt: skip
-
-
-def _median3(xyz: np.ndarray) -> np.ndarray:
-    """3-frame moving median (N, 4, 3), NaN where unknown: the path drawn in the report."""
-    if len(xyz) < 3:
-        return xyz.copy()
-    padded = np.concatenate([xyz[:1], xyz, xyz[-1:]])
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", RuntimeWarning)
-        return np.nanmedian(np.stack([padded[:-2], padded[1:-1], padded[2:]]), axis=0)
 
 
 def _on_the_wall(sets) -> tuple:

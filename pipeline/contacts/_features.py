@@ -20,7 +20,7 @@ import warnings
 
 import numpy as np
 
-__all__ = ["FEATURES", "SHIFT_FRAMES", "SPEED_FLOOR_MPS", "limb_features", "point_speeds", "shift_speeds"]
+__all__ = ["FEATURES", "SHIFT_FRAMES", "SPEED_FLOOR_MPS", "limb_features", "median3", "point_speeds", "shift_speeds"]
 
 FEATURES = ("point_speed", "joint_speed", "flow_speed", "shift_speed")
 #: Frames on each side of the windows whose medians ``shift_speed`` compares (0.17 s at 30 fps).
@@ -29,17 +29,22 @@ SHIFT_FRAMES = 5
 SPEED_FLOOR_MPS = 0.02
 
 
+def median3(points: np.ndarray) -> np.ndarray:
+    """3-frame moving median of ``points`` (N, ...) over the first axis, the ends repeated; NaN
+    entries are left out, and a window of NaN only stays NaN."""
+    padded = np.concatenate([points[:1], points, points[-1:]])
+    with warnings.catch_warnings():  # all-NaN windows stay NaN
+        warnings.simplefilter("ignore", RuntimeWarning)
+        return np.nanmedian(np.stack([padded[:-2], padded[1:-1], padded[2:]]), axis=0)
+
+
 def point_speeds(t: np.ndarray, xyz: np.ndarray, valid: np.ndarray) -> np.ndarray:
     """Speed (N, L) m/s of points ``xyz`` (N, L, 3): a 3-frame median of the ``valid`` (N, L) points,
     then the central difference over ±2 frames (one-sided at the ends); NaN where unknown."""
-    p = np.where(valid[..., None], xyz, np.nan)
     n = len(t)
     if n < 2:
-        return np.full(p.shape[:2], np.nan)
-    padded = np.concatenate([p[:1], p, p[-1:]])
-    with warnings.catch_warnings():  # all-NaN windows stay NaN
-        warnings.simplefilter("ignore", RuntimeWarning)
-        med = np.nanmedian(np.stack([padded[:-2], padded[1:-1], padded[2:]]), axis=0)
+        return np.full(xyz.shape[:2], np.nan)
+    med = median3(np.where(valid[..., None], xyz, np.nan))
     lo, hi = np.clip(np.arange(n) - 2, 0, n - 1), np.clip(np.arange(n) + 2, 0, n - 1)
     span = (t[hi] - t[lo])[:, None]
     return np.linalg.norm(med[hi] - med[lo], axis=2) / np.where(span > 0, span, np.nan)

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Interval", "frame_step", "sure_position"]
+__all__ = ["Interval", "frame_step", "runs_of", "sure_position"]
 
 
 @dataclass(frozen=True)
@@ -39,3 +39,10 @@ def sure_position(points: np.ndarray, confidence: np.ndarray, min_visibility: fl
     its hold at 0.6-0.7, 10-18 cm above it at 0.15-0.4)."""
     seen = np.isfinite(points).all(axis=1) & (confidence >= min_visibility)
     return np.median(points[seen], axis=0) if np.count_nonzero(seen) >= 3 else None
+
+
+def runs_of(mask: np.ndarray) -> list[tuple[int, int]]:
+    """``(first, last)`` frames (inclusive) of each run of True in ``mask`` (N,)."""
+    padded = np.concatenate([[False], np.asarray(mask, bool), [False]])
+    edges = np.flatnonzero(np.diff(padded.astype(int)))
+    return [(int(a), int(b) - 1) for a, b in zip(edges[::2], edges[1::2], strict=True)]

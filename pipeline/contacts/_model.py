@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from pipeline.contacts._hmm import MOVING, ON
+from pipeline.contacts._intervals import runs_of
 from pipeline.errors import ConfigError
 
 __all__ = [
@@ -120,18 +121,9 @@ class LabelledLimb:
 
 def _runs(states: np.ndarray, value: int) -> list[int]:
     """Lengths (frames) of the runs of ``value`` bounded on both sides by a known other state."""
-    out, k, n = [], 0, len(states)
-    while k < n:
-        if states[k] != value:
-            k += 1
-            continue
-        j = k
-        while j + 1 < n and states[j + 1] == value:
-            j += 1
-        if k > 0 and j < n - 1 and states[k - 1] >= 0 and states[j + 1] >= 0:
-            out.append(j - k + 1)
-        k = j + 1
-    return out
+    n = len(states)
+    return [b - a + 1 for a, b in runs_of(states == value)
+            if a > 0 and b < n - 1 and states[a - 1] >= 0 and states[b + 1] >= 0]  # fmt: skip
 
 
 def fit_contact_model(samples: list[LabelledLimb], features: tuple[str, ...], *, emission_scale: float,

@@ -96,8 +96,7 @@ class LimbEvidence:
 
 def limb_evidence(pose: Pose2D, wall: WallModel, info: VideoInfo | None, config: ContactsConfig) -> LimbEvidence:
     """The limbs' evidence from a pose2d result, its wall mapping and (for the flow) the video ``info``."""
-    lm = pose.landmarks_raw
-    limbs = contact_points(lm, foot_reach=config.foot_reach, hand_reach=config.hand_reach)
+    limbs = contact_points(pose.landmarks_raw, foot_reach=config.foot_reach, hand_reach=config.hand_reach)
 
     def on_wall(points_px: np.ndarray) -> np.ndarray:
         return map_limbs(wall, points_px, image_size=(pose.width, pose.height), protrusion_m=config.hold_protrusion_m,
@@ -108,7 +107,7 @@ def limb_evidence(pose: Pose2D, wall: WallModel, info: VideoInfo | None, config:
         frames = frame_reader(info, prefetch=TRACK_PREFETCH, threads=1, copy=False)(range(len(pose.t)))
         flow = limb_flow_speeds(frames, pose.t, wall.wall_H_image, limbs, (info.width, info.height),
                                 radius_m=config.flow_radius_m)  # fmt: skip
-    return LimbEvidence(on_wall(limbs), on_wall(joint_points(lm)), limbs[:, :, 2], flow, limbs)
+    return LimbEvidence(on_wall(limbs), on_wall(joint_points(pose.landmarks_raw)), limbs[:, :, 2], flow, limbs)
 
 
 def holds_seen(result: ContactsResult, wall: WallModel, landmarks_px: np.ndarray, size: tuple[int, int],

@@ -6,6 +6,7 @@ invalidates its cached artefacts and those of every stage after it.
 
 from __future__ import annotations
 
+from pipeline.bodyfit import run_stage as _bodyfit
 from pipeline.cache import StageSpec
 from pipeline.contacts import model_digest
 from pipeline.contacts import run_stage as _contacts
@@ -22,15 +23,18 @@ __all__ = ["STAGES", "stage_named"]
 
 STAGES: tuple[StageSpec, ...] = (
     StageSpec("video", inputs=("source:clip",), sections=("video",), version="2", run=_video),
-    StageSpec("pose2d", inputs=("video",), sections=("pose2d",), version="2", run=_pose2d),
+    StageSpec("pose2d", inputs=("video",), sections=("pose2d",), version="3", run=_pose2d),
     StageSpec("wall", inputs=("video", "pose2d"), sections=("wall", "climber"), version="6", run=_wall),
     # the shipped contact model is part of the stage's code: refitting it recomputes contacts
     StageSpec("contacts", inputs=("video", "wall", "pose2d"), sections=("contacts",), version=f"17.{model_digest()}",
               run=_contacts),
     StageSpec("keyposes", inputs=("contacts",), sections=("keyposes", "climber"), version="4", run=_keyposes),
     StageSpec("trajectory", inputs=("keyposes",), sections=("trajectory", "climber"), version="4", run=_trajectory),
+    StageSpec("bodyfit", inputs=("pose2d", "wall", "contacts", "keyposes"), sections=("bodyfit",), version="1",
+              run=_bodyfit),
+    # the observed motion is the body fitted to the video (bodyfit), not the keypose path retimed
     StageSpec(
-        "dynamics", inputs=("trajectory", "contacts"), sections=("dynamics", "climber"), version="1", run=_dynamics
+        "dynamics", inputs=("bodyfit", "contacts"), sections=("dynamics", "climber"), version="2", run=_dynamics
     ),
     StageSpec("timing", inputs=("trajectory",), sections=("timing", "dynamics", "climber"), version="4", run=_timing),
     StageSpec(

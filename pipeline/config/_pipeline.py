@@ -7,6 +7,7 @@ from pathlib import Path
 from pydantic import Field
 
 from pipeline.body._config import ClimberConfig
+from pipeline.bodyfit._config import BodyFitConfig
 from pipeline.config._base import StrictModel
 from pipeline.config._load import read_yaml_mapping, validate_section
 from pipeline.contacts._config import ContactsConfig
@@ -32,6 +33,7 @@ class PipelineConfig(StrictModel):
     contacts: ContactsConfig = Field(default_factory=ContactsConfig)
     keyposes: KeyposesConfig = Field(default_factory=KeyposesConfig)
     trajectory: TrajectoryConfig = Field(default_factory=TrajectoryConfig)
+    bodyfit: BodyFitConfig = Field(default_factory=BodyFitConfig)
     dynamics: DynamicsConfig = Field(default_factory=DynamicsConfig)
     timing: TimingConfig = Field(default_factory=TimingConfig)
     report: ReportConfig = Field(default_factory=ReportConfig)

@@ -19,46 +19,9 @@ from __future__ import annotations
 import numpy as np
 
 from pipeline.wall import WallModel, plane_to_world
+from pipeline.wall._camera import focal_length_px, plane_poses
 
 __all__ = ["camera_centres", "focal_length_px", "map_off_wall", "off_wall"]
-
-#: Plausible horizontal fields of view (deg): estimates outside are discarded.
-_HFOV_RANGE_DEG = (20.0, 120.0)
-
-
-def _centred(image_H_wall: np.ndarray, size: tuple[int, int]) -> np.ndarray:
-    """Homographies (N, 3, 3) with pixels shifted to the image centre and scaled by the width."""
-    w, h = size
-    T = np.array([[1.0 / w, 0.0, -(w - 1) / (2.0 * w)], [0.0, 1.0 / w, -(h - 1) / (2.0 * w)], [0.0, 0.0, 1.0]])
-    return T @ image_H_wall
-
-
-def focal_length_px(
-    wall_H_image: np.ndarray, mapped: np.ndarray, size: tuple[int, int], prior_hfov_deg: float
-) -> float:
-    """Focal length (px) of a clip's camera: the median of its frames' estimates, else the prior.
-
-    ``wall_H_image`` (N, 3, 3) maps pixels of frame k to wall-plane coordinates; ``mapped`` (N,)
-    bool; ``size`` (width, height) px. Per frame, the two rotation constraints on the homography's
-    columns give ``1 / f²`` in a least-squares sense; frames whose estimate is no plausible field
-    of view (:data:`_HFOV_RANGE_DEG`) are ignored.
-    """
-    w = size[0]
-    prior = (w / 2.0) / np.tan(np.radians(prior_hfov_deg) / 2.0)
-    ok = mapped & np.isfinite(wall_H_image).all(axis=(1, 2))
-    if not ok.any():
-        return float(prior)
-    H = _centred(np.linalg.inv(wall_H_image[ok]), size)
-    h1, h2 = H[:, :, 0], H[:, :, 1]
-    a = np.stack([h1[:, 0] * h2[:, 0] + h1[:, 1] * h2[:, 1], (h1[:, :2] ** 2).sum(1) - (h2[:, :2] ** 2).sum(1)], 1)
-    b = np.stack([h1[:, 2] * h2[:, 2], h1[:, 2] ** 2 - h2[:, 2] ** 2], 1)
-    inv_f2 = -(a * b).sum(1) / np.maximum((a * a).sum(1), 1e-300)  # in units of the width
-    f = np.full(len(inv_f2), np.nan)
-    f[inv_f2 > 0] = w / np.sqrt(inv_f2[inv_f2 > 0])
-    hfov = np.degrees(2.0 * np.arctan((w / 2.0) / f))
-    f = f[(hfov >= _HFOV_RANGE_DEG[0]) & (hfov <= _HFOV_RANGE_DEG[1])]
-    return float(np.median(f)) if len(f) else float(prior)
-
 
 def camera_centres(wall_H_image: np.ndarray, mapped: np.ndarray, size: tuple[int, int], focal_px: float) -> np.ndarray:
     """Camera centre of every frame (N, 3): wall-plane ``(u, v)`` m and distance from the plane m.
@@ -70,13 +33,7 @@ def camera_centres(wall_H_image: np.ndarray, mapped: np.ndarray, size: tuple[int
     ok = mapped & np.isfinite(wall_H_image).all(axis=(1, 2))
     if not ok.any():
         return out
-    w = size[0]
-    M = _centred(np.linalg.inv(wall_H_image[ok]), size)
-    M[:, :2, :] *= w / focal_px  # K^-1 (normalised coordinates)
-    scale = 2.0 / (np.linalg.norm(M[:, :, 0], axis=1) + np.linalg.norm(M[:, :, 1], axis=1))
-    r1, r2, t = (M[:, :, j] * scale[:, None] for j in range(3))
-    r3 = np.cross(r1, r2)
-    R = np.stack([r1, r2, r3], axis=2)  # camera_R_plane; the centre is -R^T t
+    R, t = plane_poses(wall_H_image[ok], size, focal_px)  # camera_R_plane (not re-orthonormalised); centre -R^T t
     centre = -np.einsum("nji,nj->ni", R, t)
     centre[:, 2] = np.abs(centre[:, 2])  # the camera is on the climber's side of the wall
     out[ok] = centre

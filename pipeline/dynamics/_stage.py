@@ -35,8 +35,8 @@ def run_files(config: DynamicsConfig, climber: ClimberConfig, trajectory: Path, 
 
 
 def run_stage(config: DynamicsConfig, climber: ClimberConfig, *, inputs: Mapping[str, Artefact], out: Path) -> None:
-    """Stage kernel: reads ``trajectory/trajectory.npz`` (t, q) and ``contacts/intervals.csv``."""
-    run_files(config, climber, inputs["trajectory"].file(TRAJECTORY_NPZ), inputs["contacts"].file(INTERVALS_CSV), out)
+    """Stage kernel: reads the observed motion ``bodyfit/trajectory.npz`` (t, q) and ``contacts/intervals.csv``."""
+    run_files(config, climber, inputs["bodyfit"].file(TRAJECTORY_NPZ), inputs["contacts"].file(INTERVALS_CSV), out)
 
 
 def load_dynamics(artefact: Artefact) -> DynamicsOutput:

@@ -17,6 +17,7 @@ _SHAPES = {
     "landmarks": ("N", 33, 3),
     "landmarks_raw": ("N", 33, 3),
     "landmark_presence": ("N", 33),
+    "world_landmarks": ("N", 33, 3),
     "visible": ("N", 33),
     "limbs": ("N", 4, 3),
     "detected": ("N",),
@@ -34,7 +35,7 @@ class Pose2D:
     Attributes
     ----------
     t : (N,) s.  landmarks, landmarks_raw : (N, 33, 3) [x_px, y_px, conf].
-    landmark_presence : (N, 33).  visible : (N, 33) bool.
+    landmark_presence : (N, 33).  world_landmarks : (N, 33, 3) m.  visible : (N, 33) bool.
     limbs : (N, 4, 3) [x_px, y_px, conf], RF, LF, RH, LH.  detected, redetected : (N,) bool.
     pose_score : (N,).  roi : (N, 5) [cx, cy, w, h, rotation_rad].  width, height : px.
     """
@@ -43,6 +44,7 @@ class Pose2D:
     landmarks: np.ndarray
     landmarks_raw: np.ndarray
     landmark_presence: np.ndarray
+    world_landmarks: np.ndarray
     visible: np.ndarray
     limbs: np.ndarray
     detected: np.ndarray

@@ -53,6 +53,8 @@ class LandmarkResult:
     presence : (33,) probability that the landmark is inside the frame.
     aux_xy : (2, 2) hip centre and size/rotation point, for the next frame's ROI.
     score : pose-presence score in [0, 1] for the whole ROI.
+    world : (33, 3) the model's 3D landmarks, m, origin between the hips, x right, y down in the
+        image's axes (turned back by the ROI's rotation, as MediaPipe does), z away from the camera.
     """
 
     xy: np.ndarray
@@ -60,6 +62,7 @@ class LandmarkResult:
     presence: np.ndarray
     aux_xy: np.ndarray
     score: float
+    world: np.ndarray
 
 
 def load_models(threads: int = 2, model_dir: Path = MODEL_DIR) -> PoseModels:
@@ -164,9 +167,13 @@ def estimate_landmarks(models: PoseModels, image: np.ndarray, roi: Roi, *, refin
     """
     M = image_from_roi(roi, LANDMARK_SIDE)
     x = _rgb_tensor(warp_to_tensor(image, M, LANDMARK_SIDE, border=cv2.BORDER_REPLICATE), 0.0, 1.0)
-    lm, flag, heatmap = models.landmarks.run(["Identity", "Identity_1", "Identity_3"], {"input_1": x})
+    lm, flag, heatmap, world = models.landmarks.run(["Identity", "Identity_1", "Identity_3", "Identity_4"],
+                                                    {"input_1": x})  # fmt: skip
     raw = lm.reshape(_N_OUT, 5)
     xy_t = refine_from_heatmap(raw[:, :2], heatmap[0]) if refine else raw[:, :2]
     xy = tensor_to_image(M, xy_t)
     vis, pres = _sigmoid(raw[:33, 3]), _sigmoid(raw[:33, 4])
-    return LandmarkResult(xy[:33], vis, pres, xy[33:35], float(flag.reshape(-1)[0]))
+    world = world.reshape(-1, 3)[:33].astype(float)
+    c, s = np.cos(roi.rotation), np.sin(roi.rotation)
+    world[:, :2] = world[:, :2] @ np.array([[c, s], [-s, c]])  # x' = c x - s y, y' = s x + c y
+    return LandmarkResult(xy[:33], vis, pres, xy[33:35], float(flag.reshape(-1)[0]), world)

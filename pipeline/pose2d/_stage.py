@@ -10,6 +10,8 @@ Files written (pixels are in the displayed, upright frame, OpenCV convention: ce
     detected; landmark names in :data:`LANDMARK_NAMES`;
     ``landmarks_raw`` (N, 33, 3) the same, unsmoothed;
     ``landmark_presence`` (N, 33) float64, probability that each landmark is inside the frame;
+    ``world_landmarks`` (N, 33, 3) float64, BlazePose's own 3D landmarks, m: origin between the
+    hips, x right and y down along the image's axes, z away from the camera (NaN where not detected);
     ``visible`` (N, 33) bool, conf >= ``landmark_min_conf`` (False = occluded/unreliable: the
     position is the model's guess and is kept, flagged, not replaced);
     ``limbs`` (N, 4, 3) float64 [x_px, y_px, conf] end points in RF, LF, RH, LH order
@@ -100,6 +102,7 @@ def pose_arrays(poses: list[FramePose], info: VideoInfo, cfg: Pose2dConfig) -> d
         "landmarks": landmarks,
         "landmarks_raw": np.array([p.raw for p in poses], float).reshape(-1, 33, 3),
         "landmark_presence": np.array([p.presence for p in poses], float).reshape(-1, 33),
+        "world_landmarks": np.array([p.world for p in poses], float).reshape(-1, 33, 3),
         "visible": landmarks[..., 2] >= cfg.landmark_min_conf,
         "limbs": limb_points(landmarks),
         "detected": np.array([p.detected for p in poses], bool),

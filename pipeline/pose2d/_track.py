@@ -42,7 +42,7 @@ class FramePose:
 
     landmarks (33, 3) [x_px, y_px, visibility], smoothed; raw (33, 3) the same unsmoothed;
     presence (33,); score (pose presence); roi (5,) [cx, cy, width, height, rotation_rad];
-    detected; redetected (the detector ran on this frame).
+    detected; redetected (the detector ran on this frame); world (33, 3) the model's 3D landmarks, m.
     """
 
     landmarks: np.ndarray
@@ -52,6 +52,7 @@ class FramePose:
     roi: np.ndarray
     detected: bool
     redetected: bool
+    world: np.ndarray
 
 
 @dataclass
@@ -70,7 +71,8 @@ class TrackState:
 def _missing(redetected: bool) -> FramePose:
     nan = np.full((33, 3), np.nan)
     nan[:, 2] = 0.0
-    return FramePose(nan, nan.copy(), np.zeros(33), 0.0, np.full(5, np.nan), False, redetected)
+    return FramePose(nan, nan.copy(), np.zeros(33), 0.0, np.full(5, np.nan), False, redetected,
+                     np.full((33, 3), np.nan))  # fmt: skip
 
 
 def initial_state(models: PoseModels, window: Iterable[tuple[float, np.ndarray]], cfg: Pose2dConfig) -> TrackState:
@@ -140,4 +142,4 @@ def track_step(models: PoseModels, image: np.ndarray, t: float, state: TrackStat
     state.roi = roi_from_points(res.aux_xy[0], res.aux_xy[1], scale=cfg.roi_scale)
     state.anchor, state.anchor_size, state.t_seen = res.aux_xy[0].copy(), state.roi.size, t
     roi_row = np.array([roi.cx, roi.cy, roi.size, roi.size, roi.rotation])
-    return FramePose(smooth, raw, res.presence, res.score, roi_row, True, redetected)
+    return FramePose(smooth, raw, res.presence, res.score, roi_row, True, redetected, res.world)

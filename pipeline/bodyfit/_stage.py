@@ -1,0 +1,111 @@
+"""The ``bodyfit`` stage kernel and its loader.
+
+Files written:
+
+- ``bodyfit.npz`` — per video frame (N): ``t`` (N,) s, the video's timestamps; ``q`` (N, nq) the
+  fitted configuration; ``status`` (N,) int8 (0 fitted to the image, 1 weak: fewer than
+  ``min_landmarks`` landmarks seen, its pose comes from its neighbours and the priors, 2 no camera
+  for the frame); ``landmarks_seen`` (N,) int; ``reprojection_px`` (N,) median landmark error, px;
+  ``reprojection_rel`` (N,) the same over the clip's torso length in px; ``pin_error_m`` (N,) the
+  worst pinned limb's distance from its hold, m (NaN: none pinned); ``penetration_m`` (N,) the
+  deepest landmark behind the wall, m (0: none);
+- ``trajectory.npz`` — the observed motion for the dynamics stage: ``t``, ``q`` over the climb
+  proper (the keyposes' first contact set's start to the last one's end), resampled to a regular
+  step (the video's median frame step), and ``observed`` (bool, both frames around it of status 0);
+- ``bodyfit.json`` — summary: frames, statuses, median and p90 errors, camera flags, solver effort.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Mapping
+from pathlib import Path
+
+import numpy as np
+
+from pipeline.body import build_body_model
+from pipeline.bodyfit._config import BodyFitConfig
+from pipeline.bodyfit._evidence import frame_evidence, torso_length_px
+from pipeline.bodyfit._fit import fit_body
+from pipeline.bodyfit._quality import fit_quality
+from pipeline.bodyfit._resample import regular_motion
+from pipeline.bodyfit._start import start_poses
+from pipeline.cache import Artefact
+from pipeline.contacts import load_contacts
+from pipeline.errors import EstimationError
+from pipeline.keyposes._stage import load_keyposes
+from pipeline.pose2d import load_pose2d
+from pipeline.wall import load_wall
+from pipeline.wall._camera import wall_cameras
+
+__all__ = ["BODYFIT_NPZ", "TRAJECTORY_NPZ", "run_stage"]
+
+BODYFIT_NPZ, TRAJECTORY_NPZ = "bodyfit.npz", "trajectory.npz"
+
+
+def run_stage(bodyfit: BodyFitConfig, *, inputs: Mapping[str, Artefact], out: Path) -> None:
+    """Fit the body to the ``pose2d`` landmarks of every frame, with the ``wall``'s cameras and the
+    ``contacts``' holds; seeded by the ``keyposes``."""
+    from pipeline.bodyfit._terms import make_fit_model
+
+    t0 = time.perf_counter()
+    pose, wall, contacts = load_pose2d(inputs["pose2d"]), load_wall(inputs["wall"]), load_contacts(inputs["contacts"])
+    route, keyposes = load_keyposes(inputs["keyposes"])
+    body = build_body_model(route.climber)
+    fm = make_fit_model(body, bodyfit)
+    cameras = wall_cameras(wall, (pose.width, pose.height), bodyfit.camera_hfov_deg)
+    if not cameras.valid.any():
+        raise EstimationError("bodyfit: no frame of the clip has a camera (the wall stage mapped none); check the "
+                              "wall references (wall.yaml) and re-run")  # fmt: skip
+    pins = np.full((pose.frames, 4, 3), np.nan)
+    on = contacts.hold_per_frame >= 0
+    pins[on] = contacts.holds[contacts.hold_per_frame[on]]
+    normal, offset = wall.normal, _wall_offset(wall)
+    evidence, seen = frame_evidence(fm, pose.landmarks_raw, pose.world_landmarks, cameras, pins, normal, offset,
+                                    bodyfit)  # fmt: skip
+    q_start = start_poses(route, keyposes.q, pose.t)
+    fit = fit_body(fm, pose.t, evidence, q_start, progress=True)
+    status = np.where(~cameras.valid, 2, np.where(seen < bodyfit.min_landmarks, 1, 0)).astype(np.int8)
+    quality = fit_quality(fm, fit.q, evidence, torso_length_px(pose.landmarks_raw, bodyfit.min_visibility))
+    out.mkdir(parents=True, exist_ok=True)
+    np.savez(out / BODYFIT_NPZ, t=pose.t, q=fit.q, status=status, landmarks_seen=seen, **quality)
+    climb = _climb_span(route, pose.t)
+    t_reg, q_reg, observed = regular_motion(body, pose.t[climb], fit.q[climb], status[climb] == 0)
+    np.savez(out / TRAJECTORY_NPZ, t=t_reg, q=q_reg, observed=observed)
+    summary = {
+        "format": "climbtime.bodyfit/1", "frames": int(pose.frames),
+        "status_counts": {"fitted": int((status == 0).sum()), "weak": int((status == 1).sum()),
+                          "no_camera": int((status == 2).sum())},
+        "camera": {"focal_px": float(np.nanmedian(cameras.K[:, 0, 0])), "approximate": cameras.approximate},
+        "reprojection_rel_median": _stat(quality["reprojection_rel"][status == 0], 50),
+        "reprojection_rel_p90": _stat(quality["reprojection_rel"][status == 0], 90),
+        "reprojection_px_median": _stat(quality["reprojection_px"][status == 0], 50),
+        "pin_error_m_median": _stat(quality["pin_error_m"], 50),
+        "penetration_m_max": float(np.nanmax(quality["penetration_m"])),
+        "solver_evaluations": int(sum(fit.nfev)), "wall_s": round(time.perf_counter() - t0, 3),
+    }  # fmt: skip
+    (out / "bodyfit.json").write_text(json.dumps(summary, indent=1) + "\n")
+
+
+def _climb_span(route, t: np.ndarray) -> slice:
+    """The frames of the climb proper: from the first contact set's start to the last one's end."""
+    starts = [cs.t_start for cs in route.contact_sets if cs.t_start is not None]
+    ends = [cs.t_end for cs in route.contact_sets if cs.t_end is not None]
+    if not starts or not ends:
+        return slice(0, len(t))
+    first = int(np.searchsorted(t, min(starts) - 1e-6))
+    last = int(np.searchsorted(t, max(ends) + 1e-6, side="right"))
+    return slice(first, max(last, first + 3))
+
+
+def _wall_offset(wall) -> float:
+    """``offset`` of the plane ``normal · X = offset`` the body stays in front of (SfM: the largest face)."""
+    if wall.surface is not None:
+        return float(max(wall.surface.planes, key=lambda p: p.inliers).offset)
+    return 0.0
+
+
+def _stat(x: np.ndarray, pct: float) -> float | None:
+    x = x[np.isfinite(x)]
+    return round(float(np.percentile(x, pct)), 5) if len(x) else None

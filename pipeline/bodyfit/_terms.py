@@ -1,0 +1,194 @@
+"""One frame's residuals and their Jacobian in the tangent space at q: what the fit asks of a pose.
+
+Every residual is divided by its standard deviation (``BodyFitConfig``), so the fit minimises one
+sum of squares. Rows, per frame, in this order (fixed count, so the sparsity is fixed):
+
+- ``2 M`` reprojection rows: each landmark's pixel error, robustly down-weighted (soft-L1 of its
+  norm) and scaled by ``sqrt(visibility) / sigma``; zero when the landmark is not seen;
+- ``12`` pin rows: each limb's contact point minus its hold while the contacts say it is on one;
+- ``D`` depth rows: along each limb segment, the camera-depth difference of its two ends against
+  the pose model's own 3D landmarks (BlazePose's world landmarks), where both ends are seen;
+- ``M`` clearance rows: how far a landmark is behind the surface it must stay in front of;
+- ``1`` depth row: the pelvis's distance out from the wall against its prior;
+- ``nv - 6`` posture rows: the joints' distance from the default pose;
+- ``4`` hinge rows: elbow and knee angles beyond their range.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from pipeline.body import HINGE_RANGES, BodyModel, default_pose, with_contact_points
+from pipeline.body._landmarks import pose_landmark_markers
+from pipeline.bodyfit._config import BodyFitConfig
+
+__all__ = ["FitModel", "FrameEvidence", "frame_terms", "make_fit_model", "n_frame_rows"]
+
+_LWA = pin.LOCAL_WORLD_ALIGNED
+_HINGES = ("r_elbow", "l_elbow", "r_knee", "l_knee")
+#: Segments (BlazePose index pairs) whose depth difference the pose model's 3D landmarks inform.
+DEPTH_PAIRS = ((11, 13), (13, 15), (12, 14), (14, 16), (23, 25), (25, 27), (24, 26), (26, 28), (11, 12), (23, 24),
+               (11, 23), (12, 24))  # fmt: skip
+#: Landmarks (BlazePose indices) that may touch the wall: hands and feet.
+_END_POINTS = frozenset({15, 16, 17, 18, 19, 20, 27, 28, 29, 30, 31, 32})
+
+
+@dataclass(frozen=True)
+class FitModel:
+    """The body with one frame per landmark, per contact point and at the pelvis; fixed fit data."""
+
+    body: BodyModel
+    model: pin.Model
+    landmark_index: np.ndarray  # (M,) BlazePose indices
+    landmark_frames: tuple[int, ...]
+    contact_frames: tuple[int, ...]
+    pelvis_frame: int
+    clearance: np.ndarray  # (M,) m, minimum distance from the surface per landmark
+    depth_pairs: np.ndarray  # (D, 2) rows of the landmark frames (positions in landmark_index)
+    q_default: np.ndarray
+    hinge_q: np.ndarray  # (4,) q indices of the hinges
+    hinge_v: np.ndarray  # (4,) v indices
+    hinge_lo: np.ndarray  # (4,) rad
+    hinge_hi: np.ndarray  # (4,) rad
+    config: BodyFitConfig
+
+    @property
+    def n_landmarks(self) -> int:
+        return len(self.landmark_frames)
+
+
+def make_fit_model(body: BodyModel, config: BodyFitConfig) -> FitModel:
+    """The fit's carrier model: ``body`` plus frames for the pose model's landmarks and the pelvis."""
+    markers, index = pose_landmark_markers(body.climber)
+    contact_points = {n: _contact_spec(body, n) for n in body.contact_names}
+    points = {
+        **{f"lm_{n}": (b, o) for n, b, o in zip(markers.names, markers.bodies, markers.offsets, strict=True)},
+        **contact_points,
+        "pelvis": ("lower_trunk", np.zeros(3)),
+    }
+    carrier = with_contact_points(body, points)
+    ids = carrier.contact_frame_ids
+    m = len(markers.names)
+    clearance = np.array([0.0 if i in _END_POINTS else config.clearance_m for i in index])
+    row = {int(i): r for r, i in enumerate(index)}
+    pairs = np.array([[row[a], row[b]] for a, b in DEPTH_PAIRS])
+    return FitModel(
+        body, carrier.model, index, tuple(ids[:m]), tuple(ids[m : m + 4]), ids[m + 4], clearance, pairs,
+        default_pose(body), np.array([body.idx_q[j].start for j in _HINGES]),
+        np.array([body.idx_v[j].start for j in _HINGES]), np.array([HINGE_RANGES[j][0] for j in _HINGES]),
+        np.array([HINGE_RANGES[j][1] for j in _HINGES]), config,
+    )  # fmt: skip
+
+
+def _contact_spec(body: BodyModel, name: str) -> tuple[str, np.ndarray]:
+    frame = body.model.frames[body.frame_id(f"contact_{name}")]
+    return body.model.frames[frame.parentFrame].name, frame.placement.translation.copy()
+
+
+def n_frame_rows(fm: FitModel) -> int:
+    """Rows of :func:`frame_terms`."""
+    return 3 * fm.n_landmarks + 12 + len(fm.depth_pairs) + 1 + (fm.body.nv - 6) + len(_HINGES)
+
+
+@dataclass(frozen=True)
+class FrameEvidence:
+    """What one frame shows: landmark pixels and their weights, pins, the camera and the wall plane.
+
+    px : (M, 2) px.  weight : (M,) 1/px (0: not seen).  pins : (4, 3) m W (NaN: free).
+    depth : (D,) m, the pose model's depth difference along each of ``DEPTH_PAIRS``; depth_weight
+    (D,) 1/m (0: unknown).
+    K, R, t : the camera (``x = K (R X + t)``).  normal : (3,), offset : float, the wall ``n·X = offset``.
+    """
+
+    px: np.ndarray
+    weight: np.ndarray
+    pins: np.ndarray
+    depth: np.ndarray
+    depth_weight: np.ndarray
+    K: np.ndarray
+    R: np.ndarray
+    t: np.ndarray
+    normal: np.ndarray
+    offset: float
+
+
+def _soft_l1(r2: np.ndarray, scale: float) -> np.ndarray:
+    """sqrt(rho(s) / s) for squared norms ``r2``: the factor that turns a residual's square into soft-L1."""
+    s = r2 / scale**2
+    with np.errstate(invalid="ignore", divide="ignore"):
+        f = np.sqrt(2.0 * (np.sqrt(1.0 + s) - 1.0) / s)
+    return np.where(s > 1e-12, f, 1.0)
+
+
+def frame_terms(fm: FitModel, data: pin.Data, q: np.ndarray, ev: FrameEvidence) -> tuple[np.ndarray, np.ndarray]:
+    """Residuals (R,) and their Jacobian (R, nv) w.r.t. a tangent step at ``q`` (rows: module docstring)."""
+    cfg, model, m = fm.config, fm.model, fm.n_landmarks
+    pin.computeJointJacobians(model, data, q)
+    pin.updateFramePlacements(model, data)
+    P = np.array([data.oMf[f].translation for f in fm.landmark_frames])
+    JP = np.array([pin.getFrameJacobian(model, data, f, _LWA)[:3] for f in fm.landmark_frames])
+    rows, jac = [], []
+
+    # reprojection
+    xc = P @ ev.R.T + ev.t
+    z = np.maximum(xc[:, 2], 1e-3)
+    f = np.array([ev.K[0, 0], ev.K[1, 1]])
+    uv = f * xc[:, :2] / z[:, None] + ev.K[:2, 2]
+    seen = ev.weight > 0
+    err = np.where(seen[:, None], (uv - np.nan_to_num(ev.px)) * ev.weight[:, None], 0.0)
+    robust = _soft_l1((err**2).sum(1), cfg.robust_scale)
+    dproj = np.zeros((m, 2, 3))
+    dproj[:, 0, 0] = f[0] / z
+    dproj[:, 1, 1] = f[1] / z
+    dproj[:, :, 2] = -f * xc[:, :2] / z[:, None] ** 2
+    scale = (ev.weight * robust)[:, None, None]
+    rows.append((err * robust[:, None]).ravel())
+    jac.append((scale * np.einsum("mij,jk,mkv->miv", dproj, ev.R, JP)).reshape(2 * m, -1))
+
+    # pins: the limbs in contact on their holds
+    pinned = np.isfinite(ev.pins).all(1)
+    pc = np.array([data.oMf[f].translation for f in fm.contact_frames])
+    Jc = np.array([pin.getFrameJacobian(model, data, f, _LWA)[:3] for f in fm.contact_frames])
+    err_pin = np.where(pinned[:, None], pc - np.nan_to_num(ev.pins), 0.0) / cfg.pin_sigma_m
+    robust_pin = _soft_l1((err_pin**2).sum(1), cfg.robust_scale)  # a limb put on the wrong hold lets go
+    rows.append((err_pin * robust_pin[:, None]).ravel())
+    jac.append((Jc * (pinned * robust_pin)[:, None, None]).reshape(12, -1) / cfg.pin_sigma_m)
+
+    # depth differences along segments, from the pose model's 3D landmarks
+    a, b = fm.depth_pairs[:, 0], fm.depth_pairs[:, 1]
+    dz = xc[b, 2] - xc[a, 2]
+    err_z = np.where(ev.depth_weight > 0, (dz - np.nan_to_num(ev.depth)) * ev.depth_weight, 0.0)
+    robust_z = _soft_l1(err_z**2, cfg.robust_scale)
+    Jz = np.einsum("j,mjv->mv", ev.R[2], JP)
+    rows.append(err_z * robust_z)
+    jac.append((Jz[b] - Jz[a]) * (ev.depth_weight * robust_z)[:, None])
+
+    # clearance from the wall
+    depth = P @ ev.normal - ev.offset
+    behind = depth < fm.clearance
+    rows.append(np.where(behind, fm.clearance - depth, 0.0) / cfg.clearance_sigma_m)
+    jac.append(-np.einsum("j,mjv->mv", ev.normal, JP) * behind[:, None] / cfg.clearance_sigma_m)
+
+    # pelvis depth prior
+    mu, sigma = cfg.wall_distance_m
+    p_pelvis = data.oMf[fm.pelvis_frame].translation
+    J_pelvis = pin.getFrameJacobian(model, data, fm.pelvis_frame, _LWA)[:3]
+    rows.append(np.array([(p_pelvis @ ev.normal - ev.offset - mu) / sigma]))
+    jac.append((ev.normal @ J_pelvis)[None, :] / sigma)
+
+    # posture prior
+    rows.append(pin.difference(model, fm.q_default, q)[6:] / cfg.posture_sigma_rad)
+    jac.append(pin.dDifference(model, fm.q_default, q, pin.ARG1)[6:] / cfg.posture_sigma_rad)
+
+    # hinge ranges
+    angle = q[fm.hinge_q]
+    lo, hi = fm.hinge_lo, fm.hinge_hi
+    over, under = angle > hi, angle < lo
+    rows.append(np.where(over, angle - hi, np.where(under, lo - angle, 0.0)) / cfg.hinge_sigma_rad)
+    J_h = np.zeros((len(_HINGES), model.nv))
+    J_h[np.arange(len(_HINGES)), fm.hinge_v] = np.where(over, 1.0, np.where(under, -1.0, 0.0)) / cfg.hinge_sigma_rad
+    jac.append(J_h)
+    return np.concatenate(rows), np.vstack(jac)

@@ -1,0 +1,131 @@
+"""One window of frames fitted at once: a sparse nonlinear least-squares problem (Levenberg-Marquardt).
+
+The unknowns are tangent steps ``δ_k`` (nv each) from the window's current poses ``q̄_k``:
+``q_k = integrate(q̄_k, δ_k)``, so rotations stay on the manifold. Besides each frame's own terms
+(:mod:`pipeline.bodyfit._terms`), consecutive frames are tied by an acceleration penalty at the
+clip's real timestamps: ``a_k = (d(q_k, q_{k+1}) / Δt_k - d(q_{k-1}, q_k) / Δt_{k-1}) / mean(Δt)``
+with ``d`` pinocchio's ``difference``; the poses already fixed before the window (the last
+window's) enter as constants, so windows join without a kink.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+from scipy.linalg import solveh_banded
+
+from pipeline.bodyfit._terms import FitModel, FrameEvidence, frame_terms
+
+__all__ = ["WindowFit", "fit_window"]
+
+#: Stop when an accepted step lowers the cost by less than this fraction.
+_RTOL = 1e-4
+
+
+@dataclass(frozen=True)
+class WindowFit:
+    """q (W, nq) of the window's frames; the solver's cost, evaluations and status."""
+
+    q: np.ndarray
+    cost: float
+    nfev: int
+    status: int
+
+
+class _Problem:
+    """The window's least-squares problem: its frames' evidence, the fixed poses before it, the timestamps."""
+
+    def __init__(self, fm: FitModel, evidence: list[FrameEvidence], q_bar: np.ndarray, q_fixed: np.ndarray,
+                 t: np.ndarray) -> None:  # fmt: skip
+        self.fm, self.ev, self.q_bar, self.q_fixed = fm, evidence, q_bar, q_fixed
+        self.data = fm.model.createData()
+        nv, w, nf = fm.model.nv, len(q_bar), len(q_fixed)
+        self.nv, self.w, self.nf = nv, w, nf
+        dt = np.diff(t)
+        # acceleration triples over the joined sequence [fixed..., window...]: centre index i
+        self.centres = [i for i in range(1, nf + w - 1) if i + 1 >= nf]
+        self.dt = dt
+        sigma = np.full(nv, fm.config.accel_sigma_angular)
+        sigma[:3] = fm.config.accel_sigma_linear
+        self.acc_scale = 1.0 / sigma
+
+    def evaluate(self, q: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
+        """Cost, and the normal equations ``JᵀJ`` (W nv, W nv) and ``Jᵀr`` (W nv,) of the window's
+        poses q (W, nq), the Jacobian taken w.r.t. tangent steps at each frame's pose.
+
+        Assembled block by block: a frame's own rows touch only its block, an acceleration row only
+        its three frames', so ``JᵀJ`` is banded and never needs a sparse matrix product.
+        """
+        fm, model, nv, nf = self.fm, self.fm.model, self.nv, self.nf
+        A = np.zeros((self.w * nv, self.w * nv))
+        g = np.zeros(self.w * nv)
+        cost = 0.0
+        for k in range(self.w):
+            r, J = frame_terms(fm, self.data, q[k], self.ev[k])
+            sl = slice(k * nv, (k + 1) * nv)
+            A[sl, sl] += J.T @ J
+            g[sl] += J.T @ r
+            cost += float(r @ r)
+        joined = np.concatenate([self.q_fixed, q]) if nf else q
+        for i in self.centres:
+            dt0, dt1 = self.dt[i - 1], self.dt[i]
+            mean = 0.5 * (dt0 + dt1)
+            qa, qb, qc = joined[i - 1], joined[i], joined[i + 1]
+            d0, d1 = pin.difference(model, qa, qb), pin.difference(model, qb, qc)
+            r = self.acc_scale * (d1 / dt1 - d0 / dt0) / mean
+            s = self.acc_scale[:, None] / mean
+            d0_a, d0_b = (pin.dDifference(model, qa, qb, arg) for arg in (pin.ARG0, pin.ARG1))
+            d1_b, d1_c = (pin.dDifference(model, qb, qc, arg) for arg in (pin.ARG0, pin.ARG1))
+            blocks = {i - 1: -s * d0_a / dt0, i: s * (d1_b / dt1 - d0_b / dt0), i + 1: s * d1_c / dt1}
+            blocks = {j - nf: B for j, B in blocks.items() if j >= nf}  # fixed frames are constants
+            for k1, B1 in blocks.items():
+                g[k1 * nv : (k1 + 1) * nv] += B1.T @ r
+                for k2, B2 in blocks.items():
+                    A[k1 * nv : (k1 + 1) * nv, k2 * nv : (k2 + 1) * nv] += B1.T @ B2
+            cost += float(r @ r)
+        return 0.5 * cost, A, g
+
+
+def _banded_solve(A: np.ndarray, g: np.ndarray, bandwidth: int) -> np.ndarray:
+    """Solve the symmetric positive definite, banded ``A x = g`` (LAPACK's banded Cholesky)."""
+    n = len(A)
+    ab = np.zeros((bandwidth + 1, n))
+    for i in range(bandwidth + 1):
+        ab[i, : n - i] = np.diagonal(A, -i)
+    return solveh_banded(ab, g, lower=True)
+
+
+def fit_window(fm: FitModel, evidence: list[FrameEvidence], q_init: np.ndarray, q_fixed: np.ndarray,
+               t: np.ndarray) -> WindowFit:  # fmt: skip
+    """Fit the window's poses, starting from ``q_init`` (W, nq), after the fixed poses ``q_fixed`` (F, nq).
+
+    ``t`` (F + W,) s are the real timestamps of the fixed frames and then the window's. Levenberg-
+    Marquardt: each step solves ``(JᵀJ + λ diag(JᵀJ)) δ = -Jᵀr``, banded (a frame couples only with
+    its two neighbours on each side), and moves every frame on the manifold by its ``δ_k``.
+    """
+    problem = _Problem(fm, evidence, q_init, q_fixed, t)
+    model, nv, w = fm.model, problem.nv, problem.w
+    q = q_init.copy()
+    cost, A, g = problem.evaluate(q)
+    lam, nfev, status = 1e-3, 1, 0
+    for _ in range(fm.config.max_nfev):
+        damped = A.copy()
+        damped[np.diag_indices_from(A)] += lam * np.diagonal(A) + 1e-9
+        step = _banded_solve(damped, -g, 3 * nv - 1).reshape(w, nv)
+        q_try = np.array([pin.integrate(model, qk, dk) for qk, dk in zip(q, step, strict=True)])
+        cost_try, A_try, g_try = problem.evaluate(q_try)
+        nfev += 1
+        if cost_try < cost:
+            done = cost - cost_try < _RTOL * cost
+            q, A, g, cost, lam = q_try, A_try, g_try, cost_try, max(lam / 3.0, 1e-7)
+            if done:
+                status = 1
+                break
+        else:
+            lam *= 4.0
+            if lam > 1e8:
+                status = 2
+                break
+    return WindowFit(q, cost, nfev, status)

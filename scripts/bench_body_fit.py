@@ -1,0 +1,158 @@
+"""Benchmark the ``bodyfit`` stage: speed, accuracy against the renderer's truth, and what it gives
+the observed dynamics on real clips. Prints JSON.
+
+    .venv/bin/python scripts/bench_body_fit.py [--work DIR] [--clips static_vertical pan_tall gym_bouldering ...]
+
+Each clip runs video -> wall -> pose2d -> contacts -> keyposes through the stage framework (cached in
+``--work``); then the body fit is timed alone (a fresh output folder) and the dynamics kernel runs on
+its motion. Per clip:
+
+- ``frames``, ``wall_s``, ``frames_per_s`` of the fit (one process; the machine's 1-minute load is
+  ``load_1min``);
+- synthetic scenes: ``mpjpe_cm`` (mean distance of the 18 joint origins from the truth body's over
+  every frame), ``contact_error_cm`` (median distance of a limb the truth has in contact from its
+  truth contact point);
+- every clip: ``reprojection_px`` and ``reprojection_rel`` (median landmark error over fitted frames,
+  px and over the torso length in px), ``pin_error_cm`` (median), ``status_counts``;
+- the observed dynamics over the climb proper: ``unsupported_share`` (frames whose contacts cannot
+  carry the motion), ``peak_force_bw`` (largest total contact force over body weight), and the same
+  over the quiet frames only (``peak_force_bw_quiet``: centre-of-mass acceleration <= 2 m/s², i.e.
+  outside dynamic moves), ``max_residual``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "scripts"))
+
+from score_contacts import CLIPS, SCENES, WALLS, scene_wall_config  # noqa: E402
+
+from pipeline.body import ClimberConfig, body_data, build_body_model, com  # noqa: E402
+from pipeline.bodyfit import BodyFitConfig  # noqa: E402
+from pipeline.bodyfit import run_stage as run_bodyfit  # noqa: E402
+from pipeline.cache import Artefact  # noqa: E402
+from pipeline.config import PipelineConfig, load_pipeline_config  # noqa: E402
+from pipeline.dynamics import DynamicsConfig  # noqa: E402
+from pipeline.dynamics._stage import run_files  # noqa: E402
+from pipeline.runner import create_run_folder, run_stages  # noqa: E402
+
+UPSTREAM = {"video", "wall", "pose2d", "contacts", "keyposes"}
+#: Frames whose centre-of-mass acceleration is at most this are "quiet" (outside dynamic moves), m/s².
+QUIET_ACCEL = 2.0
+
+
+def upstream(clip: Path, config: PipelineConfig, run_dir: Path) -> dict[str, Artefact]:
+    run = create_run_folder(run_dir, config, {"clip": clip})
+    outcomes, _ = run_stages(run, only=UPSTREAM)
+    return {o.name: Artefact(o.name, o.key, run_dir / o.name) for o in outcomes}
+
+
+def truth_scores(scene: Path, fit: dict, climber: ClimberConfig) -> dict:
+    z = np.load(scene / "truth.npz")
+    meta = json.loads((scene / "truth.json").read_text())
+    body = build_body_model(climber)
+    data, names = body.model.createData(), meta["landmarks"]
+    joints = [n for n in names if n in body.joint_names]
+    rows = [names.index(n) for n in joints]
+    errors, contact = [], []
+    for k, q in enumerate(fit["q"]):
+        pin.framesForwardKinematics(body.model, data, q)
+        P = np.array([data.oMi[body.model.getJointId(n)].translation for n in joints])
+        errors.append(np.linalg.norm(P - z["landmarks_W"][k, rows], axis=1).mean())
+        C = np.array([data.oMf[f].translation for f in body.contact_frame_ids])
+        on = z["in_contact"][k]
+        contact += list(np.linalg.norm(C[on] - z["contacts_W"][k, on], axis=1))
+    return {"mpjpe_cm": round(100 * float(np.mean(errors)), 2),
+            "contact_error_cm": round(100 * float(np.median(contact)), 2) if contact else None}  # fmt: skip
+
+
+def dynamics_scores(out: Path, contacts: Artefact, climber: ClimberConfig) -> dict:
+    dyn = out / "dynamics"
+    summary = run_files(DynamicsConfig(), climber, out / "bodyfit" / "trajectory.npz",
+                        contacts.file("intervals.csv"), dyn)  # fmt: skip
+    z = np.load(dyn / "dynamics.npz")
+    body = build_body_model(climber)
+    weight = body.mass * 9.81
+    force = np.linalg.norm(np.nan_to_num(z["f"]).reshape(len(z["t"]), 4, 3).sum(1), axis=1) / weight
+    c = com(body, body_data(body), z["q"])
+    dt = float(np.median(np.diff(z["t"])))
+    accel = np.zeros(len(c))
+    accel[1:-1] = np.linalg.norm(c[2:] - 2 * c[1:-1] + c[:-2], axis=1) / dt**2
+    quiet = accel <= QUIET_ACCEL
+    return {
+        "unsupported_share": round(float((z["status"] == 2).mean()), 4),
+        "peak_force_bw": round(float(force.max()), 2),
+        "peak_force_bw_quiet": round(float(force[quiet].max()), 2) if quiet.any() else None,
+        "quiet_share": round(float(quiet.mean()), 3),
+        "max_residual": summary["max_residual"],
+    }
+
+
+def bench(name: str, work: Path, config: PipelineConfig, clip: Path, scene: Path | None) -> dict:
+    arts = upstream(clip, config, work / name)
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp)
+        t0 = time.perf_counter()
+        run_bodyfit(config.bodyfit, inputs=arts, out=out / "bodyfit")
+        wall_s = time.perf_counter() - t0
+        summary = json.loads((out / "bodyfit" / "bodyfit.json").read_text())
+        with np.load(out / "bodyfit" / "bodyfit.npz") as z:
+            fit = {k: z[k] for k in z.files}
+        ok = fit["status"] == 0
+        result = {
+            "frames": summary["frames"], "wall_s": round(wall_s, 2),
+            "frames_per_s": round(summary["frames"] / wall_s, 1),
+            "status_counts": summary["status_counts"], "camera_approximate": summary["camera"]["approximate"],
+            "reprojection_px": round(float(np.nanmedian(fit["reprojection_px"][ok])), 2),
+            "reprojection_rel": round(float(np.nanmedian(fit["reprojection_rel"][ok])), 4),
+            "pin_error_cm": round(100 * float(np.nanmedian(fit["pin_error_m"])), 2),
+        }  # fmt: skip
+        if scene is not None:
+            result |= truth_scores(scene, fit, config.climber)
+        result |= dynamics_scores(out, arts["contacts"], config.climber)
+    return result
+
+
+def clip_config(name: str) -> tuple[PipelineConfig, Path, Path | None]:
+    if (SCENES / name / "truth.npz").is_file():
+        scene = SCENES / name
+        meta = json.loads((scene / "truth.json").read_text())
+        climber = ClimberConfig(**{k: meta["climber"][k] for k in ("mass_kg", "height_m", "sex")})
+        return PipelineConfig(wall=scene_wall_config(scene), climber=climber), scene / "clip.mp4", scene
+    return load_pipeline_config(wall=WALLS.get(name)), CLIPS / f"{name}.mp4", None
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--work", type=Path, default=Path(tempfile.gettempdir()) / "climbtime_bench_body_fit")
+    parser.add_argument("--clips", nargs="*", default=["static_vertical", "pan_tall", "gym_bouldering", "cypher",
+                                                         "moonboard_bluebird"])  # fmt: skip
+    args = parser.parse_args()
+    results = {}
+    for name in args.clips:
+        config, clip, scene = clip_config(name)
+        if not clip.is_file():
+            results[name] = {"skipped": f"{clip} not found"}
+            continue
+        results[name] = bench(name, args.work, config, clip, scene)
+    fitted = [r for r in results.values() if "frames" in r]
+    total_frames = sum(r["frames"] for r in fitted)
+    total_s = sum(r["wall_s"] for r in fitted)
+    print(json.dumps({"clips": results, "frames_per_s": round(total_frames / total_s, 1) if total_s else None,
+                      "config": BodyFitConfig().model_dump(mode="json"), "load_1min": os.getloadavg()[0]},
+                     indent=1))  # fmt: skip
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,126 @@
+"""The body fit on synthetic truth: cameras from the homographies, landmarks on the body, the solver."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from types import SimpleNamespace
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from pipeline.body import ClimberConfig, build_body_model, default_pose
+from pipeline.bodyfit import BodyFitConfig, fit_body, make_fit_model
+from pipeline.bodyfit._evidence import frame_evidence
+from pipeline.bodyfit._resample import regular_motion
+from pipeline.wall._camera import WallCameras, wall_cameras
+
+SCENES = Path(__file__).resolve().parents[2] / "fixtures" / "scenes"
+
+
+def _scene(name: str):
+    z = np.load(SCENES / name / "truth.npz")
+    meta = json.loads((SCENES / name / "truth.json").read_text())
+    climber = ClimberConfig(**{k: meta["climber"][k] for k in ("mass_kg", "height_m", "sex")})
+    return z, meta, climber
+
+
+@pytest.mark.parametrize("name", ["static_vertical", "pan_tall", "overhang"])
+def test_cameras_from_the_homographies_are_the_renderers(name):
+    z, meta, _ = _scene(name)
+    wall = SimpleNamespace(mapped=np.ones(len(z["t"]), bool), wall_H_image=z["wall_H_image"], surface=None,
+                           tilt_deg=meta["wall"].get("tilt_deg", 0.0), approximate=False)  # fmt: skip
+    cams = wall_cameras(wall, (meta["width"], meta["height"]), prior_hfov_deg=60.0)
+    assert cams.K[0, 0, 0] == pytest.approx(z["K"][0, 0], rel=1e-6)
+    assert np.allclose(cams.camera_R_world, z["camera_R_world"], atol=1e-6)
+    assert np.allclose(cams.camera_t_world, z["camera_t_world"], atol=1e-6)
+    px = cams.project(5, z["landmarks_W"][5])
+    assert np.allclose(px, z["landmarks_px"][5], atol=1e-6)
+
+
+def test_pose_landmarks_sit_on_the_joints_they_name():
+    z, meta, climber = _scene("static_vertical")
+    body = build_body_model(climber)
+    fm = make_fit_model(body, BodyFitConfig())
+    data = fm.model.createData()
+    pin.framesForwardKinematics(fm.model, data, z["q"][10])
+    where = {int(i): data.oMf[f].translation for i, f in zip(fm.landmark_index, fm.landmark_frames, strict=True)}
+    names = meta["landmarks"]
+    for index, joint in ((12, "r_shoulder"), (13, "l_elbow"), (16, "r_wrist"), (23, "l_hip"), (26, "r_knee"),
+                         (27, "l_ankle")):  # fmt: skip
+        assert np.allclose(where[index], z["landmarks_W"][10, names.index(joint)], atol=1e-9), joint
+    assert np.allclose(where[32], z["contacts_W"][10, 0], atol=1e-9)  # right toe tip = contact RF
+
+
+def _truth_evidence(name: str, frames: slice, noise_px: float, config: BodyFitConfig):
+    """Landmarks projected from the truth body (model-consistent), with Gaussian pixel noise."""
+    z, _, climber = _scene(name)
+    body = build_body_model(climber)
+    fm = make_fit_model(body, config)
+    data, q = fm.model.createData(), z["q"][frames]
+    n, rng = len(q), np.random.default_rng(0)
+    lm = np.zeros((n, 33, 3))
+    R, t, K = z["camera_R_world"][frames], z["camera_t_world"][frames], z["K"]
+    for k in range(n):
+        pin.framesForwardKinematics(fm.model, data, q[k])
+        P = np.array([data.oMf[f].translation for f in fm.landmark_frames])
+        x = (P @ R[k].T + t[k]) @ K.T
+        lm[k, fm.landmark_index, :2] = x[:, :2] / x[:, 2:3] + noise_px * rng.standard_normal((len(P), 2))
+        lm[k, fm.landmark_index, 2] = 1.0
+    cams = WallCameras(np.broadcast_to(K, (n, 3, 3)), R, t, np.ones(n, bool), False)
+    pins = np.where(z["in_contact"][frames][..., None], z["contacts_W"][frames], np.nan)
+    evidence, seen = frame_evidence(fm, lm, None, cams, pins, np.array([0.0, 0.0, 1.0]), 0.0, config)
+    return fm, body, z["t"][frames], q, evidence, seen
+
+
+def _joint_errors(body, q_fit: np.ndarray, q_true: np.ndarray) -> np.ndarray:
+    d_fit, d_true = body.model.createData(), body.model.createData()
+    errs = []
+    for a, b in zip(q_fit, q_true, strict=True):
+        pin.forwardKinematics(body.model, d_fit, a)
+        pin.forwardKinematics(body.model, d_true, b)
+        errs.append(
+            [np.linalg.norm(x.translation - y.translation) for x, y in zip(d_fit.oMi[1:], d_true.oMi[1:], strict=True)]
+        )
+    return np.array(errs)
+
+
+def test_the_fit_recovers_the_truth_body_from_noisy_landmarks_and_pins():
+    config = BodyFitConfig()
+    fm, body, t, q_true, evidence, seen = _truth_evidence("static_vertical", slice(0, 40), 1.5, config)
+    assert (seen == fm.n_landmarks).all()
+    fit = fit_body(fm, t, evidence, np.repeat(default_pose(body)[None], len(t), axis=0))
+    errors = _joint_errors(body, fit.q, q_true)
+    assert errors.mean() < 0.015, errors.mean()  # measured 1.0 cm over the whole clip
+    data = fm.model.createData()
+    for qk, ev in zip(fit.q, evidence, strict=True):
+        pin.framesForwardKinematics(fm.model, data, qk)
+        pinned = np.isfinite(ev.pins).all(1)
+        pc = np.array([data.oMf[f].translation for f in fm.contact_frames])
+        assert np.all(np.linalg.norm(pc[pinned] - ev.pins[pinned], axis=1) < 0.02)
+
+
+def test_frames_without_landmarks_are_bridged_not_invented():
+    config = BodyFitConfig()
+    fm, body, t, q_true, evidence, _ = _truth_evidence("static_vertical", slice(0, 30), 0.0, config)
+    hidden = range(12, 18)
+    for k in hidden:
+        evidence[k] = evidence[k].__class__(**{**evidence[k].__dict__, "weight": np.zeros(fm.n_landmarks),
+                                               "depth_weight": np.zeros_like(evidence[k].depth_weight)})  # fmt: skip
+    fit = fit_body(fm, t, evidence, np.repeat(default_pose(body)[None], len(t), axis=0))
+    assert np.isfinite(fit.q).all()
+    errors = _joint_errors(body, fit.q, q_true).mean(axis=1)
+    assert errors[list(hidden)].max() < 0.05  # held by the pins and the smoothness prior meanwhile
+
+
+def test_regular_motion_keeps_regular_frames_and_resamples_jittered_ones():
+    _, _, climber = _scene("static_vertical")
+    body = build_body_model(climber)
+    z = np.load(SCENES / "static_vertical" / "truth.npz")
+    t, q = z["t"][:20], z["q"][:20]
+    t_reg, q_reg, observed = regular_motion(body, t, q, np.ones(20, bool))
+    assert np.allclose(t_reg, t) and np.allclose(q_reg, q, atol=1e-12) and observed.all()
+    jitter = t + np.r_[0.0, 0.004 * (-1) ** np.arange(18), 0.0]
+    t_reg, q_reg, _ = regular_motion(body, jitter, q, np.ones(20, bool))
+    assert np.allclose(np.diff(t_reg), np.diff(t_reg)[0])

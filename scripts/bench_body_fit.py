@@ -2,6 +2,7 @@
 the observed dynamics on real clips. Prints JSON.
 
     .venv/bin/python scripts/bench_body_fit.py [--work DIR] [--clips static_vertical pan_tall gym_bouldering ...]
+        [--bodyfit '{"pin_sigma_m": 0.02}']   # settings other than the defaults, as JSON
 
 Each clip runs video -> wall -> pose2d -> contacts -> keyposes through the stage framework (cached in
 ``--work``); then the body fit is timed alone (a fresh output folder) and the dynamics kernel runs on
@@ -138,10 +139,13 @@ def main() -> None:
     parser.add_argument("--work", type=Path, default=Path(tempfile.gettempdir()) / "climbtime_bench_body_fit")
     parser.add_argument("--clips", nargs="*", default=["static_vertical", "pan_tall", "gym_bouldering", "cypher",
                                                          "moonboard_bluebird"])  # fmt: skip
+    parser.add_argument("--bodyfit", type=json.loads, default={}, help="BodyFitConfig fields to override, JSON")
     args = parser.parse_args()
+    settings = BodyFitConfig(**args.bodyfit)
     results = {}
     for name in args.clips:
         config, clip, scene = clip_config(name)
+        config = config.model_copy(update={"bodyfit": settings})
         if not clip.is_file():
             results[name] = {"skipped": f"{clip} not found"}
             continue
@@ -150,7 +154,7 @@ def main() -> None:
     total_frames = sum(r["frames"] for r in fitted)
     total_s = sum(r["wall_s"] for r in fitted)
     print(json.dumps({"clips": results, "frames_per_s": round(total_frames / total_s, 1) if total_s else None,
-                      "config": BodyFitConfig().model_dump(mode="json"), "load_1min": os.getloadavg()[0]},
+                      "config": settings.model_dump(mode="json"), "load_1min": os.getloadavg()[0]},
                      indent=1))  # fmt: skip
 
 

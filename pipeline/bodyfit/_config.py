@@ -19,6 +19,9 @@ class BodyFitConfig(StrictModel):
         "clip's median torso length in pixels (0.04: ~2 cm on a 50 cm torso; BlazePose's joint centres are that "
         "far from the model's on the synthetic clips).",
     )
+    smoothed_landmarks: bool = Field(
+        True, description="Fit pose2d's One-Euro smoothed landmarks (True) or its raw ones (False)."
+    )
     min_visibility: float = Field(0.3, ge=0.0, le=1.0, description="Landmarks seen with less visibility are left out.")
     robust_scale: float = Field(
         2.0,
@@ -60,7 +63,10 @@ class BodyFitConfig(StrictModel):
     )
     window: int = Field(20, ge=4, le=200, description="Frames solved together.")
     stride: int = Field(10, ge=1, le=200, description="Frames kept from each window (the rest seed the next).")
-    max_nfev: int = Field(25, ge=1, description="Solver iterations per window (scipy least_squares, TRF).")
+    max_nfev: int = Field(25, ge=1, description="Levenberg-Marquardt iterations per window, at most.")
+    rtol: float = Field(
+        1e-3, gt=0.0, lt=1.0, description="A window is solved when a step lowers its cost by less than this fraction."
+    )
     min_landmarks: int = Field(
         8,
         ge=1,

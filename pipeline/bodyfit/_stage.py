@@ -23,6 +23,7 @@ from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from pipeline.body import build_body_model
 from pipeline.bodyfit._config import BodyFitConfig
@@ -62,12 +63,14 @@ def run_stage(bodyfit: BodyFitConfig, *, inputs: Mapping[str, Artefact], out: Pa
     on = contacts.hold_per_frame >= 0
     pins[on] = contacts.holds[contacts.hold_per_frame[on]]
     normal, offset = wall.normal, _wall_offset(wall)
-    evidence, seen = frame_evidence(fm, pose.landmarks_raw, pose.world_landmarks, cameras, pins, normal, offset,
+    landmarks = pose.landmarks if bodyfit.smoothed_landmarks else pose.landmarks_raw
+    evidence, seen = frame_evidence(fm, landmarks, pose.world_landmarks, cameras, pins, normal, offset,
                                     bodyfit)  # fmt: skip
     q_start = start_poses(route, keyposes.q, pose.t)
-    fit = fit_body(fm, pose.t, evidence, q_start, progress=True)
+    with threadpool_limits(1):  # small dense blocks: BLAS threads only contend for the cores
+        fit = fit_body(fm, pose.t, evidence, q_start, progress=True)
     status = np.where(~cameras.valid, 2, np.where(seen < bodyfit.min_landmarks, 1, 0)).astype(np.int8)
-    quality = fit_quality(fm, fit.q, evidence, torso_length_px(pose.landmarks_raw, bodyfit.min_visibility))
+    quality = fit_quality(fm, fit.q, evidence, torso_length_px(landmarks, bodyfit.min_visibility))
     out.mkdir(parents=True, exist_ok=True)
     np.savez(out / BODYFIT_NPZ, t=pose.t, q=fit.q, status=status, landmarks_seen=seen, **quality)
     climb = _climb_span(route, pose.t)
@@ -102,7 +105,7 @@ def _climb_span(route, t: np.ndarray) -> slice:
 def _wall_offset(wall) -> float:
     """``offset`` of the plane ``normal · X = offset`` the body stays in front of (SfM: the largest face)."""
     if wall.surface is not None:
-        return float(max(wall.surface.planes, key=lambda p: p.inliers).offset)
+        return -float(max(wall.surface.planes, key=lambda p: p.inliers).offset)  # Plane: n·X + offset = 0
     return 0.0
 
 

@@ -27,7 +27,6 @@ from pipeline.bodyfit._config import BodyFitConfig
 
 __all__ = ["FitModel", "FrameEvidence", "frame_terms", "make_fit_model", "n_frame_rows"]
 
-_LWA = pin.LOCAL_WORLD_ALIGNED
 _HINGES = ("r_elbow", "l_elbow", "r_knee", "l_knee")
 #: Segments (BlazePose index pairs) whose depth difference the pose model's 3D landmarks inform.
 DEPTH_PAIRS = ((11, 13), (13, 15), (12, 14), (14, 16), (23, 25), (25, 27), (24, 26), (26, 28), (11, 12), (23, 24),
@@ -48,6 +47,8 @@ class FitModel:
     pelvis_frame: int
     clearance: np.ndarray  # (M,) m, minimum distance from the surface per landmark
     depth_pairs: np.ndarray  # (D, 2) rows of the landmark frames (positions in landmark_index)
+    point_frames: tuple[int, ...]  # landmarks, then contact points, then the pelvis
+    point_dofs: np.ndarray  # (P, nv) bool: the velocity coordinates that move each point (its joint's ancestors)
     q_default: np.ndarray
     hinge_q: np.ndarray  # (4,) q indices of the hinges
     hinge_v: np.ndarray  # (4,) v indices
@@ -75,8 +76,15 @@ def make_fit_model(body: BodyModel, config: BodyFitConfig) -> FitModel:
     clearance = np.array([0.0 if i in _END_POINTS else config.clearance_m for i in index])
     row = {int(i): r for r, i in enumerate(index)}
     pairs = np.array([[row[a], row[b]] for a, b in DEPTH_PAIRS])
+    model = carrier.model
+    dofs = np.zeros((len(ids), model.nv), bool)
+    for p, f in enumerate(ids):
+        for j in model.supports[model.frames[f].parentJoint]:
+            if j > 0:
+                dofs[p, model.joints[j].idx_v : model.joints[j].idx_v + model.joints[j].nv] = True
     return FitModel(
-        body, carrier.model, index, tuple(ids[:m]), tuple(ids[m : m + 4]), ids[m + 4], clearance, pairs,
+        body, carrier.model, index, tuple(ids[:m]), tuple(ids[m : m + 4]), ids[m + 4], clearance, pairs, tuple(ids),
+        dofs,
         default_pose(body), np.array([body.idx_q[j].start for j in _HINGES]),
         np.array([body.idx_v[j].start for j in _HINGES]), np.array([HINGE_RANGES[j][0] for j in _HINGES]),
         np.array([HINGE_RANGES[j][1] for j in _HINGES]), config,
@@ -123,13 +131,25 @@ def _soft_l1(r2: np.ndarray, scale: float) -> np.ndarray:
     return np.where(s > 1e-12, f, 1.0)
 
 
+def point_jacobians(fm: FitModel, data: pin.Data, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Positions (P, 3) of the fit's points in W and their translational Jacobians (P, 3, nv).
+
+    One ``computeJointJacobians`` pass: a point ``p`` on a joint moves with ``J_lin + J_ang × p``
+    (world-frame joint Jacobians), over the joint's ancestors' coordinates only.
+    """
+    pin.computeJointJacobians(fm.model, data, q)
+    pin.updateFramePlacements(fm.model, data)
+    P = np.array([data.oMf[f].translation for f in fm.point_frames])
+    J_lin, J_ang = data.J[:3], data.J[3:]
+    J = J_lin.T[None] + np.cross(J_ang.T[None], P[:, None, :])  # (P, nv, 3)
+    return P, np.transpose(J, (0, 2, 1)) * fm.point_dofs[:, None, :]
+
+
 def frame_terms(fm: FitModel, data: pin.Data, q: np.ndarray, ev: FrameEvidence) -> tuple[np.ndarray, np.ndarray]:
     """Residuals (R,) and their Jacobian (R, nv) w.r.t. a tangent step at ``q`` (rows: module docstring)."""
     cfg, model, m = fm.config, fm.model, fm.n_landmarks
-    pin.computeJointJacobians(model, data, q)
-    pin.updateFramePlacements(model, data)
-    P = np.array([data.oMf[f].translation for f in fm.landmark_frames])
-    JP = np.array([pin.getFrameJacobian(model, data, f, _LWA)[:3] for f in fm.landmark_frames])
+    P_all, J_all = point_jacobians(fm, data, q)
+    P, JP = P_all[:m], J_all[:m]
     rows, jac = [], []
 
     # reprojection
@@ -150,8 +170,7 @@ def frame_terms(fm: FitModel, data: pin.Data, q: np.ndarray, ev: FrameEvidence) 
 
     # pins: the limbs in contact on their holds
     pinned = np.isfinite(ev.pins).all(1)
-    pc = np.array([data.oMf[f].translation for f in fm.contact_frames])
-    Jc = np.array([pin.getFrameJacobian(model, data, f, _LWA)[:3] for f in fm.contact_frames])
+    pc, Jc = P_all[m : m + 4], J_all[m : m + 4]
     err_pin = np.where(pinned[:, None], pc - np.nan_to_num(ev.pins), 0.0) / cfg.pin_sigma_m
     robust_pin = _soft_l1((err_pin**2).sum(1), cfg.robust_scale)  # a limb put on the wrong hold lets go
     rows.append((err_pin * robust_pin[:, None]).ravel())
@@ -174,8 +193,7 @@ def frame_terms(fm: FitModel, data: pin.Data, q: np.ndarray, ev: FrameEvidence) 
 
     # pelvis depth prior
     mu, sigma = cfg.wall_distance_m
-    p_pelvis = data.oMf[fm.pelvis_frame].translation
-    J_pelvis = pin.getFrameJacobian(model, data, fm.pelvis_frame, _LWA)[:3]
+    p_pelvis, J_pelvis = P_all[m + 4], J_all[m + 4]
     rows.append(np.array([(p_pelvis @ ev.normal - ev.offset - mu) / sigma]))
     jac.append((ev.normal @ J_pelvis)[None, :] / sigma)
 

@@ -20,9 +20,6 @@ from pipeline.bodyfit._terms import FitModel, FrameEvidence, frame_terms
 
 __all__ = ["WindowFit", "fit_window"]
 
-#: Stop when an accepted step lowers the cost by less than this fraction.
-_RTOL = 1e-4
-
 
 @dataclass(frozen=True)
 class WindowFit:
@@ -50,23 +47,27 @@ class _Problem:
         sigma = np.full(nv, fm.config.accel_sigma_angular)
         sigma[:3] = fm.config.accel_sigma_linear
         self.acc_scale = 1.0 / sigma
+        n = w * nv  # JᵀJ's lower band storage gathered from the dense matrix (flat index n*n: a zero)
+        i, j = np.arange(3 * nv)[:, None] + np.arange(n)[None, :], np.broadcast_to(np.arange(n), (3 * nv, n))
+        self.band_index = np.where(i < n, i * n + j, n * n)
 
     def evaluate(self, q: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
-        """Cost, and the normal equations ``JᵀJ`` (W nv, W nv) and ``Jᵀr`` (W nv,) of the window's
-        poses q (W, nq), the Jacobian taken w.r.t. tangent steps at each frame's pose.
+        """Cost, and the normal equations of the window's poses q (W, nq): ``JᵀJ`` in LAPACK's lower
+        band storage (3 nv, W nv) and ``Jᵀr`` (W nv,), the Jacobian taken w.r.t. tangent steps at
+        each frame's pose.
 
         Assembled block by block: a frame's own rows touch only its block, an acceleration row only
-        its three frames', so ``JᵀJ`` is banded and never needs a sparse matrix product.
+        its three frames', so ``JᵀJ`` is banded (two blocks either side) and is never formed densely.
         """
-        fm, model, nv, nf = self.fm, self.fm.model, self.nv, self.nf
-        A = np.zeros((self.w * nv, self.w * nv))
-        g = np.zeros(self.w * nv)
+        fm, model, nv, nf, w = self.fm, self.fm.model, self.nv, self.nf, self.w
+        dense = np.zeros(w * nv * w * nv + 1)
+        A = dense[:-1].reshape(w, nv, w, nv)  # A[k1, :, k2, :] is block (k1, k2); only k1 >= k2 is filled
+        g = np.zeros(w * nv)
         cost = 0.0
         for k in range(self.w):
             r, J = frame_terms(fm, self.data, q[k], self.ev[k])
-            sl = slice(k * nv, (k + 1) * nv)
-            A[sl, sl] += J.T @ J
-            g[sl] += J.T @ r
+            A[k, :, k, :] += J.T @ J
+            g[k * nv : (k + 1) * nv] += J.T @ r
             cost += float(r @ r)
         joined = np.concatenate([self.q_fixed, q]) if nf else q
         for i in self.centres:
@@ -83,18 +84,10 @@ class _Problem:
             for k1, B1 in blocks.items():
                 g[k1 * nv : (k1 + 1) * nv] += B1.T @ r
                 for k2, B2 in blocks.items():
-                    A[k1 * nv : (k1 + 1) * nv, k2 * nv : (k2 + 1) * nv] += B1.T @ B2
+                    if k1 >= k2:
+                        A[k1, :, k2, :] += B1.T @ B2
             cost += float(r @ r)
-        return 0.5 * cost, A, g
-
-
-def _banded_solve(A: np.ndarray, g: np.ndarray, bandwidth: int) -> np.ndarray:
-    """Solve the symmetric positive definite, banded ``A x = g`` (LAPACK's banded Cholesky)."""
-    n = len(A)
-    ab = np.zeros((bandwidth + 1, n))
-    for i in range(bandwidth + 1):
-        ab[i, : n - i] = np.diagonal(A, -i)
-    return solveh_banded(ab, g, lower=True)
+        return 0.5 * cost, dense[self.band_index], g
 
 
 def fit_window(fm: FitModel, evidence: list[FrameEvidence], q_init: np.ndarray, q_fixed: np.ndarray,
@@ -108,18 +101,18 @@ def fit_window(fm: FitModel, evidence: list[FrameEvidence], q_init: np.ndarray, 
     problem = _Problem(fm, evidence, q_init, q_fixed, t)
     model, nv, w = fm.model, problem.nv, problem.w
     q = q_init.copy()
-    cost, A, g = problem.evaluate(q)
+    cost, band, g = problem.evaluate(q)
     lam, nfev, status = 1e-3, 1, 0
     for _ in range(fm.config.max_nfev):
-        damped = A.copy()
-        damped[np.diag_indices_from(A)] += lam * np.diagonal(A) + 1e-9
-        step = _banded_solve(damped, -g, 3 * nv - 1).reshape(w, nv)
+        damped = band.copy()
+        damped[0] += lam * band[0] + 1e-9
+        step = solveh_banded(damped, -g, lower=True).reshape(w, nv)
         q_try = np.array([pin.integrate(model, qk, dk) for qk, dk in zip(q, step, strict=True)])
-        cost_try, A_try, g_try = problem.evaluate(q_try)
+        cost_try, band_try, g_try = problem.evaluate(q_try)
         nfev += 1
         if cost_try < cost:
-            done = cost - cost_try < _RTOL * cost
-            q, A, g, cost, lam = q_try, A_try, g_try, cost_try, max(lam / 3.0, 1e-7)
+            done = cost - cost_try < fm.config.rtol * cost
+            q, band, g, cost, lam = q_try, band_try, g_try, cost_try, max(lam / 3.0, 1e-7)
             if done:
                 status = 1
                 break

@@ -30,7 +30,7 @@ STAGES: tuple[StageSpec, ...] = (
               run=_contacts),
     StageSpec("keyposes", inputs=("contacts",), sections=("keyposes", "climber"), version="4", run=_keyposes),
     StageSpec("trajectory", inputs=("keyposes",), sections=("trajectory", "climber"), version="4", run=_trajectory),
-    StageSpec("bodyfit", inputs=("pose2d", "wall", "contacts", "keyposes"), sections=("bodyfit",), version="1",
+    StageSpec("bodyfit", inputs=("pose2d", "wall", "contacts", "keyposes"), sections=("bodyfit",), version="2",
               run=_bodyfit),
     # the observed motion is the body fitted to the video (bodyfit), not the keypose path retimed
     StageSpec(
@@ -38,8 +38,9 @@ STAGES: tuple[StageSpec, ...] = (
     ),
     StageSpec("timing", inputs=("trajectory",), sections=("timing", "dynamics", "climber"), version="4", run=_timing),
     StageSpec(
-        "report", inputs=("video", "wall", "pose2d", "contacts", "keyposes", "trajectory", "dynamics", "timing"),
-        sections=("report", "dynamics", "climber"), version="4", run=_report,
+        "report",
+        inputs=("video", "wall", "pose2d", "contacts", "keyposes", "trajectory", "bodyfit", "dynamics", "timing"),
+        sections=("report", "dynamics", "climber"), version="5", run=_report,
     ),
 )
 

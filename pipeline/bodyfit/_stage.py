@@ -8,7 +8,8 @@ Files written:
   for the frame); ``landmarks_seen`` (N,) int; ``reprojection_px`` (N,) median landmark error, px;
   ``reprojection_rel`` (N,) the same over the clip's torso length in px; ``pin_error_m`` (N,) the
   worst pinned limb's distance from its hold, m (NaN: none pinned); ``penetration_m`` (N,) the
-  deepest landmark behind the wall, m (0: none);
+  deepest landmark behind the wall, m (0: none); ``camera_K`` (N, 3, 3), ``camera_R_world`` (N, 3, 3),
+  ``camera_t_world`` (N, 3) the camera the fit saw each frame through (NaN: none);
 - ``trajectory.npz`` — the observed motion for the dynamics stage: ``t``, ``q`` over the climb
   proper (the keyposes' first contact set's start to the last one's end), resampled to a regular
   step (the video's median frame step), and ``observed`` (bool, both frames around it of status 0);
@@ -72,7 +73,8 @@ def run_stage(bodyfit: BodyFitConfig, *, inputs: Mapping[str, Artefact], out: Pa
     status = np.where(~cameras.valid, 2, np.where(seen < bodyfit.min_landmarks, 1, 0)).astype(np.int8)
     quality = fit_quality(fm, fit.q, evidence, torso_length_px(landmarks, bodyfit.min_visibility))
     out.mkdir(parents=True, exist_ok=True)
-    np.savez(out / BODYFIT_NPZ, t=pose.t, q=fit.q, status=status, landmarks_seen=seen, **quality)
+    np.savez(out / BODYFIT_NPZ, t=pose.t, q=fit.q, status=status, landmarks_seen=seen, camera_K=cameras.K,
+             camera_R_world=cameras.camera_R_world, camera_t_world=cameras.camera_t_world, **quality)  # fmt: skip
     climb = _climb_span(route, pose.t)
     t_reg, q_reg, observed = regular_motion(body, pose.t[climb], fit.q[climb], status[climb] == 0)
     np.savez(out / TRAJECTORY_NPZ, t=t_reg, q=q_reg, observed=observed)

@@ -12,7 +12,7 @@ from pipeline.report._moves import ObservedSets
 from pipeline.report._overlay import ClipLayers, ReplayLayer
 from pipeline.wall import WallModel, apply_homography, world_to_plane
 
-__all__ = ["clip_layers", "move_labels", "replay_layer", "wall_image"]
+__all__ = ["body_bones", "clip_layers", "fitted_body_px", "move_labels", "replay_layer", "wall_image"]
 
 WALL_PX_PER_M = 150.0
 
@@ -29,7 +29,7 @@ def _to_pixels(wall: WallModel, k: int, xyz: np.ndarray) -> np.ndarray:
 
 
 def move_labels(t_video: np.ndarray, observed: ObservedSets) -> tuple[str, ...]:
-    """"set k" while set k is held, "move k→k+1" between, "" before and after."""
+    """ "set k" while set k is held, "move k→k+1" between, "" before and after."""
     labels = []
     for t in t_video:
         k = int(np.searchsorted(observed.t_start, t, side="right")) - 1
@@ -43,8 +43,14 @@ def move_labels(t_video: np.ndarray, observed: ObservedSets) -> tuple[str, ...]:
 
 
 def clip_layers(
-    t_video: np.ndarray, landmarks: np.ndarray, limbs_px: np.ndarray, limb_xyz: np.ndarray, wall: WallModel,
-    holds: np.ndarray, observed: ObservedSets, motion: Motion,
+    t_video: np.ndarray,
+    landmarks: np.ndarray,
+    limbs_px: np.ndarray,
+    limb_xyz: np.ndarray,
+    wall: WallModel,
+    holds: np.ndarray,
+    observed: ObservedSets,
+    motion: Motion,
 ) -> ClipLayers:
     """Skeleton, holds, force arrows (observed dynamics, nearest frame) and labels per video frame."""
     n = len(t_video)
@@ -60,6 +66,24 @@ def clip_layers(
     return ClipLayers(landmarks, holds_px, limbs_px[:, :, :2], tips, move_labels(t_video, observed))
 
 
+def body_bones(body: BodyModel) -> tuple[tuple[int, int], ...]:
+    """Parent-child pairs of the body's joints (indices into joints 1..njoints-1)."""
+    return tuple((int(body.model.parents[j]) - 1, j - 1) for j in range(2, body.model.njoints))
+
+
+def fitted_body_px(body: BodyModel, q: np.ndarray, fitted: np.ndarray, K: np.ndarray, R: np.ndarray,
+                   t: np.ndarray) -> np.ndarray:  # fmt: skip
+    """The fitted body's joints (N, J, 2) px in each frame's camera (``bodyfit.npz``); NaN where not fitted."""
+    data = body_data(body)
+    out = np.full((len(q), body.model.njoints - 1, 2), np.nan)
+    for k in np.flatnonzero(fitted & np.isfinite(R).all(axis=(1, 2))):
+        pin.forwardKinematics(body.model, data, q[k])
+        X = np.array([data.oMi[j].translation for j in range(1, body.model.njoints)])
+        x = (X @ R[k].T + t[k]) @ K[k].T
+        out[k] = np.where(x[:, 2:3] > 0, x[:, :2] / np.maximum(x[:, 2:3], 1e-9), np.nan)
+    return out
+
+
 def replay_layer(body: BodyModel, motion: Motion, holds: np.ndarray, t_offset: float) -> ReplayLayer:
     """The optimal motion as a stick figure on the wall plane, starting at video time ``t_offset``."""
     data = body_data(body)
@@ -67,8 +91,8 @@ def replay_layer(body: BodyModel, motion: Motion, holds: np.ndarray, t_offset: f
     for q in motion.q:
         pin.forwardKinematics(body.model, data, q)
         joints.append([data.oMi[j].translation.copy() for j in range(1, body.model.njoints)])
-    bones = tuple((int(body.model.parents[j]) - 1, j - 1) for j in range(2, body.model.njoints))
-    return ReplayLayer(motion.t, np.array(joints), contact_points(body, data, motion.q), bones, holds, t_offset)
+    return ReplayLayer(motion.t, np.array(joints), contact_points(body, data, motion.q), body_bones(body), holds,
+                       t_offset)  # fmt: skip
 
 
 def wall_image(

@@ -1,5 +1,6 @@
-"""The overlay video: the clip with skeleton, holds, contact-force arrows and the current move,
-and beside it the optimal-timing replay of the same moves (the body model seen from behind)."""
+"""The overlay video: the clip with skeleton (the pose model's landmarks, and the fitted body seen
+through the clip's camera), holds, contact-force arrows and the current move, and beside it the
+optimal-timing replay of the same moves (the body model seen from behind)."""
 
 from __future__ import annotations
 
@@ -18,21 +19,39 @@ __all__ = ["ClipLayers", "ReplayLayer", "write_overlay"]
 
 _LIMB_BGR = ((40, 39, 214), (180, 119, 31), (14, 127, 255), (44, 160, 44))  # RF, LF, RH, LH
 # BlazePose landmark pairs drawn as the skeleton.
-_BONES = ((11, 12), (11, 13), (13, 15), (12, 14), (14, 16), (11, 23), (12, 24), (23, 24),
-          (23, 25), (25, 27), (27, 31), (24, 26), (26, 28), (28, 32))
+_BONES = (
+    (11, 12),
+    (11, 13),
+    (13, 15),
+    (12, 14),
+    (14, 16),
+    (11, 23),
+    (12, 24),
+    (23, 24),
+    (23, 25),
+    (25, 27),
+    (27, 31),
+    (24, 26),
+    (26, 28),
+    (28, 32),
+)
 
 
 @dataclass(frozen=True)
 class ClipLayers:
     """What is drawn on the clip, per frame: ``landmarks`` (N, 33, 3) px + confidence or None,
     ``holds_px`` (N, H, 2) (NaN where unmapped), ``contact_px`` (N, 4, 2), ``force_tip_px``
-    (N, 4, 2) arrow ends (NaN: no force), ``labels`` (N,) current move text."""
+    (N, 4, 2) arrow ends (NaN: no force), ``labels`` (N,) current move text; ``body_px`` (N, J, 2)
+    the fitted body's joints projected into each frame (NaN: not fitted) and ``body_bones`` index
+    pairs into them, or None."""
 
     landmarks: np.ndarray | None
     holds_px: np.ndarray
     contact_px: np.ndarray
     force_tip_px: np.ndarray
     labels: tuple[str, ...]
+    body_px: np.ndarray | None = None
+    body_bones: tuple[tuple[int, int], ...] = ()
 
 
 @dataclass(frozen=True)
@@ -75,6 +94,11 @@ def _draw_clip(image: np.ndarray, clip: ClipLayers, k: int) -> np.ndarray:
             cv2.circle(out, _pt(p), 4 * thick, (255, 255, 255), thick, cv2.LINE_AA)
     if clip.landmarks is not None:
         _draw_skeleton(out, clip.landmarks[k], thick)
+    if clip.body_px is not None:
+        for a, b in clip.body_bones:
+            pa, pb = clip.body_px[k, a], clip.body_px[k, b]
+            if np.all(np.isfinite(pa)) and np.all(np.isfinite(pb)):
+                cv2.line(out, _pt(pa), _pt(pb), (255, 0, 255), thick, cv2.LINE_AA)
     for j in range(4):
         base, tip = clip.contact_px[k, j], clip.force_tip_px[k, j]
         if np.all(np.isfinite(base)) and np.all(np.isfinite(tip)):

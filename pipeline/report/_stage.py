@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 from collections.abc import Mapping
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -22,7 +23,7 @@ from pipeline.keyposes import load_climb
 from pipeline.pose2d import load_pose2d
 from pipeline.report._build import Motion, ReportData, build_report
 from pipeline.report._config import ReportConfig
-from pipeline.report._layers import clip_layers, replay_layer, wall_image
+from pipeline.report._layers import body_bones, clip_layers, fitted_body_px, replay_layer, wall_image
 from pipeline.report._moves import ObservedSets
 from pipeline.report._notes import climb_notes, plausibility_notes, unseen_notes
 from pipeline.report._optimal import move_energy, optimal_motion
@@ -38,12 +39,17 @@ __all__ = ["observed_sets", "run_stage"]
 def observed_sets(route: Route) -> ObservedSets:
     """The route's contact sets with their observed times, labelled 1..K."""
     sets = route.contact_sets
-    return ObservedSets(tuple(cs.name or str(k + 1) for k, cs in enumerate(sets)), tuple(cs.holds() for cs in sets),
-                        np.array([cs.t_start for cs in sets], float), np.array([cs.t_end for cs in sets], float))
+    return ObservedSets(
+        tuple(cs.name or str(k + 1) for k, cs in enumerate(sets)),
+        tuple(cs.holds() for cs in sets),
+        np.array([cs.t_start for cs in sets], float),
+        np.array([cs.t_end for cs in sets], float),
+    )
 
 
-def run_stage(config: ReportConfig, dynamics: DynamicsConfig, climber: ClimberConfig, *,
-              inputs: Mapping[str, Artefact], out: Path) -> None:
+def run_stage(
+    config: ReportConfig, dynamics: DynamicsConfig, climber: ClimberConfig, *, inputs: Mapping[str, Artefact], out: Path
+) -> None:
     """Build the report of one run into ``out``."""
     route, _ = load_trajectory(inputs["trajectory"])
     body = build_body_model(climber)
@@ -55,12 +61,17 @@ def run_stage(config: ReportConfig, dynamics: DynamicsConfig, climber: ClimberCo
     seen = _observed_motion(body, inputs["dynamics"])
     climb = load_climb(inputs["keyposes"]) if "keyposes" in inputs else None
     data = ReportData(
-        title=f"ClimbTime report: {route.name}", observed=observed,
-        holds={h.id: np.asarray(h.position) for h in route.holds}, optimal_key_times=key_times,
-        energy_optimal=move_energy(optimal.t, optimal.torques, key_times), body=body, optimal=optimal,
-        observed_motion=seen, energy_observed=move_energy(seen.t, seen.torques, observed.t_start),
-        notes=climb_notes(climb) + _notes(inputs, float(key_times[-1]),
-                                          float(observed.t_start[-1] - observed.t_start[0])),
+        title=f"ClimbTime report: {route.name}",
+        observed=observed,
+        holds={h.id: np.asarray(h.position) for h in route.holds},
+        optimal_key_times=key_times,
+        energy_optimal=move_energy(optimal.t, optimal.torques, key_times),
+        body=body,
+        optimal=optimal,
+        observed_motion=seen,
+        energy_observed=move_energy(seen.t, seen.torques, observed.t_start),
+        notes=climb_notes(climb)
+        + _notes(inputs, float(key_times[-1]), float(observed.t_start[-1] - observed.t_start[0])),
         climb=climb,
         **_video_parts(inputs, observed, holds, seen, optimal, body, config),
     )
@@ -69,8 +80,14 @@ def run_stage(config: ReportConfig, dynamics: DynamicsConfig, climber: ClimberCo
 
 def _observed_motion(body: BodyModel, artefact: Artefact) -> Motion:
     d = load_dynamics(artefact)
-    return Motion(t=d.t, q=d.q, forces=np.nan_to_num(d.f), torques=np.nan_to_num(d.tau), in_contact=d.alpha > 0.5,
-                  com=com(body, body_data(body), d.q))
+    return Motion(
+        t=d.t,
+        q=d.q,
+        forces=np.nan_to_num(d.f),
+        torques=np.nan_to_num(d.tau),
+        in_contact=d.alpha > 0.5,
+        com=com(body, body_data(body), d.q),
+    )
 
 
 def _video_parts(inputs, observed, holds, seen, optimal, body, config: ReportConfig) -> dict:
@@ -80,16 +97,28 @@ def _video_parts(inputs, observed, holds, seen, optimal, body, config: ReportCon
     contacts = load_contacts(inputs["contacts"])
     n = min(video.frames, len(pose.t))
     layers = clip_layers(pose.t[:n], pose.landmarks[:n], pose.limbs[:n], contacts.path[:n], wall, holds, observed, seen)
+    if "bodyfit" in inputs:
+        with np.load(inputs["bodyfit"].file("bodyfit.npz"), allow_pickle=False) as z:
+            fit = {k: z[k][:n] for k in ("q", "status", "camera_K", "camera_R_world", "camera_t_world")}
+        body_px = fitted_body_px(body, fit["q"], fit["status"] == 0, fit["camera_K"], fit["camera_R_world"],
+                                 fit["camera_t_world"])  # fmt: skip
+        layers = replace(layers, body_px=body_px, body_bones=body_bones(body))
     k = int(np.argmin(np.abs(pose.t[:n] - observed.t_start[0])))  # the climb's first set: wall in view
-    return {"video": video, "clip_layers": layers, "replay": replay_layer(body, optimal, holds, observed.t_start[0]),
-            "wall_image": wall_image(read_frame(video, k), wall, k, holds)}
+    return {
+        "video": video,
+        "clip_layers": layers,
+        "replay": replay_layer(body, optimal, holds, observed.t_start[0]),
+        "wall_image": wall_image(read_frame(video, k), wall, k, holds),
+    }
 
 
 def _notes(inputs, optimal_s: float, observed_s: float) -> tuple[str, ...]:
     notes = []
     if load_contacts(inputs["contacts"]).approximate:
-        notes.append("The wall mapping is approximate (no references: fronto-parallel plane scaled by the "
-                     "climber's height): positions and forces carry its scale error.")
+        notes.append(
+            "The wall mapping is approximate (no references: fronto-parallel plane scaled by the "
+            "climber's height): positions and forces carry its scale error."
+        )
     pose = load_pose2d(inputs["pose2d"])
     notes += unseen_notes(pose.t, climber_frames(pose.landmarks_raw))
     reach = json.loads(inputs["trajectory"].file("trajectory.json").read_text())["max_contact_distance_m"]

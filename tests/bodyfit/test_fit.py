@@ -124,3 +124,18 @@ def test_regular_motion_keeps_regular_frames_and_resamples_jittered_ones():
     jitter = t + np.r_[0.0, 0.004 * (-1) ** np.arange(18), 0.0]
     t_reg, q_reg, _ = regular_motion(body, jitter, q, np.ones(20, bool))
     assert np.allclose(np.diff(t_reg), np.diff(t_reg)[0])
+
+
+def test_the_report_draws_the_fitted_body_where_the_camera_sees_it():
+    from pipeline.report._layers import fitted_body_px
+
+    z, meta, climber = _scene("static_vertical")
+    body = build_body_model(climber)
+    n = 5
+    K = np.broadcast_to(z["K"], (n, 3, 3))
+    fitted = np.array([True, True, False, True, True])
+    px = fitted_body_px(body, z["q"][:n], fitted, K, z["camera_R_world"][:n], z["camera_t_world"][:n])
+    names = meta["landmarks"]
+    rows = [names.index(j) for j in body.joint_names]  # joints 1.. in pinocchio order
+    assert np.allclose(px[fitted], z["landmarks_px"][:n][fitted][:, rows], atol=1e-6)
+    assert np.isnan(px[2]).all()

@@ -1,4 +1,9 @@
-"""Config of the ``bodyfit`` stage: the body model fitted to every frame's 2D landmarks."""
+"""Config of the ``bodyfit`` stage: the body model fitted to every frame's 2D landmarks.
+
+Every weight is the standard deviation of its residual. How each default was set is in its
+description; "the benchmark" is ``scripts/bench_body_fit.py`` (synthetic truth: static_vertical,
+pan_tall; real clips: reprojection and the observed dynamics), its numbers in the stage README.
+"""
 
 from __future__ import annotations
 
@@ -16,68 +21,99 @@ class BodyFitConfig(StrictModel):
         0.04,
         gt=0.0,
         description="Reprojection error of a landmark seen with full confidence, as a fraction of the "
-        "clip's median torso length in pixels (0.04: ~2 cm on a 50 cm torso; BlazePose's joint centres are that "
-        "far from the model's on the synthetic clips).",
+        "clip's median torso length in px. 0.04 (~2 cm on a 50 cm torso): BlazePose's landmarks are 2-4 px from the "
+        "model's points on the synthetic clips (torso ~60 px); 0.06 gave a worse MPJPE and reprojection on every benchmark clip.",
     )
     smoothed_landmarks: bool = Field(
-        True, description="Fit pose2d's One-Euro smoothed landmarks (True) or its raw ones (False)."
+        True,
+        description="Fit pose2d's One-Euro smoothed landmarks (True) or its raw ones (False). Smoothed: "
+        "reprojection 4.6 against 4.9 % of the torso on cypher, 4.0 against 4.1 % on gym_bouldering.",
     )
-    min_visibility: float = Field(0.3, ge=0.0, le=1.0, description="Landmarks seen with less visibility are left out.")
+    min_visibility: float = Field(
+        0.3,
+        ge=0.0,
+        le=1.0,
+        description="Landmarks seen with less visibility are left "
+        "out (BlazePose's own visibility; its guesses for hidden joints score below).",
+    )
     robust_scale: float = Field(
         2.0,
         gt=0.0,
-        description="Residuals (in landmark sigmas) beyond which a landmark counts linearly, not "
-        "quadratically (soft-L1 loss): a swapped or misplaced limb does not drag the whole body.",
+        description="Residuals (in sigmas) beyond which a landmark, a segment depth or a pin counts "
+        "linearly, not quadratically (soft-L1): a swapped limb or a wrong hold does not drag the whole body. "
+        "Without it (100) the synthetic MPJPE was the same and cypher's reprojection 5.3 against 4.9 %.",
     )
     depth_sigma_m: float = Field(
         0.10,
         gt=0.0,
-        description="Error of the pose model's own depth difference along a limb segment, m "
-        "(BlazePose's world landmarks: the depth that one camera does not see).",
+        description="Error of BlazePose's own depth difference along a limb segment (its world "
+        "landmarks), m: the depth one camera does not see. Untested against real 3D truth (there is none); on the "
+        "synthetic clips it costs 0.1 cm of MPJPE.",
     )
     pin_sigma_m: float = Field(
-        0.03,
+        0.015,
         gt=0.0,
-        description="Distance of a limb in contact from its hold, m (the contacts stage's hold "
-        "positions are 1-3 cm off on the synthetic clips).",
+        description="Distance of a limb in contact from its hold, m. 1.5 cm puts the synthetic "
+        "clips' limbs in contact 1.1-1.6 cm from the truth (3 cm: 2.5-2.9 cm) for +0.2-0.5 % of the torso in "
+        "reprojection on the real clips.",
     )
     accel_sigma_linear: float = Field(3.0, gt=0.0, description="Root acceleration, m/s² (smoothness prior).")
-    accel_sigma_angular: float = Field(30.0, gt=0.0, description="Joint angular acceleration, rad/s² (smoothness).")
+    accel_sigma_angular: float = Field(
+        30.0,
+        gt=0.0,
+        description="Angular acceleration of every rotation, rad/s². With accel_sigma_linear: on cypher "
+        "(a dynamic move) 3 / 30 gives reprojection 4.9 %, peak contact force 3.2 body weights; 10 / 100: 4.0 %, 6.5; "
+        "30 / 300: 3.3 %, 14: looser priors follow BlazePose's jitter into the forces. A per-segment prior (the "
+        "same linear acceleration at every segment's far end) was tried and was no better.",
+    )
     posture_sigma_rad: float = Field(
         1.0,
         gt=0.0,
-        description="Joint angles' distance from the default pose, rad "
-        "(a weak prior for what the landmarks do not fix).",
+        description="Joint angles' distance from the default pose, rad: a weak prior for what the "
+        "landmarks do not fix. 0.5 lowers the synthetic MPJPE by 0.3 cm (the renderer's poses come from the same "
+        "default) but raises the real clips' reprojection by 0.6-1 %, so it stays weak.",
     )
     wall_distance_m: tuple[float, float] = Field(
         (0.30, 0.30),
         description="Prior on the pelvis's distance out from the wall: mean and sigma, m (the depth "
-        "that one camera does not see while no limb is pinned).",
+        "one camera does not see while no limb is pinned; the keyposes put the centre of mass 0.25 m out).",
     )
     clearance_m: float = Field(
-        0.03, ge=0.0, description="Minimum distance of joints other than hands and feet from the wall surface, m."
+        0.03,
+        ge=0.0,
+        description="Minimum distance of joints other than hands and feet "
+        "from the wall surface, m (as the trajectory stage's clearance).",
     )
     clearance_sigma_m: float = Field(0.01, gt=0.0, description="Penetration of the wall counted as one sigma, m.")
     hinge_sigma_rad: float = Field(
-        0.05, gt=0.0, description="Elbow/knee angle beyond its range, counted as one sigma, rad."
+        0.05, gt=0.0, description="Elbow/knee angle beyond its range (body.HINGE_RANGES), counted as one sigma, rad."
     )
-    window: int = Field(20, ge=4, le=200, description="Frames solved together.")
-    stride: int = Field(10, ge=1, le=200, description="Frames kept from each window (the rest seed the next).")
+    window: int = Field(20, ge=4, le=200, description="Frames solved together (0.67 s at 30 fps).")
+    stride: int = Field(
+        10,
+        ge=1,
+        le=200,
+        description="Frames kept from each window (the rest seed the next); 16 / 12 was as accurate and no faster.",
+    )
     max_nfev: int = Field(25, ge=1, description="Levenberg-Marquardt iterations per window, at most.")
     rtol: float = Field(
-        1e-3, gt=0.0, lt=1.0, description="A window is solved when a step lowers its cost by less than this fraction."
+        1e-3,
+        gt=0.0,
+        lt=1.0,
+        description="A window is solved when a step lowers its cost by less than this "
+        "fraction. 1e-3 against 1e-4: the same scores, gym_bouldering 2.2x faster.",
     )
     min_landmarks: int = Field(
         8,
         ge=1,
         le=23,
-        description="A frame with fewer landmarks seen is marked weak: its pose comes from its "
-        "neighbours and the priors, not from the image.",
+        description="A frame with fewer landmarks seen is marked weak (status 1): its pose comes "
+        "from its neighbours, the pins and the priors, not from the image.",
     )
     camera_hfov_deg: float = Field(
         65.0,
         gt=10.0,
         lt=150.0,
-        description="Horizontal field of view assumed when the wall mapping does not "
-        "fix the focal length (as the contacts stage's camera_hfov_deg).",
+        description="Horizontal field of view assumed when the wall mapping does not fix "
+        "the focal length (as the contacts stage's camera_hfov_deg: a phone's main camera).",
     )

@@ -39,8 +39,10 @@ def frame_evidence(fm: FitModel, landmarks: np.ndarray, world: np.ndarray | None
     segment's depth weight is ``sqrt(min visibility of its ends) / depth_sigma_m``.
     """
     torso = torso_length_px(landmarks, config.min_visibility)
-    if not np.isfinite(torso) or torso <= 0:
-        torso = float(np.median(np.linalg.norm(np.diff(landmarks[:, [11, 23], :2], axis=1)[:, 0], axis=1)))
+    if not np.isfinite(torso) or torso <= 0:  # no frame sees the whole torso well: any estimate of its size
+        d = np.linalg.norm(np.diff(landmarks[:, [11, 23], :2], axis=1)[:, 0], axis=1)
+        torso = float(np.nanmedian(d)) if np.isfinite(d).any() else 0.0
+        torso = torso if torso > 0 else 1.0  # nothing is seen: every weight is 0 whatever the scale
     lm = landmarks[:, fm.landmark_index]
     vis = np.nan_to_num(lm[..., 2])
     seen = (vis >= config.min_visibility) & np.isfinite(lm[..., :2]).all(-1)
@@ -60,9 +62,11 @@ def frame_evidence(fm: FitModel, landmarks: np.ndarray, world: np.ndarray | None
     weight[~cameras.valid] = 0.0  # an unmapped frame borrows its neighbour's camera but shows nothing
     depth_weight[~cameras.valid] = 0.0
     seen[~cameras.valid] = False
+    px = np.where(weight[..., None] > 0, np.nan_to_num(lm[..., :2]), 0.0)  # unseen: 0 px at weight 0
+    depth = np.where(depth_weight > 0, np.nan_to_num(depth), 0.0)
     out = []
     for k in range(len(landmarks)):
         c = valid[np.argmin(np.abs(valid - k))]
-        out.append(FrameEvidence(lm[k, :, :2], weight[k], pins[k], depth[k], depth_weight[k], cameras.K[c],
+        out.append(FrameEvidence(px[k], weight[k], pins[k], depth[k], depth_weight[k], cameras.K[c],
                                  cameras.camera_R_world[c], cameras.camera_t_world[c], normal, offset))  # fmt: skip
     return out, seen.sum(1)

@@ -49,6 +49,7 @@ class FitModel:
     depth_pairs: np.ndarray  # (D, 2) rows of the landmark frames (positions in landmark_index)
     point_frames: tuple[int, ...]  # landmarks, then contact points, then the pelvis
     point_dofs: np.ndarray  # (P, nv) bool: the velocity coordinates that move each point (its joint's ancestors)
+    accel_sigma: np.ndarray  # (nv,) the acceleration prior's sigma per velocity coordinate
     q_default: np.ndarray
     hinge_q: np.ndarray  # (4,) q indices of the hinges
     hinge_v: np.ndarray  # (4,) v indices
@@ -84,11 +85,18 @@ def make_fit_model(body: BodyModel, config: BodyFitConfig) -> FitModel:
                 dofs[p, model.joints[j].idx_v : model.joints[j].idx_v + model.joints[j].nv] = True
     return FitModel(
         body, carrier.model, index, tuple(ids[:m]), tuple(ids[m : m + 4]), ids[m + 4], clearance, pairs, tuple(ids),
-        dofs,
+        dofs, _accel_sigma(model.nv, config),
         default_pose(body), np.array([body.idx_q[j].start for j in _HINGES]),
         np.array([body.idx_v[j].start for j in _HINGES]), np.array([HINGE_RANGES[j][0] for j in _HINGES]),
         np.array([HINGE_RANGES[j][1] for j in _HINGES]), config,
     )  # fmt: skip
+
+
+def _accel_sigma(nv: int, config: BodyFitConfig) -> np.ndarray:
+    """Sigma of each velocity coordinate's acceleration: the root's translation, then every rotation."""
+    sigma = np.full(nv, config.accel_sigma_angular)
+    sigma[:3] = config.accel_sigma_linear
+    return sigma
 
 
 def _contact_spec(body: BodyModel, name: str) -> tuple[str, np.ndarray]:
@@ -105,8 +113,8 @@ def n_frame_rows(fm: FitModel) -> int:
 class FrameEvidence:
     """What one frame shows: landmark pixels and their weights, pins, the camera and the wall plane.
 
-    px : (M, 2) px.  weight : (M,) 1/px (0: not seen).  pins : (4, 3) m W (NaN: free).
-    depth : (D,) m, the pose model's depth difference along each of ``DEPTH_PAIRS``; depth_weight
+    px : (M, 2) px (0 where not seen).  weight : (M,) 1/px (0: not seen).  pins : (4, 3) m W (NaN: free).
+    depth : (D,) m, the pose model's depth difference along each of ``DEPTH_PAIRS`` (0 where unknown); depth_weight
     (D,) 1/m (0: unknown).
     K, R, t : the camera (``x = K (R X + t)``).  normal : (3,), offset : float, the wall ``n·X = offset``.
     """
@@ -152,21 +160,18 @@ def frame_terms(fm: FitModel, data: pin.Data, q: np.ndarray, ev: FrameEvidence) 
     P, JP = P_all[:m], J_all[:m]
     rows, jac = [], []
 
-    # reprojection
+    # reprojection (px and weights of unseen landmarks are 0, see frame_evidence)
     xc = P @ ev.R.T + ev.t
+    J_cam = np.matmul(ev.R, JP)  # (M, 3, nv): the points' Jacobians in camera axes
     z = np.maximum(xc[:, 2], 1e-3)
     f = np.array([ev.K[0, 0], ev.K[1, 1]])
     uv = f * xc[:, :2] / z[:, None] + ev.K[:2, 2]
-    seen = ev.weight > 0
-    err = np.where(seen[:, None], (uv - np.nan_to_num(ev.px)) * ev.weight[:, None], 0.0)
+    err = (uv - ev.px) * ev.weight[:, None]
     robust = _soft_l1((err**2).sum(1), cfg.robust_scale)
-    dproj = np.zeros((m, 2, 3))
-    dproj[:, 0, 0] = f[0] / z
-    dproj[:, 1, 1] = f[1] / z
-    dproj[:, :, 2] = -f * xc[:, :2] / z[:, None] ** 2
-    scale = (ev.weight * robust)[:, None, None]
+    scale = ev.weight * robust
+    J_uv = (f / z[:, None])[:, :, None] * (J_cam[:, :2] - (xc[:, :2] / z[:, None])[:, :, None] * J_cam[:, 2:3])
     rows.append((err * robust[:, None]).ravel())
-    jac.append((scale * np.einsum("mij,jk,mkv->miv", dproj, ev.R, JP)).reshape(2 * m, -1))
+    jac.append((scale[:, None, None] * J_uv).reshape(2 * m, -1))
 
     # pins: the limbs in contact on their holds
     pinned = np.isfinite(ev.pins).all(1)
@@ -179,9 +184,9 @@ def frame_terms(fm: FitModel, data: pin.Data, q: np.ndarray, ev: FrameEvidence) 
     # depth differences along segments, from the pose model's 3D landmarks
     a, b = fm.depth_pairs[:, 0], fm.depth_pairs[:, 1]
     dz = xc[b, 2] - xc[a, 2]
-    err_z = np.where(ev.depth_weight > 0, (dz - np.nan_to_num(ev.depth)) * ev.depth_weight, 0.0)
+    err_z = (dz - ev.depth) * ev.depth_weight
     robust_z = _soft_l1(err_z**2, cfg.robust_scale)
-    Jz = np.einsum("j,mjv->mv", ev.R[2], JP)
+    Jz = J_cam[:, 2]
     rows.append(err_z * robust_z)
     jac.append((Jz[b] - Jz[a]) * (ev.depth_weight * robust_z)[:, None])
 
@@ -189,7 +194,7 @@ def frame_terms(fm: FitModel, data: pin.Data, q: np.ndarray, ev: FrameEvidence) 
     depth = P @ ev.normal - ev.offset
     behind = depth < fm.clearance
     rows.append(np.where(behind, fm.clearance - depth, 0.0) / cfg.clearance_sigma_m)
-    jac.append(-np.einsum("j,mjv->mv", ev.normal, JP) * behind[:, None] / cfg.clearance_sigma_m)
+    jac.append(-(ev.normal @ JP) * behind[:, None] / cfg.clearance_sigma_m)
 
     # pelvis depth prior
     mu, sigma = cfg.wall_distance_m

@@ -44,9 +44,7 @@ class _Problem:
         # acceleration triples over the joined sequence [fixed..., window...]: centre index i
         self.centres = [i for i in range(1, nf + w - 1) if i + 1 >= nf]
         self.dt = dt
-        sigma = np.full(nv, fm.config.accel_sigma_angular)
-        sigma[:3] = fm.config.accel_sigma_linear
-        self.acc_scale = 1.0 / sigma
+        self.acc_scale = 1.0 / fm.accel_sigma
         n = w * nv  # JᵀJ's lower band storage gathered from the dense matrix (flat index n*n: a zero)
         i, j = np.arange(3 * nv)[:, None] + np.arange(n)[None, :], np.broadcast_to(np.arange(n), (3 * nv, n))
         self.band_index = np.where(i < n, i * n + j, n * n)

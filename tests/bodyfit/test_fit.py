@@ -139,3 +139,20 @@ def test_the_report_draws_the_fitted_body_where_the_camera_sees_it():
     rows = [names.index(j) for j in body.joint_names]  # joints 1.. in pinocchio order
     assert np.allclose(px[fitted], z["landmarks_px"][:n][fitted][:, rows], atol=1e-6)
     assert np.isnan(px[2]).all()
+
+
+def test_unmapped_frames_have_no_camera_and_a_clip_without_one_is_refused():
+    z, meta, _ = _scene("static_vertical")
+    mapped = np.zeros(len(z["t"]), bool)
+    mapped[3:6] = True
+    wall = SimpleNamespace(mapped=mapped, wall_H_image=z["wall_H_image"], surface=None, tilt_deg=0.0, approximate=False)
+    cams = wall_cameras(wall, (meta["width"], meta["height"]), prior_hfov_deg=60.0)
+    assert cams.valid.tolist() == mapped.tolist() and np.isnan(cams.camera_R_world[0]).all()
+    fm = make_fit_model(build_body_model(ClimberConfig()), BodyFitConfig())
+    lm = np.zeros((len(mapped), 33, 3))
+    pins = np.full((len(mapped), 4, 3), np.nan)
+    evidence, seen = frame_evidence(fm, lm, None, cams, pins, np.array([0.0, 0.0, 1.0]), 0.0, BodyFitConfig())
+    assert np.isfinite(evidence[0].R).all() and (seen == 0).all()  # borrowed camera, nothing seen
+    none = SimpleNamespace(**{**wall.__dict__, "mapped": np.zeros_like(mapped)})
+    with pytest.raises(ValueError, match="no frame has a camera"):
+        frame_evidence(fm, lm, None, wall_cameras(none, (640, 360), 60.0), pins, np.zeros(3), 0.0, BodyFitConfig())

@@ -27,8 +27,15 @@ def _climbtime(*args: str) -> subprocess.CompletedProcess:
 
 
 def _demo_inputs() -> list[str]:
-    return [str(DEMO / "clip.mp4"), "--wall", str(DEMO / "wall.yaml"), "--climber", str(DEMO / "climber.yaml"),
-            "--config", str(DEMO / "run.yaml")]
+    return [
+        str(DEMO / "clip.mp4"),
+        "--wall",
+        str(DEMO / "wall.yaml"),
+        "--climber",
+        str(DEMO / "climber.yaml"),
+        "--config",
+        str(DEMO / "run.yaml"),
+    ]
 
 
 @pytest.fixture(scope="module")
@@ -75,6 +82,17 @@ def test_one_changed_setting_recomputes_that_stage_and_later_only(demo_run, tmp_
     assert "computed  report" in changed.stderr and changed.stderr.count("computed") == 1
     manifest = json.loads((out / "report" / "manifest.json").read_text())
     assert manifest["config"]["report"]["plot_dpi"] == 72
+
+
+def test_demo_observed_motion_is_the_fitted_body_and_the_physics_holds(demo_run):
+    """The demo is the synthetic static_vertical clip: its observed dynamics come from the body fit."""
+    out, _ = demo_run
+    fit = json.loads((out / "bodyfit" / "bodyfit.json").read_text())
+    assert fit["status_counts"]["fitted"] == fit["frames"] == 75
+    assert fit["reprojection_rel_median"] < 0.035 and fit["pin_error_m_median"] < 0.03  # measured 0.029, 0.011
+    dyn = json.loads((out / "dynamics" / "summary.json").read_text())
+    assert dyn["max_residual"] < 1e-6 and dyn["max_friction_violation_N"] < 1e-6
+    assert dyn["status_counts"]["unsupported"] <= 0.10 * dyn["frames"]  # measured 4 of 75
 
 
 def test_stage_command_and_force(demo_run):

@@ -22,7 +22,8 @@ class BodyFitConfig(StrictModel):
         gt=0.0,
         description="Reprojection error of a landmark seen with full confidence, as a fraction of the "
         "clip's median torso length in px. 0.04 (~2 cm on a 50 cm torso): BlazePose's landmarks are 2-4 px from the "
-        "model's points on the synthetic clips (torso ~60 px); 0.06 gave a worse MPJPE and reprojection on every benchmark clip.",
+        "model's points on the synthetic clips (torso ~60 px); 0.06 gave a worse MPJPE and reprojection on every "
+        "benchmark clip.",
     )
     smoothed_landmarks: bool = Field(
         True,

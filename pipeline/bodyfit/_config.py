@@ -45,11 +45,12 @@ class BodyFitConfig(StrictModel):
         "Without it (100) the synthetic MPJPE was the same and cypher's reprojection 5.3 against 4.9 %.",
     )
     depth_sigma_m: float = Field(
-        0.10,
+        0.30,
         gt=0.0,
-        description="Error of BlazePose's own depth difference along a limb segment (its world "
-        "landmarks), m: the depth one camera does not see. Untested against real 3D truth (there is none); on the "
-        "synthetic clips it costs 0.1 cm of MPJPE.",
+        description="Error of BlazePose's own depth difference along a limb segment (its world landmarks), m: a "
+        "weak prior on the depth one camera does not see. Benchmark (synthetic MPJPE static_vertical / pan_tall; real "
+        "reprojection gym / cypher / moonboard, % of the torso): 0.1 m 4.63 / 4.47 cm, 4.2 / 5.0 / 3.6 %; 0.3 m "
+        "4.44 / 4.21 cm, 4.5 / 5.0 / 3.1 %; off 4.44 / 4.19 cm, 4.4 / 4.9 / 3.4 %. No real 3D truth to test it on.",
     )
     pin_sigma_m: float = Field(
         0.015,

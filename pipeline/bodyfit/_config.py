@@ -92,12 +92,13 @@ class BodyFitConfig(StrictModel):
     )
     window: int = Field(20, ge=4, le=200, description="Frames solved together (0.67 s at 30 fps).")
     stride: int = Field(
-        10,
+        15,
         ge=1,
         le=200,
-        description="Frames kept from each window (the rest seed the next); 16 / 12 was as accurate and no faster.",
+        description="Frames kept from each window (the rest seed the next). With max_nfev 12 against 10 / 25: the "
+        "benchmark 1.8x faster (49.5 against 26.9 frames/s) for +0.2-0.3 % of the torso in real reprojection.",
     )
-    max_nfev: int = Field(25, ge=1, description="Levenberg-Marquardt iterations per window, at most.")
+    max_nfev: int = Field(12, ge=1, description="Levenberg-Marquardt iterations per window, at most (see stride).")
     rtol: float = Field(
         1e-3,
         gt=0.0,

@@ -89,10 +89,10 @@ def test_demo_observed_motion_is_the_fitted_body_and_the_physics_holds(demo_run)
     out, _ = demo_run
     fit = json.loads((out / "bodyfit" / "bodyfit.json").read_text())
     assert fit["status_counts"]["fitted"] == fit["frames"] == 75
-    assert fit["reprojection_rel_median"] < 0.035 and fit["pin_error_m_median"] < 0.03  # measured 0.029, 0.011
+    assert fit["reprojection_rel_median"] < 0.035 and fit["pin_error_m_median"] < 0.03  # measured 0.027, 0.023
     dyn = json.loads((out / "dynamics" / "summary.json").read_text())
     assert dyn["max_residual"] < 1e-6 and dyn["max_friction_violation_N"] < 1e-6
-    assert dyn["status_counts"]["unsupported"] <= 0.10 * dyn["frames"]  # measured 4 of 75
+    assert dyn["status_counts"]["unsupported"] <= 0.10 * dyn["frames"]  # measured 6 of 75
 
 
 def test_stage_command_and_force(demo_run):

@@ -4,10 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["climb_notes", "plausibility_notes", "unseen_notes"]
+__all__ = ["climb_notes", "observed_physics_notes", "plausibility_notes", "unseen_notes"]
 
 #: Keypose contact points farther than this from their hold make the optimal timing unreliable, m.
 REACH_TOLERANCE_M = 0.05
+#: A larger share of unsupported or unfitted frames in the observed motion gets a caution.
+OBSERVED_SHARE_TOLERANCE = 0.10
 
 
 def plausibility_notes(max_contact_distance_m: float, optimal_s: float, observed_s: float) -> tuple[str, ...]:
@@ -22,13 +24,34 @@ def plausibility_notes(max_contact_distance_m: float, optimal_s: float, observed
     """
     notes = []
     if max_contact_distance_m > REACH_TOLERANCE_M:
-        notes.append(f"Some holds are out of the body model's reach in the planned poses (a limb stays up to "
-                     f"{100 * max_contact_distance_m:.0f} cm from its hold): the optimal timing of those moves "
-                     "is not reliable. Check the wall scale and the climber's height.")
+        notes.append(
+            f"Some holds are out of the body model's reach in the planned poses (a limb stays up to "
+            f"{100 * max_contact_distance_m:.0f} cm from its hold): the optimal timing of those moves "
+            "is not reliable. Check the wall scale and the climber's height."
+        )
     if optimal_s > observed_s:
-        notes.append(f"The optimal timing ({optimal_s:.1f} s) is slower than the observed climb ({observed_s:.1f} s), "
-                     "the opposite of what least effort predicts for a real ascent: treat the optimum with caution "
-                     "(contact sets, reach or wall scale are likely off).")
+        notes.append(
+            f"The optimal timing ({optimal_s:.1f} s) is slower than the observed climb ({observed_s:.1f} s), "
+            "the opposite of what least effort predicts for a real ascent: treat the optimum with caution "
+            "(contact sets, reach or wall scale are likely off)."
+        )
+    return tuple(notes)
+
+
+def observed_physics_notes(unsupported: np.ndarray, fitted: np.ndarray) -> tuple[str, ...]:
+    """Cautions about the observed forces: ``unsupported`` (N,) bool, frames of the observed dynamics
+    whose motion needs force from a limb the contacts have off its hold (dynamics status 2);
+    ``fitted`` (N,) bool, frames whose body pose was fitted to the image (bodyfit status 0)."""
+    notes, n = [], max(len(unsupported), 1)
+    if unsupported.sum() > OBSERVED_SHARE_TOLERANCE * n:
+        notes.append(f"In {100 * unsupported.mean():.0f} % of the climb's frames the fitted motion needs force from a "
+                     "hand or foot that the contact detection has off its hold (dynamics/frames.csv, status "
+                     "'unsupported'): contacts were probably missed there, and the observed forces and torques of "
+                     "those frames are not the climber's.")  # fmt: skip
+    if (~fitted).sum() > OBSERVED_SHARE_TOLERANCE * max(len(fitted), 1):
+        notes.append(f"In {100 * (~fitted).mean():.0f} % of the frames too few body landmarks were seen to fit the "
+                     "body (bodyfit status 'weak' or no camera): the observed motion there is bridged from the "
+                     "frames around them, not measured.")  # fmt: skip
     return tuple(notes)
 
 
@@ -41,8 +64,10 @@ def climb_notes(climb: dict | None) -> tuple[str, ...]:
     for item in climb["left_out"]:
         groups.setdefault(item["reason"], []).append(item["set"])
     parts = [f"{_span(sets)} {reason}" for reason, sets in groups.items()]
-    return (f"The moves are those of the climb proper, contact sets {climb['first']}-{climb['last']} of the "
-            f"{climb['n_sets']} seen in the video (keyposes.climb); left out: {'; '.join(parts)}.",)
+    return (
+        f"The moves are those of the climb proper, contact sets {climb['first']}-{climb['last']} of the "
+        f"{climb['n_sets']} seen in the video (keyposes.climb); left out: {'; '.join(parts)}.",
+    )
 
 
 def unseen_notes(t: np.ndarray, seen: np.ndarray, *, min_s: float = 0.3) -> tuple[str, ...]:
@@ -61,8 +86,10 @@ def unseen_notes(t: np.ndarray, seen: np.ndarray, *, min_s: float = 0.3) -> tupl
         k = j + 1
     if not spans:
         return ()
-    return (f"The climber was not seen (no person with a hand or foot in view) at {', '.join(spans)} of the clip: "
-            "no contact is measured there, and the moves there come from the contacts on either side.",)
+    return (
+        f"The climber was not seen (no person with a hand or foot in view) at {', '.join(spans)} of the clip: "
+        "no contact is measured there, and the moves there come from the contacts on either side.",
+    )
 
 
 def _span(sets: list[int]) -> str:

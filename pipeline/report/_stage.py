@@ -25,7 +25,7 @@ from pipeline.report._build import Motion, ReportData, build_report
 from pipeline.report._config import ReportConfig
 from pipeline.report._layers import body_bones, clip_layers, fitted_body_px, replay_layer, wall_image
 from pipeline.report._moves import ObservedSets
-from pipeline.report._notes import climb_notes, plausibility_notes, unseen_notes
+from pipeline.report._notes import climb_notes, observed_physics_notes, plausibility_notes, unseen_notes
 from pipeline.report._optimal import move_energy, optimal_motion
 from pipeline.route import Route
 from pipeline.timing import load_timing
@@ -121,5 +121,9 @@ def _notes(inputs, optimal_s: float, observed_s: float) -> tuple[str, ...]:
         )
     pose = load_pose2d(inputs["pose2d"])
     notes += unseen_notes(pose.t, climber_frames(pose.landmarks_raw))
+    if "bodyfit" in inputs:
+        with np.load(inputs["bodyfit"].file("trajectory.npz"), allow_pickle=False) as z:
+            fitted = z["observed"]
+        notes += observed_physics_notes(load_dynamics(inputs["dynamics"]).status == 2, fitted)
     reach = json.loads(inputs["trajectory"].file("trajectory.json").read_text())["max_contact_distance_m"]
     return tuple(notes) + plausibility_notes(float(reach), optimal_s, observed_s)

@@ -40,7 +40,7 @@ STAGES: tuple[StageSpec, ...] = (
     StageSpec(
         "report",
         inputs=("video", "wall", "pose2d", "contacts", "keyposes", "trajectory", "bodyfit", "dynamics", "timing"),
-        sections=("report", "dynamics", "climber"), version="6", run=_report,
+        sections=("report", "dynamics", "climber"), version="7", run=_report,
     ),
 )
 

@@ -59,8 +59,11 @@ class ReportData:
 def build_report(out: Path, data: ReportData, config: ReportConfig) -> list[MoveRow]:
     """Write ``index.html``, ``report.json``, ``moves.csv``, ``assets/`` and ``exports/`` into ``out``."""
     rows = move_table(
-        data.observed, data.optimal_key_times, energy_optimal=data.energy_optimal,
-        energy_observed=data.energy_observed, latency_threshold_s=config.latency_threshold_s,
+        data.observed,
+        data.optimal_key_times,
+        energy_optimal=data.energy_optimal,
+        energy_observed=data.energy_observed,
+        latency_threshold_s=config.latency_threshold_s,
         hesitation_threshold_s=config.hesitation_threshold_s,
     )
     assets = out / "assets"
@@ -68,9 +71,16 @@ def build_report(out: Path, data: ReportData, config: ReportConfig) -> list[Move
     figures = _figures(assets, data, rows, config.plot_dpi)
     video = _overlay(assets, data, config)
     summary = totals(rows)
-    write_index(out, title=data.title, subtitle=_subtitle(data, summary), rows=rows, totals=summary,
-                figures={k: f"assets/{p.name}" for k, p in figures.items()},
-                video=None if video is None else f"assets/{video.name}", notes=data.notes)
+    write_index(
+        out,
+        title=data.title,
+        subtitle=_subtitle(data, summary),
+        rows=rows,
+        totals=summary,
+        figures={k: f"assets/{p.name}" for k, p in figures.items()},
+        video=None if video is None else f"assets/{video.name}",
+        notes=data.notes,
+    )
     _write_tables(out, rows, summary, data)
     _exports(out / "exports", data)
     return rows
@@ -81,11 +91,18 @@ def _figures(assets: Path, data: ReportData, rows: list[MoveRow], dpi: int) -> d
     for label, motion in (("optimal", data.optimal), ("observed", data.observed_motion)):
         if motion is not None:
             figs[f"Forces and torques ({label})"] = plot_forces_torques(
-                motion.t, motion.forces, motion.torques, motion.in_contact, assets / f"forces_{label}.png",
-                title=f"{label} motion", dpi=dpi)
+                motion.t,
+                motion.forces,
+                motion.torques,
+                motion.in_contact,
+                assets / f"forces_{label}.png",
+                title=f"{label} motion",
+                dpi=dpi,
+            )
     image, extent = data.wall_image if data.wall_image is not None else (None, None)
-    figs["Hold map"] = plot_hold_map(data.holds, list(data.observed.holds), assets / "holds.png", dpi=dpi,
-                                     wall_image=image, extent=extent)
+    figs["Hold map"] = plot_hold_map(
+        data.holds, list(data.observed.holds), assets / "holds.png", dpi=dpi, wall_image=image, extent=extent
+    )
     paths = {"optimal": data.optimal.com}
     if data.observed_motion is not None:
         paths["observed"] = data.observed_motion.com
@@ -96,18 +113,26 @@ def _figures(assets: Path, data: ReportData, rows: list[MoveRow], dpi: int) -> d
 def _overlay(assets: Path, data: ReportData, config: ReportConfig) -> Path | None:
     if not config.overlay_video or data.video is None or data.clip_layers is None:
         return None
-    return write_overlay(assets / "overlay.mp4", data.video, data.clip_layers, data.replay,
-                         max_width=config.overlay_max_width)
+    return write_overlay(
+        assets / "overlay.mp4", data.video, data.clip_layers, data.replay, max_width=config.overlay_max_width
+    )
 
 
 def _subtitle(data: ReportData, summary: dict[str, float]) -> str:
-    return (f"{len(data.observed.names)} contact sets, {len(data.observed.names) - 1} moves; "
-            f"optimal {summary['optimal_s']:.2f} s, observed {summary['observed_s']:.2f} s")
+    return (
+        f"{len(data.observed.names)} contact sets, {len(data.observed.names) - 1} moves; "
+        f"optimal {summary['optimal_s']:.2f} s, observed {summary['observed_s']:.2f} s"
+    )
 
 
 def _write_tables(out: Path, rows: list[MoveRow], summary: dict[str, float], data: ReportData) -> None:
-    payload = {"title": data.title, "totals": summary, "moves": [r.to_json() for r in rows], "notes": list(data.notes),
-               "climb": data.climb}
+    payload = {
+        "title": data.title,
+        "totals": summary,
+        "moves": [r.to_json() for r in rows],
+        "notes": list(data.notes),
+        "climb": data.climb,
+    }
     (out / "report.json").write_text(json.dumps(payload, indent=1, allow_nan=True) + "\n")
     with open(out / "moves.csv", "w", newline="") as handle:
         writer = csv.DictWriter(handle, fieldnames=list(rows[0].to_json()))

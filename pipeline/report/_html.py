@@ -48,13 +48,32 @@ if (v) {
 }
 """
 
-_COLUMNS = ("#", "move", "limbs", "video t (s)", "observed (s)", "optimal (s)", "Δ (s)", "dwell (s)",
-            "contacts", "∫τ² optimal", "∫τ² observed", "flags")
+_COLUMNS = (
+    "#",
+    "move",
+    "limbs",
+    "video t (s)",
+    "observed (s)",
+    "optimal (s)",
+    "Δ (s)",
+    "dwell (s)",
+    "contacts",
+    "∫τ² optimal",
+    "∫τ² observed",
+    "flags",
+)
 
 
 def write_index(
-    folder: Path, *, title: str, subtitle: str, rows: Sequence[MoveRow], totals: dict[str, float],
-    figures: dict[str, str], video: str | None, notes: Sequence[str] = (),
+    folder: Path,
+    *,
+    title: str,
+    subtitle: str,
+    rows: Sequence[MoveRow],
+    totals: dict[str, float],
+    figures: dict[str, str],
+    video: str | None,
+    notes: Sequence[str] = (),
 ) -> Path:
     """Write ``folder/index.html``; ``figures`` and ``video`` are paths relative to ``folder``."""
     parts = [
@@ -62,10 +81,14 @@ def write_index(
         f"<title>{html.escape(title)}</title><style>{_STYLE}</style></head><body>",
         f"<h1>{html.escape(title)}</h1><p class='sub'>{html.escape(subtitle)}</p>",
         *(f"<p class='note'>{html.escape(n)}</p>" for n in notes),
-        _totals_html(totals), _video_html(video), "<h2>Moves</h2>", _table_html(rows),
+        _totals_html(totals),
+        _video_html(video),
+        "<h2>Moves</h2>",
+        _table_html(rows),
         "<h2>Plots</h2><div class='grid'>",
         *(_figure_html(caption, src) for caption, src in figures.items()),
-        "</div>", f"<script>{_SCRIPT}</script></body></html>",
+        "</div>",
+        f"<script>{_SCRIPT}</script></body></html>",
     ]
     target = folder / "index.html"
     target.write_text("\n".join(parts) + "\n")
@@ -78,8 +101,11 @@ def _figure_html(caption: str, src: str) -> str:
 
 
 def _totals_html(totals: dict[str, float]) -> str:
-    items = (("optimal", totals["optimal_s"]), ("observed", totals["observed_s"]),
-             ("observed / 3", totals["observed_over_3_s"]))
+    items = (
+        ("optimal", totals["optimal_s"]),
+        ("observed", totals["observed_s"]),
+        ("observed / 3", totals["observed_over_3_s"]),
+    )
     cells = "".join(f"<div>{label}<b>{value:.2f} s</b></div>" for label, value in items)
     return f"<h2>Total time</h2><div class='tot' id='totals'>{cells}</div>"
 
@@ -87,8 +113,10 @@ def _totals_html(totals: dict[str, float]) -> str:
 def _video_html(video: str | None) -> str:
     if video is None:
         return "<p>(overlay video not rendered: see report config <code>overlay_video</code>)</p>"
-    return (f"<h2>Overlay</h2><video id='overlay' controls muted preload='auto' width='100%'>"
-            f"<source src='{html.escape(video)}' type='video/mp4'></video>")
+    return (
+        f"<h2>Overlay</h2><video id='overlay' controls muted preload='auto' width='100%'>"
+        f"<source src='{html.escape(video)}' type='video/mp4'></video>"
+    )
 
 
 def _table_html(rows: Sequence[MoveRow]) -> str:
@@ -96,10 +124,23 @@ def _table_html(rows: Sequence[MoveRow]) -> str:
     head = "".join(f"<th class='l'>{c}</th>" if c in left else f"<th>{c}</th>" for c in _COLUMNS)
     body = [f"<table id='moves'><thead><tr>{head}</tr></thead><tbody>"]
     for r in rows:
-        cells = (r.index + 1, r.move, r.limbs, f"{r.video_time_s:.2f}", f"{r.observed_s:.2f}", f"{r.optimal_s:.2f}",
-                 f"{r.difference_s:+.2f}", f"{r.dwell_s:.2f}", f"{r.supports}/{r.available_supports}",
-                 f"{r.energy_optimal:.3g}", f"{r.energy_observed:.3g}", ", ".join(r.flags))
-        tds = "".join(f"<td class='l'>{html.escape(str(c))}</td>" if i in (1, 2, 11) else f"<td>{c}</td>"
-                      for i, c in enumerate(cells))
+        cells = (
+            r.index + 1,
+            r.move,
+            r.limbs,
+            f"{r.video_time_s:.2f}",
+            f"{r.observed_s:.2f}",
+            f"{r.optimal_s:.2f}",
+            f"{r.difference_s:+.2f}",
+            f"{r.dwell_s:.2f}",
+            f"{r.supports}/{r.available_supports}",
+            f"{r.energy_optimal:.3g}",
+            f"{r.energy_observed:.3g}",
+            ", ".join(r.flags),
+        )
+        tds = "".join(
+            f"<td class='l'>{html.escape(str(c))}</td>" if i in (1, 2, 11) else f"<td>{c}</td>"
+            for i, c in enumerate(cells)
+        )
         body.append(f"<tr class='{'flag' if r.flags else ''}'>{tds}</tr>")
     return "".join(body) + "</tbody></table>"

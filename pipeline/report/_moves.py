@@ -63,12 +63,23 @@ def move_table(
     """One :class:`MoveRow` per move; ``optimal_key_times`` (K,) s, ``energy_*`` (K−1,)."""
     k = len(observed.names)
     if optimal_key_times.shape != (k,) or energy_optimal.shape != (k - 1,):
-        raise ValueError(f"expected {k} optimal key times and {k - 1} energies, got "
-                         f"{optimal_key_times.shape} and {energy_optimal.shape}")
+        raise ValueError(
+            f"expected {k} optimal key times and {k - 1} energies, got "
+            f"{optimal_key_times.shape} and {energy_optimal.shape}"
+        )
     rows = []
     for i in range(k - 1):
-        rows.append(_row(observed, optimal_key_times, i, energy_optimal, energy_observed,
-                         latency_threshold_s, hesitation_threshold_s))
+        rows.append(
+            _row(
+                observed,
+                optimal_key_times,
+                i,
+                energy_optimal,
+                energy_observed,
+                latency_threshold_s,
+                hesitation_threshold_s,
+            )
+        )
     return rows
 
 
@@ -83,10 +94,18 @@ def _row(obs, opt_times, i, e_opt, e_obs, latency_s, hesitation_s) -> MoveRow:
     available = 4 - _needed_changes(obs, i)
     flags = _flags(observed_s - optimal_s, dwell, supports, available, latency_s, hesitation_s)
     return MoveRow(
-        index=i, move=f"{obs.names[i]}→{obs.names[i + 1]}", limbs="+".join(changed) or "-",
-        video_time_s=float(obs.t_start[i]), observed_s=observed_s, optimal_s=optimal_s,
-        difference_s=observed_s - optimal_s, dwell_s=dwell, supports=supports, available_supports=available,
-        energy_optimal=float(e_opt[i]), energy_observed=float("nan") if e_obs is None else float(e_obs[i]),
+        index=i,
+        move=f"{obs.names[i]}→{obs.names[i + 1]}",
+        limbs="+".join(changed) or "-",
+        video_time_s=float(obs.t_start[i]),
+        observed_s=observed_s,
+        optimal_s=optimal_s,
+        difference_s=observed_s - optimal_s,
+        dwell_s=dwell,
+        supports=supports,
+        available_supports=available,
+        energy_optimal=float(e_opt[i]),
+        energy_observed=float("nan") if e_obs is None else float(e_obs[i]),
         flags=flags,
     )
 

@@ -38,16 +38,23 @@ def plausibility_notes(max_contact_distance_m: float, optimal_s: float, observed
     return tuple(notes)
 
 
-def observed_physics_notes(unsupported: np.ndarray, fitted: np.ndarray) -> tuple[str, ...]:
+def observed_physics_notes(unsupported: np.ndarray, fitted: np.ndarray, over_limit: np.ndarray | None = None
+                           ) -> tuple[str, ...]:  # fmt: skip
     """Cautions about the observed forces: ``unsupported`` (N,) bool, frames of the observed dynamics
     whose motion needs force from a limb the contacts have off its hold (dynamics status 2);
-    ``fitted`` (N,) bool, frames whose body pose was fitted to the image (bodyfit status 0)."""
+    ``fitted`` (N,) bool, frames whose body pose was fitted to the image (bodyfit status 0);
+    ``over_limit`` (N,) bool, frames where a joint torque exceeds its maximal voluntary torque."""
     notes, n = [], max(len(unsupported), 1)
     if unsupported.sum() > OBSERVED_SHARE_TOLERANCE * n:
         notes.append(f"In {100 * unsupported.mean():.0f} % of the climb's frames the fitted motion needs force from a "
                      "hand or foot that the contact detection has off its hold (dynamics/frames.csv, status "
                      "'unsupported'): contacts were probably missed there, and the observed forces and torques of "
                      "those frames are not the climber's.")  # fmt: skip
+    if over_limit is not None and over_limit.sum() > OBSERVED_SHARE_TOLERANCE * max(len(over_limit), 1):
+        notes.append(f"In {100 * over_limit.mean():.0f} % of the climb's frames a joint torque of the observed "
+                     "dynamics exceeds the maximal voluntary torque of that joint (thesis table 3.1): no climber "
+                     "produces it, so read those torques as a sign of missed contacts or a misfitted pose, not as "
+                     "effort.")  # fmt: skip
     if (~fitted).sum() > OBSERVED_SHARE_TOLERANCE * max(len(fitted), 1):
         notes.append(f"In {100 * (~fitted).mean():.0f} % of the frames too few body landmarks were seen to fit the "
                      "body (bodyfit status 'weak' or no camera): the observed motion there is bridged from the "

@@ -30,8 +30,14 @@ def optimal_motion(body: BodyModel, t: np.ndarray, q: np.ndarray, holds: np.ndar
     points = contact_points(body, data, q)
     alpha = synthesis_availability(points, holds, regular_dt(t))
     result, _, _ = trajectory_inverse_dynamics(body, data, t, q, configured_contacts(alpha, config), config)
-    return Motion(t=t, q=q, forces=np.nan_to_num(result.f), torques=np.nan_to_num(result.tau),
-                  in_contact=alpha > 0.5, com=com(body, data, q))
+    return Motion(
+        t=t,
+        q=q,
+        forces=np.nan_to_num(result.f),
+        torques=np.nan_to_num(result.tau),
+        in_contact=alpha > 0.5,
+        com=com(body, data, q),
+    )
 
 
 def move_energy(t: np.ndarray, torques: np.ndarray, key_times: np.ndarray) -> np.ndarray:

@@ -45,8 +45,14 @@ def plot_timing(rows: list[MoveRow], path: Path, *, dpi: int = 110) -> Path:
 
 
 def plot_forces_torques(
-    t: np.ndarray, forces: np.ndarray, torques: np.ndarray, in_contact: np.ndarray, path: Path, *,
-    title: str, dpi: int = 110,
+    t: np.ndarray,
+    forces: np.ndarray,
+    torques: np.ndarray,
+    in_contact: np.ndarray,
+    path: Path,
+    *,
+    title: str,
+    dpi: int = 110,
 ) -> Path:
     """Contact-force norms per limb (N) and the torque norm (N·m) over time; shaded contact phases.
 
@@ -66,8 +72,13 @@ def plot_forces_torques(
 
 
 def plot_hold_map(
-    holds: dict[str, np.ndarray], sequence: list[tuple[str | None, ...]], path: Path, *,
-    wall_image: np.ndarray | None = None, extent: tuple[float, float, float, float] | None = None, dpi: int = 110,
+    holds: dict[str, np.ndarray],
+    sequence: list[tuple[str | None, ...]],
+    path: Path,
+    *,
+    wall_image: np.ndarray | None = None,
+    extent: tuple[float, float, float, float] | None = None,
+    dpi: int = 110,
 ) -> Path:
     """Holds on the wall (x, y in m) with each limb's sequence of holds drawn as a path.
 

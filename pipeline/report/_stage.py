@@ -18,7 +18,7 @@ import numpy as np
 from pipeline.body import BodyModel, ClimberConfig, body_data, build_body_model, com
 from pipeline.cache import Artefact
 from pipeline.contacts import climber_frames, load_contacts
-from pipeline.dynamics import DynamicsConfig, load_dynamics
+from pipeline.dynamics import DynamicsConfig, load_dynamics, torque_bounds
 from pipeline.keyposes import load_climb
 from pipeline.pose2d import load_pose2d
 from pipeline.report._build import Motion, ReportData, build_report
@@ -71,7 +71,7 @@ def run_stage(
         observed_motion=seen,
         energy_observed=move_energy(seen.t, seen.torques, observed.t_start),
         notes=climb_notes(climb)
-        + _notes(inputs, float(key_times[-1]), float(observed.t_start[-1] - observed.t_start[0])),
+        + _notes(inputs, body, dynamics, float(key_times[-1]), float(observed.t_start[-1] - observed.t_start[0])),
         climb=climb,
         **_video_parts(inputs, observed, holds, seen, optimal, body, config),
     )
@@ -112,7 +112,7 @@ def _video_parts(inputs, observed, holds, seen, optimal, body, config: ReportCon
     }
 
 
-def _notes(inputs, optimal_s: float, observed_s: float) -> tuple[str, ...]:
+def _notes(inputs, body: BodyModel, dynamics: DynamicsConfig, optimal_s: float, observed_s: float) -> tuple[str, ...]:
     notes = []
     if load_contacts(inputs["contacts"]).approximate:
         notes.append(
@@ -124,6 +124,8 @@ def _notes(inputs, optimal_s: float, observed_s: float) -> tuple[str, ...]:
     if "bodyfit" in inputs:
         with np.load(inputs["bodyfit"].file("trajectory.npz"), allow_pickle=False) as z:
             fitted = z["observed"]
-        notes += observed_physics_notes(load_dynamics(inputs["dynamics"]).status == 2, fitted)
+        dyn = load_dynamics(inputs["dynamics"])
+        over = (np.abs(np.nan_to_num(dyn.tau)) > torque_bounds(body, dynamics.torque_limits)).any(axis=1)
+        notes += observed_physics_notes(dyn.status == 2, fitted, over)
     reach = json.loads(inputs["trajectory"].file("trajectory.json").read_text())["max_contact_distance_m"]
     return tuple(notes) + plausibility_notes(float(reach), optimal_s, observed_s)

@@ -18,3 +18,11 @@ def test_frames_bridged_without_landmarks_get_a_caution():
     fitted = np.r_[np.ones(30, bool), np.zeros(20, bool)]
     (note,) = observed_physics_notes(unsupported, fitted)
     assert "40 %" in note and "not measured" in note
+
+
+def test_torques_beyond_what_a_climber_can_produce_get_a_caution():
+    frames = np.zeros(20, bool)
+    over = np.r_[np.ones(5, bool), np.zeros(15, bool)]
+    (note,) = observed_physics_notes(frames, ~frames, over)
+    assert "25 %" in note and "maximal voluntary torque" in note
+    assert observed_physics_notes(frames, ~frames, np.zeros(20, bool)) == ()

@@ -156,3 +156,24 @@ def test_unmapped_frames_have_no_camera_and_a_clip_without_one_is_refused():
     none = SimpleNamespace(**{**wall.__dict__, "mapped": np.zeros_like(mapped)})
     with pytest.raises(ValueError, match="no frame has a camera"):
         frame_evidence(fm, lm, None, wall_cameras(none, (640, 360), 60.0), pins, np.zeros(3), 0.0, BodyFitConfig())
+
+
+def test_sfm_cameras_are_the_registered_poses():
+    from pipeline.wall._sfm_register import ClipRegistration
+
+    z, meta, _ = _scene("dihedral_sweep")
+    n = len(z["t"])
+    camera_T_world = np.tile(np.eye(4), (n, 1, 1))
+    camera_T_world[:, :3, :3], camera_T_world[:, :3, 3] = z["camera_R_world"], z["camera_t_world"]
+    K = z["K"]
+    params = np.tile([K[0, 0], K[0, 2] + 0.5, K[1, 2] + 0.5, 0.0, 0.0], (n, 1))  # COLMAP: pixel centres at +0.5
+    registered = np.ones(n, bool)
+    registered[4] = False
+    reg = ClipRegistration(np.linalg.inv(camera_T_world), params, registered, np.zeros(n, int), (640, 360))
+    wall = SimpleNamespace(surface=SimpleNamespace(registration=reg), approximate=False)
+    cams = wall_cameras(wall, (meta["width"], meta["height"]), prior_hfov_deg=60.0)
+    assert cams.valid.tolist() == registered.tolist()
+    assert np.allclose(cams.camera_R_world[registered], z["camera_R_world"][registered], atol=1e-9)
+    assert np.allclose(cams.K[0], K, atol=1e-9)
+    x = (z["landmarks_W"][2] @ z["camera_R_world"][2].T + z["camera_t_world"][2]) @ K.T  # the pinhole, no radial
+    assert np.allclose(cams.project(2, z["landmarks_W"][2]), x[:, :2] / x[:, 2:3], atol=1e-6)

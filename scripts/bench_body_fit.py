@@ -40,7 +40,7 @@ sys.path.insert(0, str(ROOT / "scripts"))
 from score_contacts import CLIPS, SCENES, WALLS, scene_wall_config  # noqa: E402
 
 from pipeline.body import ClimberConfig, body_data, build_body_model, com  # noqa: E402
-from pipeline.bodyfit import BodyFitConfig  # noqa: E402
+from pipeline.bodyfit import BodyFitConfig, load_bodyfit  # noqa: E402
 from pipeline.bodyfit import run_stage as run_bodyfit  # noqa: E402
 from pipeline.cache import Artefact  # noqa: E402
 from pipeline.config import PipelineConfig, load_pipeline_config  # noqa: E402
@@ -59,7 +59,7 @@ def upstream(clip: Path, config: PipelineConfig, run_dir: Path) -> dict[str, Art
     return {o.name: Artefact(o.name, o.key, run_dir / o.name) for o in outcomes}
 
 
-def truth_scores(scene: Path, fit: dict, climber: ClimberConfig) -> dict:
+def truth_scores(scene: Path, q_fit: np.ndarray, climber: ClimberConfig) -> dict:
     z = np.load(scene / "truth.npz")
     meta = json.loads((scene / "truth.json").read_text())
     body = build_body_model(climber)
@@ -67,7 +67,7 @@ def truth_scores(scene: Path, fit: dict, climber: ClimberConfig) -> dict:
     joints = [n for n in names if n in body.joint_names]
     rows = [names.index(n) for n in joints]
     errors, contact = [], []
-    for k, q in enumerate(fit["q"]):
+    for k, q in enumerate(q_fit):
         pin.framesForwardKinematics(body.model, data, q)
         P = np.array([data.oMi[body.model.getJointId(n)].translation for n in joints])
         errors.append(np.linalg.norm(P - z["landmarks_W"][k, rows], axis=1).mean())
@@ -108,19 +108,18 @@ def bench(name: str, work: Path, config: PipelineConfig, clip: Path, scene: Path
         run_bodyfit(config.bodyfit, inputs=arts, out=out / "bodyfit")
         wall_s = time.perf_counter() - t0
         summary = json.loads((out / "bodyfit" / "bodyfit.json").read_text())
-        with np.load(out / "bodyfit" / "bodyfit.npz") as z:
-            fit = {k: z[k] for k in z.files}
-        ok = fit["status"] == 0
+        fit = load_bodyfit(Artefact("bodyfit", "bench", out / "bodyfit"))
+        ok = fit.fitted
         result = {
             "frames": summary["frames"], "wall_s": round(wall_s, 2),
             "frames_per_s": round(summary["frames"] / wall_s, 1),
             "status_counts": summary["status_counts"], "camera_approximate": summary["camera"]["approximate"],
-            "reprojection_px": round(float(np.nanmedian(fit["reprojection_px"][ok])), 2),
-            "reprojection_rel": round(float(np.nanmedian(fit["reprojection_rel"][ok])), 4),
-            "pin_error_cm": round(100 * float(np.nanmedian(fit["pin_error_m"])), 2),
+            "reprojection_px": round(float(np.nanmedian(fit.quality["reprojection_px"][ok])), 2),
+            "reprojection_rel": round(float(np.nanmedian(fit.quality["reprojection_rel"][ok])), 4),
+            "pin_error_cm": round(100 * float(np.nanmedian(fit.quality["pin_error_m"])), 2),
         }  # fmt: skip
         if scene is not None:
-            result |= truth_scores(scene, fit, config.climber)
+            result |= truth_scores(scene, fit.q, config.climber)
         result |= dynamics_scores(out, arts["contacts"], config.climber)
     return result
 

@@ -8,7 +8,7 @@ from pipeline.bodyfit._config import BodyFitConfig
 from pipeline.bodyfit._terms import FitModel, FrameEvidence
 from pipeline.wall._camera import WallCameras
 
-__all__ = ["frame_evidence", "torso_length_px"]
+__all__ = ["frame_evidence", "torso_length_px", "torso_scale"]
 
 _SHOULDERS, _HIPS = (11, 12), (23, 24)
 
@@ -27,6 +27,18 @@ def torso_length_px(landmarks: np.ndarray, min_visibility: float) -> float:
     return float(np.median(d))
 
 
+def torso_scale(landmarks: np.ndarray, min_visibility: float) -> float:
+    """The clip's torso length (px) the fit's pixel sigmas and reprojection shares are relative to:
+    :func:`torso_length_px`, else the median shoulder-hip distance over every frame, else 1 (nothing
+    is seen anywhere, so every weight is 0 whatever the scale)."""
+    torso = torso_length_px(landmarks, min_visibility)
+    if np.isfinite(torso) and torso > 0:
+        return torso
+    d = np.linalg.norm(np.diff(landmarks[:, [11, 23], :2], axis=1)[:, 0], axis=1)
+    torso = float(np.nanmedian(d)) if np.isfinite(d).any() else 0.0
+    return torso if torso > 0 else 1.0
+
+
 def frame_evidence(fm: FitModel, landmarks: np.ndarray, world: np.ndarray | None, cameras: WallCameras,
                    pins: np.ndarray, normal: np.ndarray, offset: float, config: BodyFitConfig
                    ) -> tuple[list[FrameEvidence], np.ndarray]:  # fmt: skip
@@ -38,11 +50,7 @@ def frame_evidence(fm: FitModel, landmarks: np.ndarray, world: np.ndarray | None
     face landmarks count half (the face is mostly hidden from a camera behind the climber). A
     segment's depth weight is ``sqrt(min visibility of its ends) / depth_sigma_m``.
     """
-    torso = torso_length_px(landmarks, config.min_visibility)
-    if not np.isfinite(torso) or torso <= 0:  # no frame sees the whole torso well: any estimate of its size
-        d = np.linalg.norm(np.diff(landmarks[:, [11, 23], :2], axis=1)[:, 0], axis=1)
-        torso = float(np.nanmedian(d)) if np.isfinite(d).any() else 0.0
-        torso = torso if torso > 0 else 1.0  # nothing is seen: every weight is 0 whatever the scale
+    torso = torso_scale(landmarks, config.min_visibility)
     lm = landmarks[:, fm.landmark_index]
     vis = np.nan_to_num(lm[..., 2])
     seen = (vis >= config.min_visibility) & np.isfinite(lm[..., :2]).all(-1)

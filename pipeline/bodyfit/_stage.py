@@ -21,6 +21,7 @@ from __future__ import annotations
 import json
 import time
 from collections.abc import Mapping
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -28,20 +29,21 @@ from threadpoolctl import threadpool_limits
 
 from pipeline.body import build_body_model
 from pipeline.bodyfit._config import BodyFitConfig
-from pipeline.bodyfit._evidence import frame_evidence, torso_length_px
+from pipeline.bodyfit._evidence import frame_evidence, torso_scale
 from pipeline.bodyfit._fit import fit_body
 from pipeline.bodyfit._quality import fit_quality
 from pipeline.bodyfit._resample import regular_motion
 from pipeline.bodyfit._start import start_poses
+from pipeline.bodyfit._terms import make_fit_model
 from pipeline.cache import Artefact
 from pipeline.contacts import load_contacts
 from pipeline.errors import EstimationError
-from pipeline.keyposes._stage import load_keyposes
+from pipeline.keyposes import load_keyposes
 from pipeline.pose2d import load_pose2d
 from pipeline.wall import load_wall
 from pipeline.wall._camera import wall_cameras
 
-__all__ = ["BODYFIT_NPZ", "TRAJECTORY_NPZ", "run_stage"]
+__all__ = ["BODYFIT_NPZ", "TRAJECTORY_NPZ", "BodyFitArtefact", "load_bodyfit", "run_stage"]
 
 BODYFIT_NPZ, TRAJECTORY_NPZ = "bodyfit.npz", "trajectory.npz"
 
@@ -49,8 +51,6 @@ BODYFIT_NPZ, TRAJECTORY_NPZ = "bodyfit.npz", "trajectory.npz"
 def run_stage(bodyfit: BodyFitConfig, *, inputs: Mapping[str, Artefact], out: Path) -> None:
     """Fit the body to the ``pose2d`` landmarks of every frame, with the ``wall``'s cameras and the
     ``contacts``' holds; seeded by the ``keyposes``."""
-    from pipeline.bodyfit._terms import make_fit_model
-
     t0 = time.perf_counter()
     pose, wall, contacts = load_pose2d(inputs["pose2d"]), load_wall(inputs["wall"]), load_contacts(inputs["contacts"])
     route, keyposes = load_keyposes(inputs["keyposes"])
@@ -71,7 +71,7 @@ def run_stage(bodyfit: BodyFitConfig, *, inputs: Mapping[str, Artefact], out: Pa
     with threadpool_limits(1):  # small dense blocks: BLAS threads only contend for the cores
         fit = fit_body(fm, pose.t, evidence, q_start, progress=True)
     status = np.where(~cameras.valid, 2, np.where(seen < bodyfit.min_landmarks, 1, 0)).astype(np.int8)
-    quality = fit_quality(fm, fit.q, evidence, torso_length_px(landmarks, bodyfit.min_visibility))
+    quality = fit_quality(fm, fit.q, evidence, torso_scale(landmarks, bodyfit.min_visibility))
     out.mkdir(parents=True, exist_ok=True)
     np.savez(out / BODYFIT_NPZ, t=pose.t, q=fit.q, status=status, landmarks_seen=seen, camera_K=cameras.K,
              camera_R_world=cameras.camera_R_world, camera_t_world=cameras.camera_t_world, **quality)  # fmt: skip
@@ -91,6 +91,44 @@ def run_stage(bodyfit: BodyFitConfig, *, inputs: Mapping[str, Artefact], out: Pa
         "solver_evaluations": int(sum(fit.nfev)), "wall_s": round(time.perf_counter() - t0, 3),
     }  # fmt: skip
     (out / "bodyfit.json").write_text(json.dumps(summary, indent=1) + "\n")
+
+
+@dataclass(frozen=True)
+class BodyFitArtefact:
+    """A ``bodyfit`` artefact's arrays: per video frame ``t``, ``q``, ``status``, the cameras ``K``,
+    ``R``, ``t_cam`` and the quality arrays (``quality``: name -> (N,)); the observed motion for the
+    dynamics, ``motion_t``, ``motion_q``, ``motion_observed`` (regular steps, the climb proper)."""
+
+    t: np.ndarray
+    q: np.ndarray
+    status: np.ndarray
+    K: np.ndarray
+    R: np.ndarray
+    t_cam: np.ndarray
+    quality: dict[str, np.ndarray]
+    motion_t: np.ndarray
+    motion_q: np.ndarray
+    motion_observed: np.ndarray
+
+    @property
+    def fitted(self) -> np.ndarray:
+        """(N,) bool: frames whose pose was fitted to the image (status 0)."""
+        return self.status == 0
+
+
+_QUALITY = ("landmarks_seen", "reprojection_px", "reprojection_rel", "pin_error_m", "penetration_m")
+
+
+def load_bodyfit(artefact: Artefact) -> BodyFitArtefact:
+    """Read ``bodyfit.npz`` and ``trajectory.npz`` of a ``bodyfit`` artefact."""
+    with np.load(artefact.file(BODYFIT_NPZ), allow_pickle=False) as z:
+        fit = {k: z[k] for k in z.files}
+    with np.load(artefact.file(TRAJECTORY_NPZ), allow_pickle=False) as z:
+        motion = {k: z[k] for k in ("t", "q", "observed")}
+    return BodyFitArtefact(
+        fit["t"], fit["q"], fit["status"], fit["camera_K"], fit["camera_R_world"], fit["camera_t_world"],
+        {k: fit[k] for k in _QUALITY}, motion["t"], motion["q"], motion["observed"],
+    )  # fmt: skip
 
 
 def _climb_span(route, t: np.ndarray) -> slice:

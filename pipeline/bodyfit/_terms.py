@@ -1,7 +1,7 @@
 """One frame's residuals and their Jacobian in the tangent space at q: what the fit asks of a pose.
 
 Every residual is divided by its standard deviation (``BodyFitConfig``), so the fit minimises one
-sum of squares. Rows, per frame, in this order (fixed count, so the sparsity is fixed):
+sum of squares. Rows, per frame, in this order (a fixed count; rows that do not apply are 0):
 
 - ``2 M`` reprojection rows: each landmark's pixel error, robustly down-weighted (soft-L1 of its
   norm) and scaled by ``sqrt(visibility) / sigma``; zero when the landmark is not seen;
@@ -25,7 +25,7 @@ from pipeline.body import HINGE_RANGES, BodyModel, default_pose, with_contact_po
 from pipeline.body._landmarks import pose_landmark_markers
 from pipeline.bodyfit._config import BodyFitConfig
 
-__all__ = ["FitModel", "FrameEvidence", "frame_terms", "make_fit_model", "n_frame_rows"]
+__all__ = ["FitModel", "FrameEvidence", "frame_terms", "make_fit_model", "point_jacobians", "point_positions"]
 
 _HINGES = ("r_elbow", "l_elbow", "r_knee", "l_knee")
 #: Segments (BlazePose index pairs) whose depth difference the pose model's 3D landmarks inform.
@@ -44,7 +44,6 @@ class FitModel:
     landmark_index: np.ndarray  # (M,) BlazePose indices
     landmark_frames: tuple[int, ...]
     contact_frames: tuple[int, ...]
-    pelvis_frame: int
     clearance: np.ndarray  # (M,) m, minimum distance from the surface per landmark
     depth_pairs: np.ndarray  # (D, 2) rows of the landmark frames (positions in landmark_index)
     point_frames: tuple[int, ...]  # landmarks, then contact points, then the pelvis
@@ -84,7 +83,7 @@ def make_fit_model(body: BodyModel, config: BodyFitConfig) -> FitModel:
             if j > 0:
                 dofs[p, model.joints[j].idx_v : model.joints[j].idx_v + model.joints[j].nv] = True
     return FitModel(
-        body, carrier.model, index, tuple(ids[:m]), tuple(ids[m : m + 4]), ids[m + 4], clearance, pairs, tuple(ids),
+        body, carrier.model, index, tuple(ids[:m]), tuple(ids[m : m + 4]), clearance, pairs, tuple(ids),
         dofs, _accel_sigma(model.nv, config),
         default_pose(body), np.array([body.idx_q[j].start for j in _HINGES]),
         np.array([body.idx_v[j].start for j in _HINGES]), np.array([HINGE_RANGES[j][0] for j in _HINGES]),
@@ -104,9 +103,10 @@ def _contact_spec(body: BodyModel, name: str) -> tuple[str, np.ndarray]:
     return body.model.frames[frame.parentFrame].name, frame.placement.translation.copy()
 
 
-def n_frame_rows(fm: FitModel) -> int:
-    """Rows of :func:`frame_terms`."""
-    return 3 * fm.n_landmarks + 12 + len(fm.depth_pairs) + 1 + (fm.body.nv - 6) + len(_HINGES)
+def point_positions(fm: FitModel, data: pin.Data, q: np.ndarray) -> np.ndarray:
+    """Positions (P, 3) in W of the fit's points (landmarks, contact points, pelvis) at ``q``."""
+    pin.framesForwardKinematics(fm.model, data, q)
+    return np.array([data.oMf[f].translation for f in fm.point_frames])
 
 
 @dataclass(frozen=True)

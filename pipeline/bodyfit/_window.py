@@ -34,11 +34,10 @@ class WindowFit:
 class _Problem:
     """The window's least-squares problem: its frames' evidence, the fixed poses before it, the timestamps."""
 
-    def __init__(self, fm: FitModel, evidence: list[FrameEvidence], q_bar: np.ndarray, q_fixed: np.ndarray,
-                 t: np.ndarray) -> None:  # fmt: skip
-        self.fm, self.ev, self.q_bar, self.q_fixed = fm, evidence, q_bar, q_fixed
+    def __init__(self, fm: FitModel, evidence: list[FrameEvidence], q_fixed: np.ndarray, t: np.ndarray) -> None:
+        self.fm, self.ev, self.q_fixed = fm, evidence, q_fixed
         self.data = fm.model.createData()
-        nv, w, nf = fm.model.nv, len(q_bar), len(q_fixed)
+        nv, w, nf = fm.model.nv, len(evidence), len(q_fixed)
         self.nv, self.w, self.nf = nv, w, nf
         dt = np.diff(t)
         # acceleration triples over the joined sequence [fixed..., window...]: centre index i
@@ -96,7 +95,7 @@ def fit_window(fm: FitModel, evidence: list[FrameEvidence], q_init: np.ndarray, 
     Marquardt: each step solves ``(JᵀJ + λ diag(JᵀJ)) δ = -Jᵀr``, banded (a frame couples only with
     its two neighbours on each side), and moves every frame on the manifold by its ``δ_k``.
     """
-    problem = _Problem(fm, evidence, q_init, q_fixed, t)
+    problem = _Problem(fm, evidence, q_fixed, t)
     model, nv, w = fm.model, problem.nv, problem.w
     q = q_init.copy()
     cost, band, g = problem.evaluate(q)

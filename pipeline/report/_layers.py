@@ -11,6 +11,7 @@ from pipeline.report._build import Motion
 from pipeline.report._moves import ObservedSets
 from pipeline.report._overlay import ClipLayers, ReplayLayer
 from pipeline.wall import WallModel, apply_homography, world_to_plane
+from pipeline.wall._camera import pinhole
 
 __all__ = ["body_bones", "clip_layers", "fitted_body_px", "move_labels", "replay_layer", "wall_image"]
 
@@ -78,9 +79,7 @@ def fitted_body_px(body: BodyModel, q: np.ndarray, fitted: np.ndarray, K: np.nda
     out = np.full((len(q), body.model.njoints - 1, 2), np.nan)
     for k in np.flatnonzero(fitted & np.isfinite(R).all(axis=(1, 2))):
         pin.forwardKinematics(body.model, data, q[k])
-        X = np.array([data.oMi[j].translation for j in range(1, body.model.njoints)])
-        x = (X @ R[k].T + t[k]) @ K[k].T
-        out[k] = np.where(x[:, 2:3] > 0, x[:, :2] / np.maximum(x[:, 2:3], 1e-9), np.nan)
+        out[k] = pinhole(K[k], R[k], t[k], np.array([data.oMi[j].translation for j in range(1, body.model.njoints)]))
     return out
 
 

@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from pipeline.body import BodyModel, ClimberConfig, body_data, build_body_model, com
+from pipeline.bodyfit import load_bodyfit
 from pipeline.cache import Artefact
 from pipeline.contacts import climber_frames, load_contacts
 from pipeline.dynamics import DynamicsConfig, load_dynamics, torque_bounds
@@ -98,10 +99,8 @@ def _video_parts(inputs, observed, holds, seen, optimal, body, config: ReportCon
     n = min(video.frames, len(pose.t))
     layers = clip_layers(pose.t[:n], pose.landmarks[:n], pose.limbs[:n], contacts.path[:n], wall, holds, observed, seen)
     if "bodyfit" in inputs:
-        with np.load(inputs["bodyfit"].file("bodyfit.npz"), allow_pickle=False) as z:
-            fit = {k: z[k][:n] for k in ("q", "status", "camera_K", "camera_R_world", "camera_t_world")}
-        body_px = fitted_body_px(body, fit["q"], fit["status"] == 0, fit["camera_K"], fit["camera_R_world"],
-                                 fit["camera_t_world"])  # fmt: skip
+        fit = load_bodyfit(inputs["bodyfit"])
+        body_px = fitted_body_px(body, fit.q[:n], fit.fitted[:n], fit.K[:n], fit.R[:n], fit.t_cam[:n])
         layers = replace(layers, body_px=body_px, body_bones=body_bones(body))
     k = int(np.argmin(np.abs(pose.t[:n] - observed.t_start[0])))  # the climb's first set: wall in view
     return {
@@ -122,8 +121,7 @@ def _notes(inputs, body: BodyModel, dynamics: DynamicsConfig, optimal_s: float, 
     pose = load_pose2d(inputs["pose2d"])
     notes += unseen_notes(pose.t, climber_frames(pose.landmarks_raw))
     if "bodyfit" in inputs:
-        with np.load(inputs["bodyfit"].file("trajectory.npz"), allow_pickle=False) as z:
-            fitted = z["observed"]
+        fitted = load_bodyfit(inputs["bodyfit"]).motion_observed  # on the dynamics' frames
         dyn = load_dynamics(inputs["dynamics"])
         over = (np.abs(np.nan_to_num(dyn.tau)) > torque_bounds(body, dynamics.torque_limits)).any(axis=1)
         notes += observed_physics_notes(dyn.status == 2, fitted, over)

@@ -16,10 +16,19 @@ import numpy as np
 
 from pipeline.wall._geometry import wall_normal
 
-__all__ = ["WallCameras", "focal_length_px", "plane_poses", "wall_cameras"]
+__all__ = ["WallCameras", "focal_length_px", "pinhole", "plane_poses", "wall_cameras"]
 
 #: Plausible horizontal fields of view (deg): focal-length estimates outside are discarded.
 _HFOV_RANGE_DEG = (20.0, 120.0)
+
+
+def pinhole(K: np.ndarray, R: np.ndarray, t: np.ndarray, xyz: np.ndarray) -> np.ndarray:
+    """Pixels (M, 2) of points ``xyz`` (M, 3) W seen by the camera ``x = K (R X + t)``; NaN behind it."""
+    x = (xyz @ R.T + t) @ K.T
+    with np.errstate(invalid="ignore", divide="ignore"):
+        px = x[:, :2] / x[:, 2:3]
+    px[~(x[:, 2] > 0)] = np.nan
+    return px
 
 
 @dataclass(frozen=True)
@@ -41,12 +50,7 @@ class WallCameras:
 
     def project(self, frame: int, xyz: np.ndarray) -> np.ndarray:
         """Pixels (M, 2) of points ``xyz`` (M, 3) W seen in ``frame`` (NaN behind the camera)."""
-        x = xyz @ self.camera_R_world[frame].T + self.camera_t_world[frame]
-        x = x @ self.K[frame].T
-        with np.errstate(invalid="ignore", divide="ignore"):
-            px = x[:, :2] / x[:, 2:3]
-        px[x[:, 2] <= 0] = np.nan
-        return px
+        return pinhole(self.K[frame], self.camera_R_world[frame], self.camera_t_world[frame], xyz)
 
 
 def _centred(image_H_wall: np.ndarray, size: tuple[int, int]) -> np.ndarray:
@@ -77,6 +81,13 @@ def _focal_estimates(wall_H_image: np.ndarray, mapped: np.ndarray, size: tuple[i
     return f[(hfov >= _HFOV_RANGE_DEG[0]) & (hfov <= _HFOV_RANGE_DEG[1])]
 
 
+def _focal(wall_H_image: np.ndarray, mapped: np.ndarray, size: tuple[int, int], prior_hfov_deg: float
+           ) -> tuple[float, bool]:  # fmt: skip
+    """The focal length (px) and whether the homographies gave it (else it is the prior's)."""
+    f = _focal_estimates(wall_H_image, mapped, size)
+    return (float(np.median(f)), True) if len(f) else (_prior_focal(size[0], prior_hfov_deg), False)
+
+
 def focal_length_px(
     wall_H_image: np.ndarray, mapped: np.ndarray, size: tuple[int, int], prior_hfov_deg: float
 ) -> float:
@@ -87,8 +98,7 @@ def focal_length_px(
     columns give ``1 / f²`` in a least-squares sense; frames whose estimate is no plausible field
     of view (:data:`_HFOV_RANGE_DEG`) are ignored.
     """
-    f = _focal_estimates(wall_H_image, mapped, size)
-    return float(np.median(f)) if len(f) else _prior_focal(size[0], prior_hfov_deg)
+    return _focal(wall_H_image, mapped, size, prior_hfov_deg)[0]
 
 
 def plane_poses(wall_H_image: np.ndarray, size: tuple[int, int], focal_px: float) -> tuple[np.ndarray, np.ndarray]:
@@ -121,8 +131,7 @@ def _proper_rotations(R_raw: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.
 def _planar(wall, size: tuple[int, int], prior_hfov_deg: float) -> WallCameras:
     n = len(wall.mapped)
     ok = wall.mapped & np.isfinite(wall.wall_H_image).all(axis=(1, 2))
-    estimates = _focal_estimates(wall.wall_H_image, wall.mapped, size)
-    f = float(np.median(estimates)) if len(estimates) else _prior_focal(size[0], prior_hfov_deg)
+    f, estimated = _focal(wall.wall_H_image, wall.mapped, size, prior_hfov_deg)
     K = np.array([[f, 0.0, (size[0] - 1) / 2.0], [0.0, f, (size[1] - 1) / 2.0], [0.0, 0.0, 1.0]])
     R, t = np.full((n, 3, 3), np.nan), np.full((n, 3), np.nan)
     if ok.any():
@@ -131,7 +140,7 @@ def _planar(wall, size: tuple[int, int], prior_hfov_deg: float) -> WallCameras:
         theta = np.radians(wall.tilt_deg)  # plane axes u, v, n in W (pipeline.wall.plane_to_world)
         world_R_plane = np.stack([[1.0, 0.0, 0.0], [0.0, np.cos(theta), np.sin(theta)], wall_normal(wall.tilt_deg)], 1)
         R[ok] = camera_R_plane @ world_R_plane.T
-    approximate = bool(wall.approximate or not len(estimates))
+    approximate = bool(wall.approximate or not estimated)
     return WallCameras(np.broadcast_to(K, (n, 3, 3)).copy(), R, t, ok, approximate)
 
 

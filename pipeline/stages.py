@@ -26,21 +26,27 @@ STAGES: tuple[StageSpec, ...] = (
     StageSpec("pose2d", inputs=("video",), sections=("pose2d",), version="3", run=_pose2d),
     StageSpec("wall", inputs=("video", "pose2d"), sections=("wall", "climber"), version="6", run=_wall),
     # the shipped contact model is part of the stage's code: refitting it recomputes contacts
-    StageSpec("contacts", inputs=("video", "wall", "pose2d"), sections=("contacts",), version=f"17.{model_digest()}",
-              run=_contacts),
+    StageSpec(
+        "contacts",
+        inputs=("video", "wall", "pose2d"),
+        sections=("contacts",),
+        version=f"17.{model_digest()}",
+        run=_contacts,
+    ),
     StageSpec("keyposes", inputs=("contacts",), sections=("keyposes", "climber"), version="4", run=_keyposes),
     StageSpec("trajectory", inputs=("keyposes",), sections=("trajectory", "climber"), version="4", run=_trajectory),
-    StageSpec("bodyfit", inputs=("pose2d", "wall", "contacts", "keyposes"), sections=("bodyfit",), version="2",
-              run=_bodyfit),
-    # the observed motion is the body fitted to the video (bodyfit), not the keypose path retimed
     StageSpec(
-        "dynamics", inputs=("bodyfit", "contacts"), sections=("dynamics", "climber"), version="2", run=_dynamics
+        "bodyfit", inputs=("pose2d", "wall", "contacts", "keyposes"), sections=("bodyfit",), version="2", run=_bodyfit
     ),
+    # the observed motion is the body fitted to the video (bodyfit), not the keypose path retimed
+    StageSpec("dynamics", inputs=("bodyfit", "contacts"), sections=("dynamics", "climber"), version="2", run=_dynamics),
     StageSpec("timing", inputs=("trajectory",), sections=("timing", "dynamics", "climber"), version="4", run=_timing),
     StageSpec(
         "report",
         inputs=("video", "wall", "pose2d", "contacts", "keyposes", "trajectory", "bodyfit", "dynamics", "timing"),
-        sections=("report", "dynamics", "climber"), version="7", run=_report,
+        sections=("report", "dynamics", "climber"),
+        version="7",
+        run=_report,
     ),
 )
 

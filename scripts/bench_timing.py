@@ -60,9 +60,9 @@ class _Recorder:
         def call(x):
             out = self.orig[name](x)
             v = out if np.isscalar(out) else out[0]
-            self.calls.append((time.perf_counter() - self.t0, np.sqrt(v) if name == "gauss_newton" else v,
-                               np.array(x)))
+            self.calls.append((time.perf_counter() - self.t0, np.sqrt(v) if name == "gauss_newton" else v, np.array(x)))
             return out
+
         return call
 
     def restore(self) -> None:
@@ -87,8 +87,13 @@ def _compare(problem: TimingProblem, n_x: int, max_evals: int) -> dict:
         res = solve_window(problem, np.full(n_x, 0.1), cfg)
         wall = time.perf_counter() - t0
         rec.restore()
-        out[key] = {"wall_s": round(wall, 3), "cost": problem.breakdown(res.x).total, "T_s": float(res.x.sum()),
-                    "evals": res.evals, "reason": res.reason}
+        out[key] = {
+            "wall_s": round(wall, 3),
+            "cost": problem.breakdown(res.x).total,
+            "T_s": float(res.x.sum()),
+            "evals": res.evals,
+            "reason": res.reason,
+        }
     out["speedup"] = round(out["reference"]["wall_s"] / out["default"]["wall_s"], 2)
     out["cost_ratio"] = out["default"]["cost"] / out["reference"]["cost"]
     out["lbfgs_speedup"] = round(out["reference"]["wall_s"] / out["lbfgs"]["wall_s"], 2)
@@ -105,8 +110,12 @@ def _init_spread(physics, n_keys: int) -> dict:
     x0s = np.array([np.full(n_x, v) for v in cfg.x0_s])
     xs = np.array([solve_window(problem, x0, cfg).x for x0 in x0s])
     before, after = 1e3 * x0s.std(0).mean(), 1e3 * xs.std(0).mean()
-    return {"std_initial_ms": round(float(before), 2), "std_optimal_ms": round(float(after), 2),
-            "reduction_pct": round(100.0 * (1.0 - after / before), 1), "T_s": xs.sum(1).round(3).tolist()}
+    return {
+        "std_initial_ms": round(float(before), 2),
+        "std_optimal_ms": round(float(after), 2),
+        "reduction_pct": round(100.0 * (1.0 - after / before), 1),
+        "T_s": xs.sum(1).round(3).tolist(),
+    }
 
 
 def main(quick: bool, max_evals: int) -> dict:
@@ -125,8 +134,14 @@ def main(quick: bool, max_evals: int) -> dict:
         cases["vertical_44_window_B3_C3"] = _compare(prob, 28, max_evals)
         print("window", json.dumps(cases["vertical_44_window_B3_C3"]), file=sys.stderr, flush=True)
         res = optimize_timing(ph, route.n_keys, TimingConfig(x0_s=(0.1,)))
-        report["route44_all_at_once"] = {"wall_s": round(res.wall_s, 2), "cost": res.cost.total, "T_s": res.T,
-                                         "evals": res.runs[0]["evals"], "n_x": res.n_x, "n_id": res.n_id}
+        report["route44_all_at_once"] = {
+            "wall_s": round(res.wall_s, 2),
+            "cost": res.cost.total,
+            "T_s": res.T,
+            "evals": res.runs[0]["evals"],
+            "n_x": res.n_x,
+            "n_id": res.n_id,
+        }
     report["init_spread"] = _init_spread(physics["boulder_dyno"], load_route(ROUTES / "boulder_dyno.yaml").n_keys)
     return report
 

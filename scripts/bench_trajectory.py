@@ -55,12 +55,19 @@ def main(name: str, costs: bool) -> dict:
     for q in q_fine[::4]:
         pin.framesForwardKinematics(body.model, data, q)
         z.append(min(data.oMf[body.frame_id(f)].translation[2] for f in CLEARANCE_FRAMES))
-    hinge = max(max(lo - q[body.idx_q[j]][0], q[body.idx_q[j]][0] - hi, 0.0)
-                for q in q_fine for j, (lo, hi) in HINGE_RANGES.items())
+    hinge = max(
+        max(lo - q[body.idx_q[j]][0], q[body.idx_q[j]][0] - hi, 0.0)
+        for q in q_fine
+        for j, (lo, hi) in HINGE_RANGES.items()
+    )
     out = {
-        "route": name, "keyposes_cpu_s": round(t1 - t0, 2), "trajectory_cpu_s": round(t2 - t1, 2),
-        "rough_max": round(float(m.max()), 1), "rough_p99": round(float(np.percentile(m, 99)), 1),
-        "rough_median": round(float(np.median(m)), 2), "fine_max": round(float(mf.max()), 1),
+        "route": name,
+        "keyposes_cpu_s": round(t1 - t0, 2),
+        "trajectory_cpu_s": round(t2 - t1, 2),
+        "rough_max": round(float(m.max()), 1),
+        "rough_p99": round(float(np.percentile(m, 99)), 1),
+        "rough_median": round(float(np.median(m)), 2),
+        "fine_max": round(float(mf.max()), 1),
         "contact_distance_max_cm": round(float(np.nanmax(tr.distance)) * 100, 2),
         "contact_distance_p99_cm": round(float(np.nanpercentile(tr.distance, 99)) * 100, 2),
         "keypose_distance_max_cm": round(float(np.nanmax(kp.distance)) * 100, 2),

@@ -132,8 +132,11 @@ def scene_wall_config(scene: Path) -> WallConfig:
     frames = [0] if static else list(range(0, meta["n_frames"], max(1, round(meta["fps"]))))
     points = []
     for c, uv in enumerate(truth["panel_corners_uv"]):
-        seen = {k: truth["panel_corners_px"][k, c].tolist() for k in frames
-                if np.all((truth["panel_corners_px"][k, c] >= 0) & (truth["panel_corners_px"][k, c] <= size))}
+        seen = {
+            k: truth["panel_corners_px"][k, c].tolist()
+            for k in frames
+            if np.all((truth["panel_corners_px"][k, c] >= 0) & (truth["panel_corners_px"][k, c] <= size))
+        }
         if seen:
             points.append({"name": f"panel corner {c}", "wall_uv_m": uv.tolist(), "pixels": seen})
     scene_yaml = SCENES / f"{meta['scene']}.yaml"

@@ -36,7 +36,8 @@ def test_dockerfile_builds_with_the_setup_script_and_same_requirements():
 
 def test_requirements_are_pinned_and_free_of_torch():
     lines = [
-        line.strip() for line in (ROOT / "requirements.txt").read_text().splitlines()
+        line.strip()
+        for line in (ROOT / "requirements.txt").read_text().splitlines()
         if line.strip() and not line.startswith("#")
     ]
     assert all(re.fullmatch(r"[A-Za-z0-9_.\-]+==[0-9][\w.]*", line) for line in lines), lines

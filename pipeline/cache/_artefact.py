@@ -33,7 +33,6 @@ class Artefact:
         target = self.path / name
         if not target.is_file():
             raise ArtefactError(
-                f"artefact {self.stage}/{self.key} has no file {name!r}; "
-                f"re-run with --force {self.stage}"
+                f"artefact {self.stage}/{self.key} has no file {name!r}; re-run with --force {self.stage}"
             )
         return target

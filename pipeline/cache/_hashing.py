@@ -28,9 +28,7 @@ def hash_json(value: Any) -> str:
     return hashlib.sha256(text.encode()).hexdigest()
 
 
-def stage_key(
-    stage: str, version: str, input_keys: Mapping[str, str], config: Mapping[str, Any]
-) -> str:
+def stage_key(stage: str, version: str, input_keys: Mapping[str, str], config: Mapping[str, Any]) -> str:
     """Cache key of a stage output: hash of (stage, code version, input keys, config sections).
 
     Shortened to 16 hex digits: collisions are not a concern at the scale of one run folder.

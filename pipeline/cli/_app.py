@@ -15,8 +15,11 @@ from pipeline.errors import ClimbTimeError
 __all__ = ["app", "main"]
 
 app = typer.Typer(
-    name="climbtime", help="Climbing movement from video to physics.", no_args_is_help=True,
-    pretty_exceptions_enable=False, add_completion=False,
+    name="climbtime",
+    help="Climbing movement from video to physics.",
+    no_args_is_help=True,
+    pretty_exceptions_enable=False,
+    add_completion=False,
 )
 config_app = typer.Typer(help="Inspect configs.", no_args_is_help=True)
 app.add_typer(config_app, name="config")

@@ -20,8 +20,10 @@ def optimize(
     """Optimal timing of ROUTE (keyposes by IK, q(s), timing optimisation) into OUT."""
     summary = optimize_route(route, out)
     moves = summary["move_durations_s"]
-    console.print(f"{len(moves)} moves, optimal total time {summary['T_s']:.2f} s, "
-                  f"cost {summary['cost']['total']:.4g} ({summary['wall_s']:.1f} s) -> {out}")
+    console.print(
+        f"{len(moves)} moves, optimal total time {summary['T_s']:.2f} s, "
+        f"cost {summary['cost']['total']:.4g} ({summary['wall_s']:.1f} s) -> {out}"
+    )
 
 
 def optimize_route(route_file: Path, out: Path) -> dict:

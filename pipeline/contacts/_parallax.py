@@ -23,6 +23,7 @@ from pipeline.wall._camera import focal_length_px, plane_poses
 
 __all__ = ["camera_centres", "focal_length_px", "map_off_wall", "off_wall"]
 
+
 def camera_centres(wall_H_image: np.ndarray, mapped: np.ndarray, size: tuple[int, int], focal_px: float) -> np.ndarray:
     """Camera centre of every frame (N, 3): wall-plane ``(u, v)`` m and distance from the plane m.
 

@@ -147,10 +147,22 @@ def _write(out: Path, r: ContactsResult, xyz: np.ndarray, hold_names: list[str |
         w.writerow(["limb", "hold", "t_start", "t_end", "first_frame", "last_frame"])
         for iv, h in zip(r.intervals, r.interval_holds, strict=True):
             w.writerow([LIMBS[iv.limb], str(h + 1), f"{iv.t_start:.4f}", f"{iv.t_end:.4f}", iv.first, iv.last])
-    np.savez(out / "contacts.npz", t=r.t, limb_xyz=xyz, path=r.path, hold_per_frame=r.hold_per_frame, holds=r.holds,
-             states=r.states)
-    summary = {"format": "climbtime.contacts/1", "sets": len(r.sets), "holds": len(r.holds),
-               "contacts": len(r.intervals), "approximate": approximate}
+    np.savez(
+        out / "contacts.npz",
+        t=r.t,
+        limb_xyz=xyz,
+        path=r.path,
+        hold_per_frame=r.hold_per_frame,
+        holds=r.holds,
+        states=r.states,
+    )
+    summary = {
+        "format": "climbtime.contacts/1",
+        "sets": len(r.sets),
+        "holds": len(r.holds),
+        "contacts": len(r.intervals),
+        "approximate": approximate,
+    }
     (out / "contacts.json").write_text(json.dumps(summary, indent=1) + "\n")
 
 
@@ -173,5 +185,10 @@ def load_contacts(artefact: Artefact) -> Contacts:
     meta = json.loads(artefact.file("contacts.json").read_text())
     with np.load(artefact.file("contacts.npz"), allow_pickle=False) as z:
         arrays = {k: z[k] for k in ("t", "path", "hold_per_frame", "holds")}
-    return Contacts(artefact.file("contact_sets.csv"), artefact.file("holds.csv"), artefact.file("intervals.csv"),
-                    approximate=bool(meta["approximate"]), **arrays)
+    return Contacts(
+        artefact.file("contact_sets.csv"),
+        artefact.file("holds.csv"),
+        artefact.file("intervals.csv"),
+        approximate=bool(meta["approximate"]),
+        **arrays,
+    )

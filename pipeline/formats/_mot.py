@@ -41,8 +41,12 @@ def write_mot(path: Path, storage: Storage) -> None:
     if storage.time.shape != (n,) or len(storage.columns) != c:
         raise ValueError(f"time {storage.time.shape} / columns {len(storage.columns)} do not match data {(n, c)}")
     header = [
-        storage.name, "version=1", f"nRows={n}", f"nColumns={c + 1}",
-        f"inDegrees={'yes' if storage.in_degrees else 'no'}", "endheader",
+        storage.name,
+        "version=1",
+        f"nRows={n}",
+        f"nColumns={c + 1}",
+        f"inDegrees={'yes' if storage.in_degrees else 'no'}",
+        "endheader",
         "\t".join(("time", *storage.columns)),
     ]
     table = np.column_stack([storage.time, storage.data])
@@ -64,6 +68,9 @@ def read_mot(path: Path) -> Storage:
         raise InputError(f"{path}: the first column must be 'time', found {names[0]!r}")
     table = np.loadtxt(lines[end + 2 :], ndmin=2)
     return Storage(
-        name=lines[0].strip(), time=table[:, 0], columns=tuple(n.strip() for n in names[1:]),
-        data=table[:, 1:], in_degrees=fields.get("inDegrees", "no").strip() == "yes",
+        name=lines[0].strip(),
+        time=table[:, 0],
+        columns=tuple(n.strip() for n in names[1:]),
+        data=table[:, 1:],
+        in_degrees=fields.get("inDegrees", "no").strip() == "yes",
     )

@@ -43,15 +43,22 @@ class ClimbSelection:
 
     def to_json(self) -> dict:
         """``climb.json``: sets numbered 1-based as in the report."""
-        return {"format": "climbtime.climb/1", "n_sets": self.n_sets, "first": self.first + 1,
-                "last": self.last + 1, "left_out": [{"set": k + 1, "reason": r} for k, r in self.left_out]}
+        return {
+            "format": "climbtime.climb/1",
+            "n_sets": self.n_sets,
+            "first": self.first + 1,
+            "last": self.last + 1,
+            "left_out": [{"set": k + 1, "reason": r} for k, r in self.left_out],
+        }
 
 
 def _on(route: Route, k: int) -> tuple[int, int]:
     """(hands, feet) on holds in set ``k``."""
     holds = route.contact_sets[k].holds()
-    return (sum(h is not None for h, limb in zip(holds, LIMBS, strict=True) if limb.endswith("H")),
-            sum(h is not None for h, limb in zip(holds, LIMBS, strict=True) if limb.endswith("F")))
+    return (
+        sum(h is not None for h, limb in zip(holds, LIMBS, strict=True) if limb.endswith("H")),
+        sum(h is not None for h, limb in zip(holds, LIMBS, strict=True) if limb.endswith("F")),
+    )
 
 
 def climb_start(route: Route, config: ClimbConfig) -> int | None:
@@ -101,17 +108,20 @@ def select_climb(route: Route, config: ClimbConfig) -> ClimbSelection:
         raise InputError(
             f"contact sets: none of the {n} sets has {_limbs(config)} on holds, so the climb never starts "
             "(keyposes.climb.start_hands/start_feet); lower them, or set keyposes.climb.select: false "
-            "to take every set as a move")
+            "to take every set as a move"
+        )
     last, why = first, None
     while last + 1 < n and (why := leaves_wall(route, last, config)) is None:
         last += 1
     if last == first:
         raise InputError(
             f"contact sets: the climb starts and ends at set {first + 1} ({why or 'the last set'}): one set "
-            "is no climb; raise keyposes.climb.end_drop_m / end_changed_limbs, or set keyposes.climb.select: false")
+            "is no climb; raise keyposes.climb.end_drop_m / end_changed_limbs, or set keyposes.climb.select: false"
+        )
     before = f"before the start (set {first + 1}: the first with {_limbs(config)} on holds)"
-    reasons = [(k, before) for k in range(first)] + [(k, f"after the climber left the wall ({why})")
-                                                      for k in range(last + 1, n)]
+    reasons = [(k, before) for k in range(first)] + [
+        (k, f"after the climber left the wall ({why})") for k in range(last + 1, n)
+    ]
     return ClimbSelection(_kept(route, first, last), first, last, n, tuple(reasons))
 
 
@@ -123,8 +133,9 @@ def _limbs(config: ClimbConfig) -> str:
 def _kept(route: Route, first: int, last: int) -> Route:
     """Sets ``first..last`` named by their number; holds only the left-out sets touched are dropped."""
     sets = route.contact_sets
-    kept = {h for cs in sets[first:last + 1] for h in cs.holds()}
-    off = {h for cs in sets[:first] + sets[last + 1:] for h in cs.holds()} - kept
-    named = tuple(cs.model_copy(update={"name": cs.name or str(k + 1)}) for k, cs in enumerate(sets)
-                  if first <= k <= last)
+    kept = {h for cs in sets[first : last + 1] for h in cs.holds()}
+    off = {h for cs in sets[:first] + sets[last + 1 :] for h in cs.holds()} - kept
+    named = tuple(
+        cs.model_copy(update={"name": cs.name or str(k + 1)}) for k, cs in enumerate(sets) if first <= k <= last
+    )
     return route.model_copy(update={"contact_sets": named, "holds": tuple(h for h in route.holds if h.id not in off)})

@@ -39,8 +39,9 @@ class IKTask:
     q_ref: np.ndarray
     com: np.ndarray | None = None
     dof_mask: np.ndarray | None = None
-    weights: dict = field(default_factory=lambda: {"contact": 10.0, "com": 1.0, "posture": 0.1, "wall": 10.0,
-                                                    "clearance": 0.03})
+    weights: dict = field(
+        default_factory=lambda: {"contact": 10.0, "com": 1.0, "posture": 0.1, "wall": 10.0, "clearance": 0.03}
+    )
 
 
 @dataclass(frozen=True)
@@ -54,8 +55,9 @@ class IKResult:
     reason: str
 
 
-def solve_ik(body: BodyModel, data: pin.Data, q_init: np.ndarray, task: IKTask, *,
-             max_iter: int = 200, tol: float = 1e-3) -> IKResult:
+def solve_ik(
+    body: BodyModel, data: pin.Data, q_init: np.ndarray, task: IKTask, *, max_iter: int = 200, tol: float = 1e-3
+) -> IKResult:
     """Levenberg-Marquardt on the weighted residuals of ``task`` from ``q_init``.
 
     Steps are taken on the configuration manifold (``pinocchio.integrate``) and hinges are clamped

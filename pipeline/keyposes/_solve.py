@@ -72,8 +72,14 @@ def solve_keyposes(route: Route, body: BodyModel, config: KeyposesConfig) -> Key
     q_def = default_pose(body)
     c_def = com(body, data, q_def)
     offsets = contact_points(body, data, q_def) - c_def
-    weights = {"contact": config.w_contact, "com": config.w_com, "posture": config.w_posture,
-               "root": config.w_root, "wall": config.w_wall, "clearance": config.wall_clearance_m}
+    weights = {
+        "contact": config.w_contact,
+        "com": config.w_com,
+        "posture": config.w_posture,
+        "root": config.w_root,
+        "wall": config.w_wall,
+        "clearance": config.wall_clearance_m,
+    }
     out = {k: [] for k in ("q", "targets", "distance", "com_target", "com", "success")}
     q_prev, c_prev = q_def, c_def
     for k in range(route.n_keys):

@@ -44,8 +44,7 @@ def for_video(config: KeyposesConfig) -> KeyposesConfig:
     """The settings for contact sets seen in video: the reach tolerance widened to ``video_reach_tol_m``
     and an unreachable hold reported (``keyposes.json``, the report's cautions) instead of fatal: the
     climber was seen on it, so the body model's size or the hold's position is what is off."""
-    return config.model_copy(update={"reach_tol_m": max(config.reach_tol_m, config.video_reach_tol_m),
-                                     "strict": False})
+    return config.model_copy(update={"reach_tol_m": max(config.reach_tol_m, config.video_reach_tol_m), "strict": False})
 
 
 def write_keyposes(route: Route, config: KeyposesConfig, out: Path) -> Keyposes:
@@ -54,13 +53,26 @@ def write_keyposes(route: Route, config: KeyposesConfig, out: Path) -> Keyposes:
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "route.json").write_text(route.model_dump_json(indent=1) + "\n")
-    np.savez(out / "keyposes.npz", **{k: getattr(kp, k) for k in ("q", "targets", "distance", "com_target",
-                                                                  "com", "success")})
-    rows = [{"set": k + 1, "name": cs.name, "success": bool(kp.success[k]),
-             "distance_m": {limb: _num(kp.distance[k, i]) for i, limb in enumerate(LIMBS)}}
-            for k, cs in enumerate(route.contact_sets)]
-    summary = {"format": "climbtime.keyposes/1", "n_keys": route.n_keys, "all_reached": bool(kp.success.all()),
-               "max_distance_m": _num(np.nanmax(kp.distance)), "sets": rows}
+    np.savez(
+        out / "keyposes.npz",
+        **{k: getattr(kp, k) for k in ("q", "targets", "distance", "com_target", "com", "success")},
+    )
+    rows = [
+        {
+            "set": k + 1,
+            "name": cs.name,
+            "success": bool(kp.success[k]),
+            "distance_m": {limb: _num(kp.distance[k, i]) for i, limb in enumerate(LIMBS)},
+        }
+        for k, cs in enumerate(route.contact_sets)
+    ]
+    summary = {
+        "format": "climbtime.keyposes/1",
+        "n_keys": route.n_keys,
+        "all_reached": bool(kp.success.all()),
+        "max_distance_m": _num(np.nanmax(kp.distance)),
+        "sets": rows,
+    }
     (out / "keyposes.json").write_text(json.dumps(summary, indent=1) + "\n")
     return kp
 

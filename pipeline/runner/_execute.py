@@ -18,8 +18,18 @@ __all__ = ["StageOutcome", "execute", "library_versions"]
 
 # Versions recorded in every manifest: the libraries whose behaviour shapes the numbers.
 _LIBRARIES = (
-    "numpy", "scipy", "opencv-contrib-python-headless", "av", "pin", "proxsuite", "casadi",
-    "onnxruntime", "scikit-image", "pycolmap", "open3d", "pydantic",
+    "numpy",
+    "scipy",
+    "opencv-contrib-python-headless",
+    "av",
+    "pin",
+    "proxsuite",
+    "casadi",
+    "onnxruntime",
+    "scikit-image",
+    "pycolmap",
+    "open3d",
+    "pydantic",
 )
 
 
@@ -90,7 +100,13 @@ def _run_one(store, plan: StagePlan, sections, done, forced: bool) -> tuple[Stag
 
 def _manifest(plan: StagePlan, wall: float) -> Manifest:
     return Manifest(
-        stage=plan.spec.name, key=plan.key, version=plan.spec.version, inputs=plan.input_keys,
-        config=plan.config, libraries=library_versions(), wall_time_s=round(wall, 6),
-        created_utc=datetime.now(UTC).isoformat(timespec="seconds"), files={},
+        stage=plan.spec.name,
+        key=plan.key,
+        version=plan.spec.version,
+        inputs=plan.input_keys,
+        config=plan.config,
+        libraries=library_versions(),
+        wall_time_s=round(wall, 6),
+        created_utc=datetime.now(UTC).isoformat(timespec="seconds"),
+        files={},
     )

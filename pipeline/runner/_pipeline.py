@@ -50,9 +50,7 @@ def run_stages(
         outcomes = execute(run.store, ready, _sections(run), run.sources, force=force, on_stage=on_stage)
         missing = [p.spec for p in blocked if not p.spec.available]
         names = ", ".join(f"{s.name} (issue {s.issue})" for s in missing)
-        raise StageNotAvailableError(
-            f"{len(outcomes)} stage(s) done; these stages have not been built yet: {names}"
-        )
+        raise StageNotAvailableError(f"{len(outcomes)} stage(s) done; these stages have not been built yet: {names}")
     runnable = [p for p in plans if p.runnable]
     outcomes = execute(run.store, runnable, _sections(run), run.sources, force=force, on_stage=on_stage)
     return outcomes, blocked

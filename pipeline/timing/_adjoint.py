@@ -56,8 +56,9 @@ class FrameState:
     tf: np.ndarray
 
 
-def cost_forward(splines: TableSplines, s: np.ndarray, dt: float, holds: np.ndarray, w_tau: np.ndarray,
-                 n_root: int, qp) -> FrameState:
+def cost_forward(
+    splines: TableSplines, s: np.ndarray, dt: float, holds: np.ndarray, w_tau: np.ndarray, n_root: int, qp
+) -> FrameState:
     """Forward pass. ``qp(h, J, w_f) -> (K, f, lam, mu)`` solves the frame QPs (active-set KKT)."""
     tab, der = splines(s)
     phi, p = tab["phi"], tab["p"]
@@ -76,8 +77,9 @@ def cost_forward(splines: TableSplines, s: np.ndarray, dt: float, holds: np.ndar
     K, f, lam, mu = qp(h, tab["J"], w_f)
     tau = h[:, n_root:] - _mtv(tab["J"][:, :, n_root:], f)
     tt, tf = cost_terms(tau, f, alpha, dt, w_tau)
-    return FrameState(s, dt, tab, der, v, a, sd, h, pv, d, near, speed, sig_d, sig_v, alpha, w_f, K, f, lam, mu,
-                      tau, tt, tf)
+    return FrameState(
+        s, dt, tab, der, v, a, sd, h, pv, d, near, speed, sig_d, sig_v, alpha, w_f, K, f, lam, mu, tau, tt, tf
+    )
 
 
 def cost_backward(st: FrameState, holds: np.ndarray, w_tau: np.ndarray, n_root: int) -> tuple[np.ndarray, float]:
@@ -97,8 +99,12 @@ def cost_backward(st: FrameState, holds: np.ndarray, w_tau: np.ndarray, n_root: 
     # contracted with J'(s) directly instead of forming the (N, 3 n_c, nv) gradient
     dJ = st.der["J"]
     dJt, dJr = dJ[:, :, n_root:], dJ[:, :, :n_root]
-    g_s_J = ((y_f * _mv(dJt, w_tau * st.tau)).sum(1) - (st.f * _mv(dJt, g_tau + wy)).sum(1)
-             - (y_f * _mv(dJr, st.lam)).sum(1) - (st.f * _mv(dJr, y_l)).sum(1))
+    g_s_J = (
+        (y_f * _mv(dJt, w_tau * st.tau)).sum(1)
+        - (st.f * _mv(dJt, g_tau + wy)).sum(1)
+        - (y_f * _mv(dJr, st.lam)).sum(1)
+        - (st.f * _mv(dJr, y_l)).sum(1)
+    )
     g_wf = -(y_f * st.f)
     g_alpha += (g_wf * st.w_f * (-8.0 * _LN10)).reshape(g_wf.shape[0], -1, 3).sum(-1)
     g_p, g_dt2 = _availability_backward(st, g_alpha, holds)
@@ -135,8 +141,12 @@ def _dynamics_backward(st: FrameState, g_h: np.ndarray) -> tuple[np.ndarray, flo
     g_s = np.zeros_like(st.s)
     g_s[1:] += g_sd[1:] / dt
     g_s[:-1] -= g_sd[1:] / dt
-    g_s += ((g_phi * der["phi"]).sum(1) + (g_h * _mv(der["M"], st.a)).sum(1)
-            + (g_h * der["c_cor"]).sum(1) * st.sd**2 + (g_h * der["g"]).sum(1))
+    g_s += (
+        (g_phi * der["phi"]).sum(1)
+        + (g_h * _mv(der["M"], st.a)).sum(1)
+        + (g_h * der["c_cor"]).sum(1) * st.sd**2
+        + (g_h * der["g"]).sum(1)
+    )
     return g_s, g_dt
 
 

@@ -39,14 +39,18 @@ class TimingConfig(StrictModel):
     max_iter: int = Field(500, ge=1, description="gauss_newton / lbfgs: iteration limit.")
     gtol: float = Field(1e-7, gt=0.0, description="lbfgs: projected-gradient tolerance (relative).")
     rtol: float = Field(
-        1e-4, ge=0.0, description="gauss_newton / lbfgs: stop when the cost improved by less than this fraction "
-        "over the last 3 accepted steps (gauss_newton) or 10 iterations (lbfgs; 0: scipy's own tolerances)."
+        1e-4,
+        ge=0.0,
+        description="gauss_newton / lbfgs: stop when the cost improved by less than this fraction "
+        "over the last 3 accepted steps (gauss_newton) or 10 iterations (lbfgs; 0: scipy's own tolerances).",
     )
     multilevel: bool = Field(
         True, description="gauss_newton / lbfgs: first solve with one interval per move, then refine (coarse to fine)."
     )
     alias_guard: float = Field(
-        0.5, ge=0.0, lt=1.0,
+        0.5,
+        ge=0.0,
+        lt=1.0,
         description="gauss_newton, coarse level: every move stays >= this fraction of the coarse frame step "
         "T / (N_id / k - 1), i.e. >= 2 frames of the fine level. A move shorter than the frame step can fall "
         "between two frames, where the cost does not see it; the coarse level found that hole on the gym clip "

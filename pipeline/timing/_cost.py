@@ -83,4 +83,3 @@ def total_cost(tilde_tau, tilde_f) -> CostBreakdown:
     """Eq. 4.28 from the two vectors of :func:`cost_terms` (numpy)."""
     a, c = float(np.linalg.norm(tilde_tau)), float(np.linalg.norm(tilde_f))
     return CostBreakdown(a, c, float(np.hypot(a, c)))
-

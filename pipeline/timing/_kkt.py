@@ -45,8 +45,9 @@ def _n_active_per_contact(contact: np.ndarray, active: np.ndarray) -> np.ndarray
     return np.stack([(active & (contact == i)).sum(1) for i in range(n_c)], 1)
 
 
-def kkt_solve(h: np.ndarray, J: np.ndarray, w_f: np.ndarray, w_tau: np.ndarray, G: np.ndarray,
-              active: np.ndarray, n_root: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def kkt_solve(
+    h: np.ndarray, J: np.ndarray, w_f: np.ndarray, w_tau: np.ndarray, G: np.ndarray, active: np.ndarray, n_root: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Frame QPs on their active facets: ``(K, f, lam, mu)``.
 
     min_f (h_t - J_t^T f)^T W_tau (h_t - J_t^T f) + f^T diag(w_f) f  s.t.  J_r^T f = h_r,
@@ -98,8 +99,14 @@ def _solve_one(K: np.ndarray, rhs: np.ndarray) -> np.ndarray:
         return np.linalg.lstsq(K, rhs, rcond=None)[0]
 
 
-def optimality_violated(G: np.ndarray, active: np.ndarray, replaced: np.ndarray, f: np.ndarray,
-                        mu: np.ndarray, rays: dict[int, np.ndarray] | None = None) -> np.ndarray:
+def optimality_violated(
+    G: np.ndarray,
+    active: np.ndarray,
+    replaced: np.ndarray,
+    f: np.ndarray,
+    mu: np.ndarray,
+    rays: dict[int, np.ndarray] | None = None,
+) -> np.ndarray:
     """Frames (N,) bool where an assumed active set is not optimal.
 
     Violations: an inactive facet with G f > 0, a negative multiplier on an active facet, or a
@@ -134,8 +141,13 @@ def cone_rays(G: np.ndarray) -> dict[int, np.ndarray]:
     out = {}
     for i in np.unique(contact):
         g = np.stack([G[j, 3 * i : 3 * i + 3] for j in np.flatnonzero(contact == i)])
-        cand = [c * sgn for a in range(len(g)) for b in range(a + 1, len(g)) for sgn in (1.0, -1.0)
-                if np.linalg.norm(c := np.cross(g[a], g[b])) > 1e-9]
+        cand = [
+            c * sgn
+            for a in range(len(g))
+            for b in range(a + 1, len(g))
+            for sgn in (1.0, -1.0)
+            if np.linalg.norm(c := np.cross(g[a], g[b])) > 1e-9
+        ]
         ok = [r / np.linalg.norm(r) for r in cand if (g @ r <= 1e-9 * np.linalg.norm(r)).all()]
         if ok:
             out[int(i)] = np.unique(np.round(np.array(ok), 12), axis=0)

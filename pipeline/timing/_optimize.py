@@ -67,8 +67,14 @@ def solve_window(problem: TimingProblem, x0: np.ndarray, config: TimingConfig) -
     if problem.drift:
         problem.set_drift_scale(x0)
     if config.solver == "reference":
-        return adaptive_gradient_descent(problem.cost, x0, fd_step=config.fd_step, stop_step=config.stop_step,
-                                         bounds=bounds, max_evals=config.max_evals)
+        return adaptive_gradient_descent(
+            problem.cost,
+            x0,
+            fd_step=config.fd_step,
+            stop_step=config.stop_step,
+            bounds=bounds,
+            max_evals=config.max_evals,
+        )
     if config.solver == "gauss_newton":
         return _gauss_newton_window(problem, x0, config)
     k = config.subkeys_per_interval
@@ -77,8 +83,9 @@ def solve_window(problem: TimingProblem, x0: np.ndarray, config: TimingConfig) -
     if config.multilevel and _has_coarse_level(problem, config):
         starts.append(best_scaling(fast, _coarse_start(problem, x0, k, config), bounds))
     start = min(starts, key=fast)  # the coarse solution, unless it is worse than the uniform timing
-    res = lbfgs(problem.value_and_grad, start, bounds=bounds, max_iter=config.max_iter, gtol=config.gtol,
-                rtol=config.rtol)
+    res = lbfgs(
+        problem.value_and_grad, start, bounds=bounds, max_iter=config.max_iter, gtol=config.gtol, rtol=config.rtol
+    )
     return _no_worse_than_starts(problem, res, starts)
 
 
@@ -112,13 +119,21 @@ def _coarse_level_start(problem: TimingProblem, x0: np.ndarray, config: TimingCo
     return start, coarse.n_fast
 
 
-def _levenberg(problem: TimingProblem, x0: np.ndarray, bounds, config: TimingConfig, rtol: float,
-               guard: float = 0.0) -> SolveResult:
+def _levenberg(
+    problem: TimingProblem, x0: np.ndarray, bounds, config: TimingConfig, rtol: float, guard: float = 0.0
+) -> SolveResult:
     """LM on ``problem``; ``guard`` > 0 keeps every interval >= guard x the frame step T / (N_id - 1)."""
     step_floor = guard / (problem.n_id - 1)
     floor = (lambda x: step_floor * float(np.sum(x))) if guard > 0 else None
-    return levenberg_marquardt(problem.gauss_newton, lambda x: problem.fast_value(x) ** 2, x0, bounds=bounds,
-                               max_iter=config.max_iter, rtol=rtol, floor=floor)
+    return levenberg_marquardt(
+        problem.gauss_newton,
+        lambda x: problem.fast_value(x) ** 2,
+        x0,
+        bounds=bounds,
+        max_iter=config.max_iter,
+        rtol=rtol,
+        floor=floor,
+    )
 
 
 def _has_coarse_level(problem: TimingProblem, config: TimingConfig) -> bool:
@@ -128,8 +143,13 @@ def _has_coarse_level(problem: TimingProblem, config: TimingConfig) -> bool:
 
 def _coarse_problem(problem: TimingProblem, k: int) -> TimingProblem:
     """The same sub-path with one interval per move: k times fewer intervals and frames."""
-    return TimingProblem(problem.physics, problem.n_x // k, max(3, round(problem.n_id / k)),
-                         s_range=(problem.s0, problem.s1), drift_weight=0.0)
+    return TimingProblem(
+        problem.physics,
+        problem.n_x // k,
+        max(3, round(problem.n_id / k)),
+        s_range=(problem.s0, problem.s1),
+        drift_weight=0.0,
+    )
 
 
 def _no_worse_than_starts(problem: TimingProblem, res: SolveResult, starts: list[np.ndarray]) -> SolveResult:
@@ -152,8 +172,13 @@ def _no_worse_than_starts(problem: TimingProblem, res: SolveResult, starts: list
     best = int(np.argmin(costs))
     if best == 0:
         return res
-    return replace(res, x=starts[best - 1], value=costs[best], success=False,
-                   reason=f"{res.reason}; kept start {best} (faithful cost {costs[best]:.4g} < {costs[0]:.4g})")
+    return replace(
+        res,
+        x=starts[best - 1],
+        value=costs[best],
+        success=False,
+        reason=f"{res.reason}; kept start {best} (faithful cost {costs[best]:.4g} < {costs[0]:.4g})",
+    )
 
 
 def _coarse_start(problem: TimingProblem, x0: np.ndarray, k: int, config: TimingConfig) -> np.ndarray:
@@ -163,8 +188,14 @@ def _coarse_start(problem: TimingProblem, x0: np.ndarray, k: int, config: Timing
     bounds = (config.x_min_s * k, config.x_max_s * k)
     xc = best_scaling(coarse.fast_value, x0.reshape(-1, k).sum(1), bounds)
     # only a starting point: a looser stop (the fine level refines it anyway)
-    res = lbfgs(coarse.value_and_grad, xc, bounds=bounds, max_iter=config.max_iter, gtol=config.gtol,
-                rtol=_COARSE_RTOL_FACTOR * config.rtol)
+    res = lbfgs(
+        coarse.value_and_grad,
+        xc,
+        bounds=bounds,
+        max_iter=config.max_iter,
+        gtol=config.gtol,
+        rtol=_COARSE_RTOL_FACTOR * config.rtol,
+    )
     return np.repeat(res.x / k, k)
 
 
@@ -179,8 +210,9 @@ def best_scaling(F, x0: np.ndarray, bounds: tuple[float, float], max_factor: flo
     def f(log_c: float) -> float:
         return F(np.clip(np.exp(log_c) * x0, lo, hi))
 
-    r = minimize_scalar(f, bounds=(-np.log(max_factor), np.log(max_factor)), method="bounded",
-                        options={"xatol": 0.02, "maxiter": 30})
+    r = minimize_scalar(
+        f, bounds=(-np.log(max_factor), np.log(max_factor)), method="bounded", options={"xatol": 0.02, "maxiter": 30}
+    )
     return np.clip(np.exp(r.x) * x0, lo, hi) if r.fun < f(0.0) else x0
 
 
@@ -244,14 +276,23 @@ def _post_select(m: int, per_window: dict[int, np.ndarray], w: int) -> np.ndarra
 
 
 def _run_entry(x0: float, solver: str, res: SolveResult, cost: float) -> dict:
-    return {"x0_s": x0, "solver": solver, "evals": res.evals, "iterations": res.iterations,
-            "wall_s": res.wall_s, "cost": cost, "T_s": float(np.sum(res.x)), "success": res.success,
-            "reason": res.reason}
+    return {
+        "x0_s": x0,
+        "solver": solver,
+        "evals": res.evals,
+        "iterations": res.iterations,
+        "wall_s": res.wall_s,
+        "cost": cost,
+        "T_s": float(np.sum(res.x)),
+        "success": res.success,
+        "reason": res.reason,
+    }
 
 
 def _result(problem: TimingProblem, x: np.ndarray, n_keys: int, runs: list[dict], wall: float) -> TimingResult:
     t_sub = np.concatenate([[0.0], np.cumsum(x)])
     k = (x.size) // (n_keys - 1)
     moves = np.diff(t_sub[::k])
-    return TimingResult(x, subkey_grid(x.size), t_sub, moves, problem.breakdown(x), problem.n_x, problem.n_id,
-                        runs, wall)
+    return TimingResult(
+        x, subkey_grid(x.size), t_sub, moves, problem.breakdown(x), problem.n_x, problem.n_id, runs, wall
+    )

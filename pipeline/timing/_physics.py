@@ -59,8 +59,9 @@ class PathPhysics:
 
     n_root = 6
 
-    def __init__(self, body: BodyModel, path: Path, holds: np.ndarray, config: DynamicsConfig,
-                 *, table_density: int = 1) -> None:
+    def __init__(
+        self, body: BodyModel, path: Path, holds: np.ndarray, config: DynamicsConfig, *, table_density: int = 1
+    ) -> None:
         if config.torque_weighting not in ("uniform", "limb"):
             raise ConfigError(
                 f"timing: dynamics.torque_weighting {config.torque_weighting!r} is per-frame (two-pass); "
@@ -69,8 +70,13 @@ class PathPhysics:
         self.body, self.path, self.config = body, path, config
         self.data = body_data(body)
         self.holds = np.atleast_2d(np.asarray(holds, float))
-        self.w_tau = torque_weights(body, config.torque_weighting, source=config.torque_limits,
-                                    ankles=config.ankle_weights, normalise=config.normalise_torque_weights)
+        self.w_tau = torque_weights(
+            body,
+            config.torque_weighting,
+            source=config.torque_limits,
+            ankles=config.ankle_weights,
+            normalise=config.normalise_torque_weights,
+        )
         s = np.linspace(0.0, 1.0, (path.s.size - 1) * table_density + 1)  # M table: n_f nv^2 doubles
         self.tables = path_tables(body, self.data, path, s)
         nv = body.nv

@@ -73,8 +73,7 @@ class TimingProblem:
         self._splines = TableSplines(physics.tables)
         self._holds = np.asarray(physics.holds, float)
         self._w_tau = np.asarray(physics.w_tau, float)
-        self._qp = ActiveSetQP(physics.cones(np.zeros((1, 4, 3)))[0], self._w_tau, physics.n_root,
-                               physics.active_sets)
+        self._qp = ActiveSetQP(physics.cones(np.zeros((1, 4, 3)))[0], self._w_tau, physics.n_root, physics.active_sets)
         self._ref2 = 1.0
         self._last: tuple[np.ndarray, FrameState] | None = None  # x and forward state of the last fast_value
         self.n_faithful = 0
@@ -167,15 +166,18 @@ class TimingProblem:
 
     def _drift_grad(self, x: np.ndarray) -> np.ndarray:
         m, dx = np.mean(x), np.diff(x)
-        return 2.0 * self.drift * self._ref2 * (np.diff(-dx, prepend=0.0, append=0.0) / m**2
-                                                - np.sum(dx**2) / (m**3 * x.size)) / x.size
+        return (
+            2.0
+            * self.drift
+            * self._ref2
+            * (np.diff(-dx, prepend=0.0, append=0.0) / m**2 - np.sum(dx**2) / (m**3 * x.size))
+            / x.size
+        )
 
     def _drift_hess(self, x: np.ndarray) -> np.ndarray:
         """Gauss-Newton part (the mean's change along x is neglected)."""
         D = np.diff(np.eye(x.size), axis=0)
         return 2.0 * self.drift * self._ref2 * (D.T @ D) / np.mean(x) ** 2 / x.size
-
-
 
 
 def _stencil(ds_dx: np.ndarray, n_id: int) -> np.ndarray:

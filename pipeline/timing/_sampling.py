@@ -103,10 +103,14 @@ def resample_jacobian(x: np.ndarray, n_id: int, *, jacobian: bool = True) -> tup
         return np.clip(s_id, 0.0, 1.0), None
     eye = np.eye(n)
     du = (np.linspace(0.0, 1.0, n_id)[:, None] - (np.arange(n) < i[:, None]) - u[:, None] * eye[i]) / h[:, None]
-    slope_u = ((6 * u**2 - 6 * u) * (s[i] - s[i + 1]) + (3 * u**2 - 4 * u + 1) * h * d[i]
-               + (3 * u**2 - 2 * u) * h * d[i + 1])
-    jac = (slope_u[:, None] * du + h10[:, None] * (eye[i] * d[i, None] + h[:, None] * dd[i])
-           + h11[:, None] * (eye[i] * d[i + 1, None] + h[:, None] * dd[i + 1]))
+    slope_u = (
+        (6 * u**2 - 6 * u) * (s[i] - s[i + 1]) + (3 * u**2 - 4 * u + 1) * h * d[i] + (3 * u**2 - 2 * u) * h * d[i + 1]
+    )
+    jac = (
+        slope_u[:, None] * du
+        + h10[:, None] * (eye[i] * d[i, None] + h[:, None] * dd[i])
+        + h11[:, None] * (eye[i] * d[i + 1, None] + h[:, None] * dd[i + 1])
+    )
     inside = (s_id >= 0.0) & (s_id <= 1.0)
     return np.clip(s_id, 0.0, 1.0), jac * inside[:, None]
 
@@ -128,16 +132,25 @@ def _slopes_tangent(x: np.ndarray, s: np.ndarray, jacobian: bool) -> tuple[np.nd
     n = x.size
     I = np.eye(n)  # noqa: E741 (tangents of h = x along every direction)
     dd_ = -(np.diff(s) / x**2)[:, None] * I
-    d_num0 = ((3 * I[0] + 2 * I[1]) * h[1] * delta[0] + (3 * h[0] + 2 * h[1]) * (I[1] * delta[0] + h[1] * dd_[0])
-              + 2 * h[0] * I[0] * delta[1] + h[0] ** 2 * dd_[1])
-    d_num1 = (2 * h[-1] * I[-1] * delta[-2] + h[-1] ** 2 * dd_[-2]
-              + (2 * I[-2] + 3 * I[-1]) * h[-2] * delta[-1]
-              + (2 * h[-2] + 3 * h[-1]) * (I[-2] * delta[-1] + h[-2] * dd_[-1]))
-    db = np.concatenate([
-        [d_num0 / den0 - num0 * (I[0] + I[1]) / den0**2],
-        3 * (I[1:] * delta[:-1, None] + h[1:, None] * dd_[:-1] + I[:-1] * delta[1:, None] + h[:-1, None] * dd_[1:]),
-        [d_num1 / den1 - num1 * (I[-2] + I[-1]) / den1**2],
-    ])
+    d_num0 = (
+        (3 * I[0] + 2 * I[1]) * h[1] * delta[0]
+        + (3 * h[0] + 2 * h[1]) * (I[1] * delta[0] + h[1] * dd_[0])
+        + 2 * h[0] * I[0] * delta[1]
+        + h[0] ** 2 * dd_[1]
+    )
+    d_num1 = (
+        2 * h[-1] * I[-1] * delta[-2]
+        + h[-1] ** 2 * dd_[-2]
+        + (2 * I[-2] + 3 * I[-1]) * h[-2] * delta[-1]
+        + (2 * h[-2] + 3 * h[-1]) * (I[-2] * delta[-1] + h[-2] * dd_[-1])
+    )
+    db = np.concatenate(
+        [
+            [d_num0 / den0 - num0 * (I[0] + I[1]) / den0**2],
+            3 * (I[1:] * delta[:-1, None] + h[1:, None] * dd_[:-1] + I[:-1] * delta[1:, None] + h[:-1, None] * dd_[1:]),
+            [d_num1 / den1 - num1 * (I[-2] + I[-1]) / den1**2],
+        ]
+    )
     d_diag = np.concatenate([I[1:2], 2 * (I[:-1] + I[1:]), I[-2:-1]])
     d_upper, d_lower = np.concatenate([I[0:1] + I[1:2], I[:-1]]), np.concatenate([I[1:], I[-1:] + I[-2:-1]])
     dA_d = d_diag * d[:, None]

@@ -184,5 +184,6 @@ def lbfgs(
             break
     stalled = "StopIteration" in str(res.message)
     reason = f"best value improved < {rtol:g} over {window} iterations" if stalled else str(res.message)
-    return SolveResult(res.x, float(res.fun / scale), nfev, nit, time.perf_counter() - t0, bool(res.success) or stalled,
-                       reason, log)
+    return SolveResult(
+        res.x, float(res.fun / scale), nfev, nit, time.perf_counter() - t0, bool(res.success) or stalled, reason, log
+    )

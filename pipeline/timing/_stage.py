@@ -33,8 +33,14 @@ if TYPE_CHECKING:  # the route package imports this package's config: no import 
 __all__ = ["load_timing", "run_stage", "write_timing"]
 
 
-def run_stage(timing: TimingConfig, dynamics: DynamicsConfig, climber: ClimberConfig, *,
-              inputs: Mapping[str, Artefact], out: FsPath) -> None:
+def run_stage(
+    timing: TimingConfig,
+    dynamics: DynamicsConfig,
+    climber: ClimberConfig,
+    *,
+    inputs: Mapping[str, Artefact],
+    out: FsPath,
+) -> None:
     """Optimal timing of the path of the ``trajectory`` artefact."""
     from pipeline.trajectory._stage import load_trajectory
 
@@ -53,16 +59,29 @@ def write_timing(route: Route, path, timing: TimingConfig, dynamics: DynamicsCon
     np.savez(out / "timed_trajectory.npz", t=t, s=s, q=q)
     _write_csv(out / "t_of_s.csv", ("s", "t"), zip(res.s_subkeys, res.t_subkeys, strict=True))
     t_keys = np.concatenate([[0.0], np.cumsum(res.move_durations)])
-    _write_csv(out / "moves.csv", ("move", "from_set", "to_set", "t_start", "t_end", "duration"),
-               [(m + 1, m + 1, m + 2, t_keys[m], t_keys[m + 1], d) for m, d in enumerate(res.move_durations)])
+    _write_csv(
+        out / "moves.csv",
+        ("move", "from_set", "to_set", "t_start", "t_end", "duration"),
+        [(m + 1, m + 1, m + 2, t_keys[m], t_keys[m + 1], d) for m, d in enumerate(res.move_durations)],
+    )
     (out / "timing.json").write_text(json.dumps(_summary(res, timing), indent=1) + "\n")
     return res
 
 
 def _summary(res: TimingResult, timing: TimingConfig) -> dict:
-    return {"format": "climbtime.timing/1", "T_s": res.T, "move_durations_s": res.move_durations.tolist(),
-            "cost": res.cost.as_dict(), "n_x": res.n_x, "n_id": res.n_id, "solver": timing.solver,
-            "segmented": timing.segmented, "wall_s": res.wall_s, "x_s": res.x.tolist(), "runs": res.runs}
+    return {
+        "format": "climbtime.timing/1",
+        "T_s": res.T,
+        "move_durations_s": res.move_durations.tolist(),
+        "cost": res.cost.as_dict(),
+        "n_x": res.n_x,
+        "n_id": res.n_id,
+        "solver": timing.solver,
+        "segmented": timing.segmented,
+        "wall_s": res.wall_s,
+        "x_s": res.x.tolist(),
+        "runs": res.runs,
+    }
 
 
 def _write_csv(path: FsPath, header, rows) -> None:

@@ -22,7 +22,6 @@ from pipeline.timing._kkt import solve_kkt
 __all__ = ["FrameJacobian", "frame_jacobian"]
 
 
-
 @dataclass(frozen=True)
 class FrameJacobian:
     """Per-frame terms and their derivatives w.r.t. (s_{k-1}, s_k, s_{k+1}, dt).
@@ -54,16 +53,20 @@ def frame_jacobian(st: FrameState, holds: np.ndarray, w_tau: np.ndarray, n_root:
     weight = np.concatenate([np.broadcast_to(w_tau * st.dt, st.tau.shape), st.dt * air3], 1)
     du = np.concatenate([d_tau, d_f], 1)
     e_dt = np.array([0.0, 0.0, 0.0, 1.0])
-    dq = np.concatenate([
-        w_tau[None, :, None] * (e_dt * st.tau[..., None] ** 2 + 2.0 * st.dt * st.tau[..., None] * d_tau),
-        e_dt * (air3 * st.f**2)[..., None]
-        + st.dt * (-np.repeat(d_alpha, 3, axis=1) * st.f[..., None] ** 2 + 2.0 * (air3 * st.f)[..., None] * d_f),
-    ], 1)
+    dq = np.concatenate(
+        [
+            w_tau[None, :, None] * (e_dt * st.tau[..., None] ** 2 + 2.0 * st.dt * st.tau[..., None] * d_tau),
+            e_dt * (air3 * st.f**2)[..., None]
+            + st.dt * (-np.repeat(d_alpha, 3, axis=1) * st.f[..., None] ** 2 + 2.0 * (air3 * st.f)[..., None] * d_f),
+        ],
+        1,
+    )
     return FrameJacobian(u, weight * u**2, weight, du, dq)
 
 
-def _tangent(st: FrameState, holds: np.ndarray, w_tau: np.ndarray,
-             n_root: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _tangent(
+    st: FrameState, holds: np.ndarray, w_tau: np.ndarray, n_root: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Slot derivatives of tau (N, n_tau, 4), f (N, 3 n_c, 4) and alpha (N, n_c, 4)."""
     dh = _dynamics_tangent(st)
     d_alpha = _availability_tangent(st, holds)

@@ -18,8 +18,16 @@ def smooth_max(a: np.ndarray, b: np.ndarray, eps: np.ndarray | float) -> np.ndar
     return 0.5 * (a + b + np.sqrt((a - b) ** 2 + np.square(eps)))
 
 
-def contact_targets(route: Route, spline_points: np.ndarray, s: np.ndarray, s_keys: np.ndarray, *,
-                    lift_m: float, clearance_m: float, blend_m: float = 0.02) -> np.ndarray:
+def contact_targets(
+    route: Route,
+    spline_points: np.ndarray,
+    s: np.ndarray,
+    s_keys: np.ndarray,
+    *,
+    lift_m: float,
+    clearance_m: float,
+    blend_m: float = 0.02,
+) -> np.ndarray:
     """Contact-point target per sample and limb (N, 4, 3), W, m; NaN = no target (limb in the air).
 
     A limb on the same hold at both ends of a move stays on that hold. A limb moving from hold to
@@ -49,9 +57,20 @@ def contact_targets(route: Route, spline_points: np.ndarray, s: np.ndarray, s_ke
     return out
 
 
-def correct_limbs(body: BodyModel, data: pin.Data, q: np.ndarray, targets: np.ndarray, *, clearance_m: float,
-                  w_contact: float, w_posture: float, w_smooth: float, w_key: float, max_iter: int,
-                  is_key: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+def correct_limbs(
+    body: BodyModel,
+    data: pin.Data,
+    q: np.ndarray,
+    targets: np.ndarray,
+    *,
+    clearance_m: float,
+    w_contact: float,
+    w_posture: float,
+    w_smooth: float,
+    w_key: float,
+    max_iter: int,
+    is_key: np.ndarray | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
     """Re-solve each limb's joints over the whole path so its contact point follows its target smoothly.
 
     Trunk and root keep the spline values; see :mod:`pipeline.trajectory._limbfit`.

@@ -22,8 +22,9 @@ def segment_of(s: np.ndarray, s_keys: np.ndarray) -> tuple[np.ndarray, np.ndarra
     return seg, (s - s_keys[seg]) / (s_keys[seg + 1] - s_keys[seg])
 
 
-def interpolate_keys(body: BodyModel, q_keys: np.ndarray, s_keys: np.ndarray, s: np.ndarray,
-                     flips: dict[str, np.ndarray] | None = None) -> np.ndarray:
+def interpolate_keys(
+    body: BodyModel, q_keys: np.ndarray, s_keys: np.ndarray, s: np.ndarray, flips: dict[str, np.ndarray] | None = None
+) -> np.ndarray:
     """q at ``s`` (N, nq): cubic splines (root translation, hinges), SQUAD for ball joints and root orientation.
 
     ``flips[joint]`` (K - 1,) bool marks segments interpolated along the longest path.

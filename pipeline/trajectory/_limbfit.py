@@ -69,16 +69,28 @@ def _limbs(body: BodyModel) -> list[_Limb]:
     out = []
     for i, (joints, names) in enumerate(zip(LIMB_JOINTS, _LIMB_FRAMES, strict=True)):
         cols = np.concatenate([np.arange(body.idx_v[j].start, body.idx_v[j].stop) for j in joints])
-        hinges = tuple((int(np.flatnonzero(cols == body.idx_v[j].start)[0]), body.idx_q[j].start, *HINGE_RANGES[j])
-                       for j in joints if j in HINGE_RANGES)
+        hinges = tuple(
+            (int(np.flatnonzero(cols == body.idx_v[j].start)[0]), body.idx_q[j].start, *HINGE_RANGES[j])
+            for j in joints
+            if j in HINGE_RANGES
+        )
         frames = (body.contact_frame_ids[i], *(body.frame_id(n) for n in names))
         out.append(_Limb(i, cols, np.ix_(cols, cols), frames, hinges))
     return out
 
 
-def fit_limbs(body: BodyModel, data: pin.Data, q_spline: np.ndarray, targets: np.ndarray, weights: LimbWeights,
-              *, is_key: np.ndarray | None = None, max_iter: int = 40, rtol: float = 1e-6,
-              coarse: int = 4) -> np.ndarray:
+def fit_limbs(
+    body: BodyModel,
+    data: pin.Data,
+    q_spline: np.ndarray,
+    targets: np.ndarray,
+    weights: LimbWeights,
+    *,
+    is_key: np.ndarray | None = None,
+    max_iter: int = 40,
+    rtol: float = 1e-6,
+    coarse: int = 4,
+) -> np.ndarray:
     """Limbs re-solved over the whole path so contact points follow ``targets`` smoothly.
 
     Solved first on every ``coarse``-th sample (smoothness weight scaled by 1/coarse^2, the same
@@ -107,8 +119,10 @@ def fit_limbs(body: BodyModel, data: pin.Data, q_spline: np.ndarray, targets: np
     q_spline = np.asarray(q_spline, float)
     n_s = q_spline.shape[0]
     if q_spline.shape != (n_s, body.nq) or targets.shape != (n_s, 4, 3) or n_s < 3:
-        raise InputError(f"fit_limbs: q_spline {q_spline.shape} and targets {targets.shape} must be (N, {body.nq}) "
-                         "and (N, 4, 3) with N >= 3 samples")
+        raise InputError(
+            f"fit_limbs: q_spline {q_spline.shape} and targets {targets.shape} must be (N, {body.nq}) "
+            "and (N, 4, 3) with N >= 3 samples"
+        )
     w_post = np.where(np.zeros(n_s, bool) if is_key is None else is_key, weights.key, weights.posture)
     with threadpool_limits(1):  # small banded solves: BLAS threads only add overhead
         q = q_spline.copy()
@@ -129,8 +143,9 @@ def _upsample(body: BodyModel, q_spline: np.ndarray, q_coarse: np.ndarray, coars
     return np.stack([pin.integrate(model, a, v) for a, v in zip(q_spline, d_fine, strict=True)])
 
 
-def _lm(body, data, q, q_spline, targets, weights: LimbWeights, w_post: np.ndarray, max_iter: int,
-        rtol: float) -> np.ndarray:
+def _lm(
+    body, data, q, q_spline, targets, weights: LimbWeights, w_post: np.ndarray, max_iter: int, rtol: float
+) -> np.ndarray:
     """Levenberg-Marquardt from ``q`` (modified), one damping per limb, limbs solved side by side."""
     limbs = _limbs(body)
     state = [_LimbState(limb) for limb in limbs]
@@ -191,9 +206,15 @@ class _Lin:
 def _linearise(body, data, q, q_spline, limbs, targets, w: LimbWeights) -> list[_Lin]:
     """Residual rows and Jacobians per limb at every sample (one pinocchio pass per sample)."""
     model, n_s = body.model, q.shape[0]
-    out = [_Lin(np.zeros((n_s, 3 + len(lb.frames) - 1 + len(lb.hinges))),
-                np.zeros((n_s, 3 + len(lb.frames) - 1 + len(lb.hinges), lb.cols.size)),
-                np.zeros((n_s, lb.cols.size)), np.zeros((n_s, lb.cols.size, lb.cols.size))) for lb in limbs]
+    out = [
+        _Lin(
+            np.zeros((n_s, 3 + len(lb.frames) - 1 + len(lb.hinges))),
+            np.zeros((n_s, 3 + len(lb.frames) - 1 + len(lb.hinges), lb.cols.size)),
+            np.zeros((n_s, lb.cols.size)),
+            np.zeros((n_s, lb.cols.size, lb.cols.size)),
+        )
+        for lb in limbs
+    ]
     for n in range(n_s):
         pin.computeJointJacobians(model, data, q[n])
         pin.updateFramePlacements(model, data)

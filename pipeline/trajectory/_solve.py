@@ -47,10 +47,21 @@ def build_trajectory(route: Route, keyposes: Keyposes, body: BodyModel, config: 
     flips = choose_longest_paths(body, keyposes.q, s_keys) if config.longest_path_on_cone else {}
     q = interpolate_keys(body, keyposes.q, s_keys, s, flips)
     data = body_data(body)
-    targets = contact_targets(route, contact_points(body, data, q), s, s_keys, lift_m=config.lift_m,
-                              clearance_m=config.clearance_m)
+    targets = contact_targets(
+        route, contact_points(body, data, q), s, s_keys, lift_m=config.lift_m, clearance_m=config.clearance_m
+    )
     sp = config.samples_per_interval
-    q, dist = correct_limbs(body, data, q, targets, clearance_m=config.clearance_m, w_contact=config.w_contact,
-                            w_posture=config.w_posture, w_smooth=config.w_smooth * (sp / 16) ** 2, w_key=config.w_key,
-                            max_iter=config.ik_iter, is_key=np.arange(s.size) % sp == 0)
+    q, dist = correct_limbs(
+        body,
+        data,
+        q,
+        targets,
+        clearance_m=config.clearance_m,
+        w_contact=config.w_contact,
+        w_posture=config.w_posture,
+        w_smooth=config.w_smooth * (sp / 16) ** 2,
+        w_key=config.w_key,
+        max_iter=config.ik_iter,
+        is_key=np.arange(s.size) % sp == 0,
+    )
     return Trajectory(Path.from_samples(body, s, q, s_keys), targets, dist, flips)

@@ -31,8 +31,9 @@ from pipeline.trajectory._solve import Trajectory, build_trajectory
 __all__ = ["load_trajectory", "run_stage", "write_trajectory"]
 
 
-def run_stage(trajectory: TrajectoryConfig, climber: ClimberConfig, *, inputs: Mapping[str, Artefact],
-              out: FsPath) -> None:
+def run_stage(
+    trajectory: TrajectoryConfig, climber: ClimberConfig, *, inputs: Mapping[str, Artefact], out: FsPath
+) -> None:
     """q(s) from the ``keyposes`` artefact."""
     from pipeline.keyposes._stage import load_keyposes
 
@@ -47,11 +48,15 @@ def write_trajectory(route: Route, keyposes: Keyposes, config: TrajectoryConfig,
     out = FsPath(out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "route.json").write_text(route.model_dump_json(indent=1) + "\n")
-    np.savez(out / "path.npz", s=tr.path.s, q=tr.path.q, s_keys=tr.path.s_keys, targets=tr.targets,
-             distance=tr.distance)
-    summary = {"format": "climbtime.trajectory/1", "samples": int(tr.path.s.size),
-               "max_contact_distance_m": float(np.nanmax(tr.distance)),
-               "longest_path_segments": {j: np.flatnonzero(f).tolist() for j, f in tr.longest.items()}}
+    np.savez(
+        out / "path.npz", s=tr.path.s, q=tr.path.q, s_keys=tr.path.s_keys, targets=tr.targets, distance=tr.distance
+    )
+    summary = {
+        "format": "climbtime.trajectory/1",
+        "samples": int(tr.path.s.size),
+        "max_contact_distance_m": float(np.nanmax(tr.distance)),
+        "longest_path_segments": {j: np.flatnonzero(f).tolist() for j, f in tr.longest.items()},
+    }
     if all(cs.t_start is not None and cs.t_end is not None for cs in route.contact_sets):
         t, s, q = observed_motion(route, tr.path, fps=config.observed_fps)
         np.savez(out / "trajectory.npz", t=t, s=s, q=q)

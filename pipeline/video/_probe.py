@@ -100,10 +100,18 @@ def _info(path: Path, container, stream, t: np.ndarray, rotation: int) -> VideoI
     vfr = bool(dt.size > 1 and np.max(np.abs(dt - np.median(dt))) > _VFR_TOLERANCE * np.median(dt))
     swap = rotation in (90, 270)
     return VideoInfo(
-        source_path=str(path.resolve()), container=container.format.name,
-        codec=stream.codec_context.name, coded_width=w, coded_height=h,
-        width=h if swap else w, height=w if swap else h, rotation_deg=rotation,
-        fps_nominal=nominal, fps_measured=float(measured), variable_frame_rate=vfr,
-        frames=int(t.size), duration_s=span + (float(np.median(dt)) if dt.size else 0.0),
+        source_path=str(path.resolve()),
+        container=container.format.name,
+        codec=stream.codec_context.name,
+        coded_width=w,
+        coded_height=h,
+        width=h if swap else w,
+        height=w if swap else h,
+        rotation_deg=rotation,
+        fps_nominal=nominal,
+        fps_measured=float(measured),
+        variable_frame_rate=vfr,
+        frames=int(t.size),
+        duration_s=span + (float(np.median(dt)) if dt.size else 0.0),
         timestamps_s=tuple(float(x) for x in t),
     )

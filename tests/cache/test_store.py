@@ -10,8 +10,9 @@ from pipeline.cache import ArtefactStore, Manifest, hash_json, stage_key
 
 
 def _manifest(stage: str, key: str) -> Manifest:
-    return Manifest(stage=stage, key=key, version="1", inputs={}, config={}, libraries={},
-                    wall_time_s=0.0, created_utc="", files={})
+    return Manifest(
+        stage=stage, key=key, version="1", inputs={}, config={}, libraries={}, wall_time_s=0.0, created_utc="", files={}
+    )
 
 
 def test_commit_publishes_and_verifies(tmp_path: Path):
@@ -53,7 +54,15 @@ def test_partial_and_corrupted_artefacts_are_not_trusted(tmp_path: Path):
 def test_keys_depend_on_every_ingredient():
     base = stage_key("s", "1", {"a": "x"}, {"s": {"p": 1}})
     assert base == stage_key("s", "1", {"a": "x"}, {"s": {"p": 1}})
-    assert len({base, stage_key("s", "2", {"a": "x"}, {"s": {"p": 1}}),
+    assert (
+        len(
+            {
+                base,
+                stage_key("s", "2", {"a": "x"}, {"s": {"p": 1}}),
                 stage_key("s", "1", {"a": "y"}, {"s": {"p": 1}}),
-                stage_key("s", "1", {"a": "x"}, {"s": {"p": 2}})}) == 4
+                stage_key("s", "1", {"a": "x"}, {"s": {"p": 2}}),
+            }
+        )
+        == 4
+    )
     assert hash_json({"b": 1, "a": 2}) == hash_json({"a": 2, "b": 1})

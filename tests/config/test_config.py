@@ -78,9 +78,13 @@ def test_a_run_folder_reopens_a_wall_config_with_frame_index_keys(tmp_path: Path
     from pipeline.runner import create_run_folder, open_run_folder
 
     wall = tmp_path / "wall.yaml"
-    wall.write_text("type: planar\nreferences:\n  points:\n"
-                    + "".join(f"  - {{wall_uv_m: [{u}, {v}], pixels: {{0: [{10 + 100 * u}, {200 - 100 * v}]}}}}\n"
-                              for u, v in ((0, 0), (1, 0), (1, 1), (0, 1))))
+    wall.write_text(
+        "type: planar\nreferences:\n  points:\n"
+        + "".join(
+            f"  - {{wall_uv_m: [{u}, {v}], pixels: {{0: [{10 + 100 * u}, {200 - 100 * v}]}}}}\n"
+            for u, v in ((0, 0), (1, 0), (1, 1), (0, 1))
+        )
+    )
     config = load_pipeline_config(None, wall=wall)
     clip = tmp_path / "clip.bin"
     clip.write_bytes(b"x")

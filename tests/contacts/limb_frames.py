@@ -32,7 +32,6 @@ def wall_from_image(n: int) -> np.ndarray:
     return np.repeat(np.array([[1 / PX_PER_M, 0, 0], [0, -1 / PX_PER_M, SIZE[1] / PX_PER_M], [0, 0, 1]])[None], n, 0)
 
 
-
 def frame_reader(items: list[tuple[int, float, np.ndarray]]):
     """A ``FrameReader`` over ``items`` ``(index, t, image)``: only the frames asked for, in order."""
     return lambda needed: (item for item in items if item[0] in set(needed))

@@ -18,6 +18,8 @@ def min_jerk(s):
     """Minimum-jerk progress (Flash & Hogan 1985): the profile of human reaching."""
     s = np.clip(s, 0.0, 1.0)
     return 10 * s**3 - 15 * s**4 + 6 * s**5
+
+
 HOLDS = {"f1": (0.2, 0.3), "f2": (0.6, 0.3), "h1": (0.1, 1.9), "h2": (0.7, 1.9), "h3": (0.3, 2.3), "f3": (0.3, 0.7)}
 # Truth: per limb, (hold, t_start, t_end) with moves in between (RF, LF, RH, LH).
 TRUTH = {
@@ -86,8 +88,10 @@ def test_holds_are_merged_and_sets_ordered():
     names = {tuple(np.round(p[:2], 1)): None for p in result.holds}
     assert len(names) == 6
     pos = {h: np.array(p) for h, p in HOLDS.items()}
+
     def hold_name(i: int):
         return None if i < 0 else min(pos, key=lambda h: np.linalg.norm(pos[h] - result.holds[i][:2]))
+
     got = [tuple(hold_name(h) for h in s.holds) for s in result.sets]
     assert got == [("f1", "f2", "h1", "h2"), ("f1", "f2", "h3", "h2"), ("f3", "f2", "h3", "h2")]
     tol = 4 / FPS + 1e-9
@@ -135,8 +139,11 @@ def test_an_unseen_limb_makes_no_contact():
 
 
 def test_merge_holds_averages_and_numbers_bottom_up():
-    ivs = [Interval(0, 0, 1, 0, 1, np.array([0.0, 1.0, 0])), Interval(2, 0, 1, 0, 1, np.array([0.02, 1.0, 0])),
-           Interval(1, 0, 1, 0, 1, np.array([0.5, 0.2, 0]))]
+    ivs = [
+        Interval(0, 0, 1, 0, 1, np.array([0.0, 1.0, 0])),
+        Interval(2, 0, 1, 0, 1, np.array([0.02, 1.0, 0])),
+        Interval(1, 0, 1, 0, 1, np.array([0.5, 0.2, 0])),
+    ]
     holds, counts, hold_of = merge_holds(ivs, 0.1)
     np.testing.assert_allclose(holds, [[0.5, 0.2, 0], [0.01, 1.0, 0]])
     assert counts.tolist() == [1, 2] and hold_of.tolist() == [1, 1, 0]
@@ -183,8 +190,13 @@ def test_sets_before_the_first_and_after_the_last_hold_are_dropped():
     from pipeline.contacts._sets import ContactSetRow
 
     free, on = (-1, -1, -1, -1), (0, 1, -1, -1)
-    sets = [ContactSetRow(free, 0.0, 0.5), ContactSetRow(on, 1.0, 2.0), ContactSetRow(free, 2.1, 2.2),
-            ContactSetRow((0, 1, 2, -1), 2.5, 3.0), ContactSetRow(free, 3.5, 4.0)]
+    sets = [
+        ContactSetRow(free, 0.0, 0.5),
+        ContactSetRow(on, 1.0, 2.0),
+        ContactSetRow(free, 2.1, 2.2),
+        ContactSetRow((0, 1, 2, -1), 2.5, 3.0),
+        ContactSetRow(free, 3.5, 4.0),
+    ]
     assert [s.t_start for s in _on_the_wall(sets)] == [1.0, 2.1, 2.5]
     assert _on_the_wall([ContactSetRow(free, 0.0, 1.0)]) == ()
 

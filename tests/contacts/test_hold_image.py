@@ -13,7 +13,6 @@ SIZE = (640, 360)
 HOLD_UV = np.array([0.5, 1.8])
 
 
-
 def _texture(holds_uv=(HOLD_UV,), radius_m: float = 0.04) -> WallTexture:
     ppm, (w, h) = 200.0, (3.0, 3.0)
     rng = np.random.default_rng(0)
@@ -32,7 +31,7 @@ def _clip(n: int = 10, covered: tuple[int, ...] = (0, 1, 2, 3, 4, 5)):
     cam = look_at_wall(np.array([0.25, 0.9, 4.0]), yaw_deg=3.0, pitch_deg=7.0, f_px=474.0, size=SIZE)
     image_H_wall = cam.image_H_plane(0.0)  # plane (u, v) -> pixels
     base = render_view(_texture(), cam, supersample=1)
-    hold_px = (image_H_wall @ [*HOLD_UV, 1.0])
+    hold_px = image_H_wall @ [*HOLD_UV, 1.0]
     hold_px = hold_px[:2] / hold_px[2]
     frames, landmarks = [], np.full((n, 33, 3), [20.0, 20.0, 1.0])
     for k in range(n):

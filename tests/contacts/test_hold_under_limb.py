@@ -15,7 +15,6 @@ WALL, HOLD, SHANK, SHOE = (150, 190, 210), (170, 170, 20), (90, 40, 30), (20, 20
 HOLD_OFFSET = np.array([0.01, -0.02])  # m from the patch centre (the pose point) to the hold's centre
 
 
-
 def _px(offset_m: np.ndarray) -> np.ndarray:
     return np.array([(N_PX - 1) / 2 + offset_m[0] * PATCH_PPM, (N_PX - 1) / 2 - offset_m[1] * PATCH_PPM])
 

@@ -9,19 +9,25 @@ from pipeline.keyposes import ClimbConfig, KeyposesConfig, climb_start, leaves_w
 from pipeline.route import Route
 
 #: Holds of a small vertical boulder: feet f1-f3 low, hands h1-h5 higher, g1/g2 on the ground line.
-HOLDS = {"f1": 0.3, "f2": 0.3, "f3": 0.7, "h1": 1.6, "h2": 1.6, "h3": 2.0, "h4": 2.4, "h5": 2.8,
-         "g1": 0.2, "g2": 0.4}
+HOLDS = {"f1": 0.3, "f2": 0.3, "f3": 0.7, "h1": 1.6, "h2": 1.6, "h3": 2.0, "h4": 2.4, "h5": 2.8, "g1": 0.2, "g2": 0.4}
 #: A normal route: every set has both hands and both feet on holds, each move 1 limb, upward.
-CLIMB = [("f1", "f2", "h1", "h2"), ("f1", "f2", "h3", "h2"), ("f3", "f2", "h3", "h2"),
-         ("f3", "f2", "h3", "h4"), ("f3", "f2", "h5", "h4")]
+CLIMB = [
+    ("f1", "f2", "h1", "h2"),
+    ("f1", "f2", "h3", "h2"),
+    ("f3", "f2", "h3", "h2"),
+    ("f3", "f2", "h3", "h4"),
+    ("f3", "f2", "h5", "h4"),
+]
 APPROACH = [("g1", None, None, None), ("g2", "g2", None, None)]  # one foot, then both feet, no hands
 DROP = [("g1", "g2", None, None), ("g1", None, None, None)]  # let go of the top: 4 limbs, 2.4 m lower
 
 
 def _route(sets: list[tuple], gap_s: float = 0.3) -> Route:
     holds = [{"id": h, "position": (0.1 * i, y, 0.02)} for i, (h, y) in enumerate(HOLDS.items())]
-    rows = [{"RF": s[0], "LF": s[1], "RH": s[2], "LH": s[3], "t_start": k * (0.5 + gap_s),
-             "t_end": k * (0.5 + gap_s) + 0.5} for k, s in enumerate(sets)]
+    rows = [
+        {"RF": s[0], "LF": s[1], "RH": s[2], "LH": s[3], "t_start": k * (0.5 + gap_s), "t_end": k * (0.5 + gap_s) + 0.5}
+        for k, s in enumerate(sets)
+    ]
     return Route(holds=holds, contact_sets=rows)
 
 
@@ -107,13 +113,22 @@ def test_stage_solves_the_climb_proper_and_the_report_names_the_same_sets(tmp_pa
     contacts = tmp_path / "contacts"
     contacts.mkdir()
     (contacts / "contacts.json").write_text(json.dumps({"approximate": False}))
-    np.savez(contacts / "contacts.npz", t=np.zeros(1), path=np.zeros((1, 4, 3)), hold_per_frame=np.zeros((1, 4)),
-             holds=np.zeros((len(HOLDS), 3)))
-    (contacts / "holds.csv").write_text("id,x,y,z,observations\n" + "".join(
-        f"{h},{0.1 * i - 0.4:.2f},{y},0.02,1\n" for i, (h, y) in enumerate(HOLDS.items())))
+    np.savez(
+        contacts / "contacts.npz",
+        t=np.zeros(1),
+        path=np.zeros((1, 4, 3)),
+        hold_per_frame=np.zeros((1, 4)),
+        holds=np.zeros((len(HOLDS), 3)),
+    )
+    (contacts / "holds.csv").write_text(
+        "id,x,y,z,observations\n"
+        + "".join(f"{h},{0.1 * i - 0.4:.2f},{y},0.02,1\n" for i, (h, y) in enumerate(HOLDS.items()))
+    )
     sets = APPROACH + CLIMB[:3] + DROP
-    (contacts / "contact_sets.csv").write_text("index,t_start,t_end,RF,LF,RH,LH\n" + "".join(
-        f"{k},{k:.1f},{k + 0.5:.1f}," + ",".join(h or "" for h in s) + "\n" for k, s in enumerate(sets)))
+    (contacts / "contact_sets.csv").write_text(
+        "index,t_start,t_end,RF,LF,RH,LH\n"
+        + "".join(f"{k},{k:.1f},{k + 0.5:.1f}," + ",".join(h or "" for h in s) + "\n" for k, s in enumerate(sets))
+    )
     (contacts / "intervals.csv").write_text("limb,hold,t_start,t_end\n")
     out = tmp_path / "keyposes"
     out.mkdir()

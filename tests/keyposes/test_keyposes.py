@@ -46,11 +46,17 @@ def test_com_target_rules(body):
 
 
 def test_unreachable_hold_names_set_and_limb(body):
-    route = Route.model_validate({
-        "holds": [{"id": "a", "position": (0.2, 0.5, 0.04)}, {"id": "b", "position": (-0.2, 0.5, 0.04)},
-                  {"id": "c", "position": (0.3, 1.9, 0.04)}, {"id": "far", "position": (-2.5, 4.5, 0.04)}],
-        "contact_sets": [["a", "b", "c", "c"], ["a", "b", "c", "far"]],
-    })
+    route = Route.model_validate(
+        {
+            "holds": [
+                {"id": "a", "position": (0.2, 0.5, 0.04)},
+                {"id": "b", "position": (-0.2, 0.5, 0.04)},
+                {"id": "c", "position": (0.3, 1.9, 0.04)},
+                {"id": "far", "position": (-2.5, 4.5, 0.04)},
+            ],
+            "contact_sets": [["a", "b", "c", "c"], ["a", "b", "c", "far"]],
+        }
+    )
     with pytest.raises(EstimationError, match=r"contact set 2, limb LH: hold 'far' is unreachable"):
         solve_keyposes(route, body, KeyposesConfig())
     kp = solve_keyposes(route, body, KeyposesConfig(strict=False))

@@ -35,13 +35,17 @@ def test_durations_differences_and_totals():
 
 def test_flags():
     opt = np.array([0.0, 0.4, 0.9, 1.3, 1.8])
-    rows = move_table(_observed(), opt, energy_optimal=np.ones(4), latency_threshold_s=1.0,
-                      hesitation_threshold_s=0.5)
+    rows = move_table(_observed(), opt, energy_optimal=np.ones(4), latency_threshold_s=1.0, hesitation_threshold_s=0.5)
     assert "latency" in rows[0].flags and "latency" in rows[2].flags and "latency" not in rows[1].flags
     assert rows[3].supports == 2 and rows[3].available_supports == 3 and "2 contacts of 3" in rows[3].flags
     assert rows[1].supports == 3 and rows[1].available_supports == 3
-    slow = move_table(_observed(), np.array([0.0, 0.1, 0.2, 0.3, 0.4]), energy_optimal=np.ones(4),
-                      latency_threshold_s=1.0, hesitation_threshold_s=0.5)
+    slow = move_table(
+        _observed(),
+        np.array([0.0, 0.1, 0.2, 0.3, 0.4]),
+        energy_optimal=np.ones(4),
+        latency_threshold_s=1.0,
+        hesitation_threshold_s=0.5,
+    )
     assert "hesitation?" in slow[1].flags  # 0.8 s observed vs 0.1 s optimal, from a set in the air
     assert slow[1].dwell_s == 0.0 and rows[0].dwell_s == pytest.approx(1.2)
     assert np.isnan(slow[0].energy_observed)

@@ -16,10 +16,17 @@ from pipeline.report import ClipLayers, Motion, ObservedSets, ReplayLayer, Repor
 from pipeline.video import probe_video
 
 DEMO_CLIP = Path(__file__).parents[2] / "fixtures" / "demo" / "clip.mp4"
-CLIMB = {"format": "climbtime.climb/1", "n_sets": 6, "first": 2, "last": 4,
-         "left_out": [{"set": 1, "reason": "before the start (set 2: the first with 1 hand and 1 foot on holds)"},
-                      {"set": 5, "reason": "after the climber left the wall (move 4→5 changes 3 limbs ...)"},
-                      {"set": 6, "reason": "after the climber left the wall (move 4→5 changes 3 limbs ...)"}]}
+CLIMB = {
+    "format": "climbtime.climb/1",
+    "n_sets": 6,
+    "first": 2,
+    "last": 4,
+    "left_out": [
+        {"set": 1, "reason": "before the start (set 2: the first with 1 hand and 1 foot on holds)"},
+        {"set": 5, "reason": "after the climber left the wall (move 4→5 changes 3 limbs ...)"},
+        {"set": 6, "reason": "after the climber left the wall (move 4→5 changes 3 limbs ...)"},
+    ],
+}
 
 
 def _motion(body, n: int, seed: int) -> Motion:
@@ -27,8 +34,14 @@ def _motion(body, n: int, seed: int) -> Motion:
     q0 = default_pose(body)
     q = np.stack([pin.integrate(body.model, q0, 0.05 * np.sin(k / 5) * rng.normal(size=body.nv)) for k in range(n)])
     data = body_data(body)
-    return Motion(t=np.arange(n) / 25, q=q, forces=rng.normal(0, 100, (n, 4, 3)), torques=rng.normal(0, 20, (n, 43)),
-                  in_contact=np.ones((n, 4), bool), com=com(body, data, q))
+    return Motion(
+        t=np.arange(n) / 25,
+        q=q,
+        forces=rng.normal(0, 100, (n, 4, 3)),
+        torques=rng.normal(0, 20, (n, 43)),
+        in_contact=np.ones((n, 4), bool),
+        com=com(body, data, q),
+    )
 
 
 @pytest.fixture(scope="module")
@@ -37,24 +50,49 @@ def report(tmp_path_factory) -> tuple[Path, ReportData]:
     body = build_body_model(ClimberConfig())
     info = probe_video(DEMO_CLIP)
     optimal = _motion(body, 40, 0)
-    holds = {"f1": np.array([0.1, 0.3, 0]), "f2": np.array([0.4, 0.3, 0]), "h1": np.array([0.0, 1.8, 0]),
-             "h2": np.array([0.5, 1.8, 0]), "h3": np.array([0.1, 2.2, 0])}
-    observed = ObservedSets(("A", "B", "C"), (("f1", "f2", "h1", "h2"), ("f1", "f2", None, "h2"),
-                                               ("f1", "f2", "h3", "h2")), np.array([0.0, 1.0, 2.0]),
-                            np.array([1.0, 2.0, 3.0]))
+    holds = {
+        "f1": np.array([0.1, 0.3, 0]),
+        "f2": np.array([0.4, 0.3, 0]),
+        "h1": np.array([0.0, 1.8, 0]),
+        "h2": np.array([0.5, 1.8, 0]),
+        "h3": np.array([0.1, 2.2, 0]),
+    }
+    observed = ObservedSets(
+        ("A", "B", "C"),
+        (("f1", "f2", "h1", "h2"), ("f1", "f2", None, "h2"), ("f1", "f2", "h3", "h2")),
+        np.array([0.0, 1.0, 2.0]),
+        np.array([1.0, 2.0, 3.0]),
+    )
     n = info.frames
     holds_px = np.tile(np.array([[100, 300], [200, 300], [80, 60], [220, 60], [120, 30]], float), (n, 1, 1))
     contact_px = np.tile(np.array([[100, 300], [200, 300], [80, 60], [220, 60]], float), (n, 1, 1))
     clip = ClipLayers(None, holds_px, contact_px, contact_px + np.array([0.0, -40.0]), tuple("A→B" for _ in range(n)))
     data = body_data(body)
     joints = np.stack([_joints(body, data, qk) for qk in optimal.q])
-    replay = ReplayLayer(optimal.t, joints, contact_points(body, data, optimal.q),
-                         tuple((int(body.model.parents[j]) - 1, j - 1) for j in range(2, body.model.njoints)),
-                         np.array(list(holds.values())), 0.0)
-    rd = ReportData(title="Test route", observed=observed, holds=holds, optimal_key_times=np.array([0.0, 0.5, 1.2]),
-                    energy_optimal=np.array([10.0, 12.0]), body=body, optimal=optimal,
-                    observed_motion=_motion(body, 30, 1), energy_observed=np.array([20.0, 30.0]), video=info,
-                    clip_layers=clip, replay=replay, notes=("synthetic test data",), climb=CLIMB)
+    replay = ReplayLayer(
+        optimal.t,
+        joints,
+        contact_points(body, data, optimal.q),
+        tuple((int(body.model.parents[j]) - 1, j - 1) for j in range(2, body.model.njoints)),
+        np.array(list(holds.values())),
+        0.0,
+    )
+    rd = ReportData(
+        title="Test route",
+        observed=observed,
+        holds=holds,
+        optimal_key_times=np.array([0.0, 0.5, 1.2]),
+        energy_optimal=np.array([10.0, 12.0]),
+        body=body,
+        optimal=optimal,
+        observed_motion=_motion(body, 30, 1),
+        energy_observed=np.array([20.0, 30.0]),
+        video=info,
+        clip_layers=clip,
+        replay=replay,
+        notes=("synthetic test data",),
+        climb=CLIMB,
+    )
     build_report(out, rd, ReportConfig(overlay_max_width=320, plot_dpi=60))
     return out, rd
 
@@ -66,9 +104,19 @@ def _joints(body, data, q):
 
 def test_report_files(report):
     out, _ = report
-    for name in ("index.html", "report.json", "moves.csv", "assets/timing.png", "assets/overlay.mp4",
-                 "assets/holds.png", "assets/com.png", "exports/optimal.mot", "exports/observed.trc",
-                 "exports/optimal.bvh", "exports/observed_forces.csv"):
+    for name in (
+        "index.html",
+        "report.json",
+        "moves.csv",
+        "assets/timing.png",
+        "assets/overlay.mp4",
+        "assets/holds.png",
+        "assets/com.png",
+        "exports/optimal.mot",
+        "exports/observed.trc",
+        "exports/optimal.bvh",
+        "exports/observed_forces.csv",
+    ):
         assert (out / name).is_file(), name
     payload = json.loads((out / "report.json").read_text())
     assert len(payload["moves"]) == 2 and payload["totals"]["observed_s"] == pytest.approx(2.0)
@@ -101,7 +149,7 @@ def test_page_loads_in_headless_chromium(report, tmp_path):
     assert console == [], console
     assert 'data-images-ok="yes"' in dom, "an image of the report did not load"
     assert 'data-video-ready="yes"' in dom, "the overlay video did not load"
-    assert "<table id=\"moves\">" in dom and dom.count("<tr") == 3
+    assert '<table id="moves">' in dom and dom.count("<tr") == 3
     assert "timing.png" in dom
     assert shot.is_file() and shot.stat().st_size > 10_000
 

@@ -18,8 +18,13 @@ def test_resample_jacobian_is_exact():
     s, jac = resample_jacobian(x, 37)
     assert np.allclose(s, resample(x, 37).s_id, atol=1e-14) and jac.shape == (37, 11)
     e = 1e-6  # central differences of scipy's spline (the faithful resampling)
-    ref = np.stack([(resample(x + e * np.eye(11)[i], 37).s_id - resample(x - e * np.eye(11)[i], 37).s_id) / (2 * e)
-                    for i in range(11)], 1)
+    ref = np.stack(
+        [
+            (resample(x + e * np.eye(11)[i], 37).s_id - resample(x - e * np.eye(11)[i], 37).s_id) / (2 * e)
+            for i in range(11)
+        ],
+        1,
+    )
     assert np.allclose(jac, ref, atol=1e-8)
     values, none = resample_jacobian(x, 37, jacobian=False)
     assert none is None and np.array_equal(values, s)
@@ -132,8 +137,9 @@ def test_levenberg_marquardt_keeps_a_floor_that_moves_with_x():
         return float(r @ r), 2 * r, 2 * np.eye(4)
 
     floor = lambda x: 0.2 * float(np.mean(x))  # noqa: E731
-    res = levenberg_marquardt(model, lambda x: model(x)[0], np.full(4, 0.5), bounds=(1e-3, 5.0), rtol=1e-12,
-                              floor=floor)
+    res = levenberg_marquardt(
+        model, lambda x: model(x)[0], np.full(4, 0.5), bounds=(1e-3, 5.0), rtol=1e-12, floor=floor
+    )
     assert np.all(res.x >= floor(res.x) * (1 - 1e-6)) and np.isclose(res.x[0], floor(res.x), rtol=1e-6)
     assert np.allclose(res.x[1:], 1.0, atol=0.01)
     free = levenberg_marquardt(model, lambda x: model(x)[0], np.full(4, 0.5), bounds=(1e-3, 5.0), rtol=1e-12)

@@ -39,8 +39,11 @@ def test_resample_jacobian_matches_scipy_and_gradient():
     assert np.allclose(s, resample(x, 30).s_id, atol=1e-13) and np.isclose(resample(x, 30).dt, x.sum() / 29)
     g = jac.T @ (3 * s**2)  # gradient of sum(s_id^3)
     e = 1e-6
-    fd = [((resample(x + e * np.eye(9)[i], 30).s_id ** 3).sum()
-           - (resample(x - e * np.eye(9)[i], 30).s_id ** 3).sum()) / (2 * e) for i in range(9)]
+    fd = [
+        ((resample(x + e * np.eye(9)[i], 30).s_id ** 3).sum() - (resample(x - e * np.eye(9)[i], 30).s_id ** 3).sum())
+        / (2 * e)
+        for i in range(9)
+    ]
     assert np.allclose(g, fd, rtol=1e-5, atol=1e-6)
 
 
@@ -128,8 +131,12 @@ def test_fast_cost_matches_faithful_and_gradient_is_exact(toy_physics):
     assert abs(fast - faithful) < 0.02 * faithful
     v, g = P.value_and_grad(x)
     e = 1e-6
-    fd = np.array([(P.value_and_grad(x + e * np.eye(12)[i])[0] - P.value_and_grad(x - e * np.eye(12)[i])[0]) / (2 * e)
-                   for i in range(12)])
+    fd = np.array(
+        [
+            (P.value_and_grad(x + e * np.eye(12)[i])[0] - P.value_and_grad(x - e * np.eye(12)[i])[0]) / (2 * e)
+            for i in range(12)
+        ]
+    )
     assert np.isclose(v, fast) and np.allclose(g, fd, rtol=1e-4, atol=1e-6 * np.abs(g).max())
 
 

@@ -75,7 +75,7 @@ def test_fit_limbs_reaches_targets_smoothly(setup):
     assert np.nanmax(dist) < 0.01
     assert _roughness(body, q) < 0.5 * _roughness(body, rough)  # the second-difference term smooths q(s)
     assert _roughness(body, q) < 5.0 * _roughness(body, q0)  # close to the keypose spline's own
-    trunk = np.r_[0:7, body.idx_q["lumbar"].start:body.idx_q["neck"].stop]
+    trunk = np.r_[0:7, body.idx_q["lumbar"].start : body.idx_q["neck"].stop]
     assert np.allclose(q[:, trunk], q0[:, trunk])  # trunk and root kept
     for joint, (lo, hi) in HINGE_RANGES.items():
         assert q[:, body.idx_q[joint]].min() >= lo and q[:, body.idx_q[joint]].max() <= hi

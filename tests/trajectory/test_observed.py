@@ -13,8 +13,13 @@ from pipeline.trajectory import observed_knots, observed_motion
 def _route(times) -> Route:
     holds = [{"id": str(i), "position": (0.1 * i, 0.5 + 0.3 * i, 0.0)} for i in range(6)]
     sets = [["0", "1", "2", "3"], ["0", "1", "4", "3"], ["0", "1", "4", "5"]]
-    return Route(holds=holds, contact_sets=[{**dict(zip(("RF", "LF", "RH", "LH"), s, strict=True)),
-                                             "t_start": a, "t_end": b} for s, (a, b) in zip(sets, times, strict=True)])
+    return Route(
+        holds=holds,
+        contact_sets=[
+            {**dict(zip(("RF", "LF", "RH", "LH"), s, strict=True)), "t_start": a, "t_end": b}
+            for s, (a, b) in zip(sets, times, strict=True)
+        ],
+    )
 
 
 class _LinearPath:
@@ -37,7 +42,9 @@ def test_holds_keep_the_keypose_and_moves_are_monotone():
 def test_zero_length_holds_keep_knots_increasing_and_missing_times_are_errors():
     t, s = observed_knots(_route([(1.0, 1.0), (1.0, 2.0), (3.0, 3.0)]), np.array([0.0, 0.5, 1.0]))
     assert np.all(np.diff(t) > 0) and s.tolist() == [0.0, 0.0, 0.5, 0.5, 1.0, 1.0]
-    route = Route(holds=[{"id": "a", "position": (0, 1, 0)}, {"id": "b", "position": (0, 2, 0)}],
-                  contact_sets=[[None, None, "a", None], [None, None, "b", None]])
+    route = Route(
+        holds=[{"id": "a", "position": (0, 1, 0)}, {"id": "b", "position": (0, 2, 0)}],
+        contact_sets=[[None, None, "a", None], [None, None, "b", None]],
+    )
     with pytest.raises(InputError, match="contact set 1 has no observed t_start"):
         observed_knots(route, np.array([0.0, 1.0]))

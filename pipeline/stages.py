@@ -29,8 +29,8 @@ STAGES: tuple[StageSpec, ...] = (
     StageSpec(
         "contacts",
         inputs=("video", "wall", "pose2d"),
-        sections=("contacts",),
-        version=f"17.{model_digest()}",
+        sections=("contacts", "climber"),
+        version=f"18.{model_digest()}",
         run=_contacts,
     ),
     StageSpec("keyposes", inputs=("contacts",), sections=("keyposes", "climber"), version="4", run=_keyposes),

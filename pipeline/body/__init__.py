@@ -13,6 +13,7 @@ from pipeline.body._kinematics import (
     forward_kinematics,
     pose_from_rotations,
 )
+from pipeline.body._landmarks import POSE_LANDMARK_NAMES, pose_landmark_markers
 from pipeline.body._limits import LIMIT_CONES, LimitCone, LimitReport, check_limits, cone_margins
 from pipeline.body._marker_ik import MarkerIKResult, MarkerSet, calibrate_markers, fit_markers, marker_positions
 from pipeline.body._model import HINGE_RANGES, LIMBS, BodyModel, build_body_model, with_contact_points
@@ -21,6 +22,7 @@ __all__ = [
     "HINGE_RANGES",
     "LIMBS",
     "LIMIT_CONES",
+    "POSE_LANDMARK_NAMES",
     "BodyModel",
     "ClimberConfig",
     "LimitCone",
@@ -41,5 +43,6 @@ __all__ = [
     "forward_kinematics",
     "marker_positions",
     "pose_from_rotations",
+    "pose_landmark_markers",
     "with_contact_points",
 ]

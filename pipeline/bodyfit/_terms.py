@@ -21,8 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from pipeline.body import HINGE_RANGES, BodyModel, default_pose, with_contact_points
-from pipeline.body._landmarks import pose_landmark_markers
+from pipeline.body import HINGE_RANGES, BodyModel, default_pose, pose_landmark_markers, with_contact_points
 from pipeline.bodyfit._config import BodyFitConfig
 
 __all__ = ["FitModel", "FrameEvidence", "frame_terms", "make_fit_model", "point_jacobians", "point_positions"]

@@ -1,6 +1,12 @@
 """The ``contacts`` stage: which hold each hand and foot is on, from when to when (thesis §2.3.2)."""
 
-from pipeline.contacts._climber import check_climber_seen, climber_frames
+from pipeline.contacts._climber import (
+    check_climber_seen,
+    check_climber_size,
+    climber_frames,
+    climber_torso_m,
+    torso_on_wall_m,
+)
 from pipeline.contacts._config import ContactsConfig
 from pipeline.contacts._decode import decode_states, limb_contacts
 from pipeline.contacts._detect import ContactsResult, detect_contacts
@@ -34,7 +40,9 @@ __all__ = [
     "LabelledLimb",
     "LimbEvidence",
     "check_climber_seen",
+    "check_climber_size",
     "climber_frames",
+    "climber_torso_m",
     "contact_sets",
     "decode_states",
     "detect_contacts",
@@ -54,4 +62,5 @@ __all__ = [
     "run_stage",
     "score_sets",
     "set_edit_distance",
+    "torso_on_wall_m",
 ]

@@ -3,7 +3,8 @@
 The *on* runs of the most likely state path are the limb's contacts, trimmed to the frames in
 which the pose model saw the limb and cut where it went unseen for longer than ``max_gap`` frames
 (the model's mean move: a move could hide there; a run through frames without evidence is the
-prior's, not the video's, and is not invented) and kept if they hold at least ``MIN_SEEN_FRAMES`` seen frames and
+prior's, not the video's, and is not invented, unless the limb reappears on the spot it was hidden on)
+and kept if they hold at least ``MIN_SEEN_FRAMES`` seen frames and
 stay on one spot: a run whose surely seen points (visibility at least ``min_visibility``) lie
 farther than ``radius_m`` (a hold's size) from their median in more than half of its frames is a
 limb creeping or sliding, not holding on, and is no contact (the median distance, not the largest:
@@ -50,8 +51,26 @@ def limb_contacts(limb: int, t: np.ndarray, states: np.ndarray, seen: np.ndarray
     for a, b in runs_of(states == ON):
         idx = a + np.flatnonzero(seen[a : b + 1])
         cuts = np.flatnonzero(np.diff(idx) > max_gap) + 1 if max_gap is not None and len(idx) else []
-        out += _contacts_of_pieces(limb, t, np.split(idx, cuts), points, confidence, min_visibility, radius_m)
+        pieces = _contacts_of_pieces(limb, t, np.split(idx, cuts), points, confidence, min_visibility, radius_m)
+        out += _same_spot_joined(pieces, points, confidence, min_visibility, radius_m)
     return out
+
+
+def _same_spot_joined(pieces: list[Interval], points: np.ndarray, confidence: np.ndarray, min_visibility: float,
+                      radius_m: float) -> list[Interval]:  # fmt: skip
+    """Successive ``pieces`` of one *on* run joined where the limb reappears on the spot it was
+    hidden on (positions within ``radius_m``): the chain kept it on, and the limb is seen on the
+    same hold at both ends, so no move went unseen (MoonBoard: a hand behind the hip)."""
+    joined: list[Interval] = []
+    for piece in pieces:
+        if joined and np.linalg.norm(joined[-1].position - piece.position) <= radius_m:
+            before = joined.pop()
+            frames = slice(before.first, piece.last + 1)
+            position = sure_position(points[frames], confidence[frames], min_visibility)
+            piece = Interval(piece.limb, before.first, piece.last, before.t_start, piece.t_end,
+                             (before.position + piece.position) / 2 if position is None else position)  # fmt: skip
+        joined.append(piece)
+    return joined
 
 
 def _contacts_of_pieces(limb: int, t: np.ndarray, pieces: list[np.ndarray], points: np.ndarray,

@@ -25,8 +25,9 @@ from pathlib import Path
 
 import numpy as np
 
+from pipeline.body import ClimberConfig
 from pipeline.cache import Artefact
-from pipeline.contacts._climber import check_climber_seen
+from pipeline.contacts._climber import check_climber_seen, check_climber_size, climber_torso_m, torso_on_wall_m
 from pipeline.contacts._config import ContactsConfig
 from pipeline.contacts._detect import ContactsResult, detect_contacts
 from pipeline.contacts._evaluate import name_holds
@@ -61,10 +62,12 @@ def map_limbs(wall: WallModel, limbs_px: np.ndarray, *, image_size: tuple[int, i
     return np.stack([wall.map_points(k, limbs_px[k, :, :2]).xyz for k in range(len(limbs_px))])
 
 
-def run_stage(config: ContactsConfig, *, inputs: Mapping[str, Artefact], out: Path) -> None:
+def run_stage(config: ContactsConfig, climber: ClimberConfig, *, inputs: Mapping[str, Artefact], out: Path) -> None:
     """Detect contacts and write the files listed in the module docstring into ``out``."""
     pose, wall = load_pose2d(inputs["pose2d"]), load_wall(inputs["wall"])
     check_climber_seen(pose.landmarks_raw, min_share=config.min_climber_share)
+    if not wall.approximate:  # the fallback's scale is the climber's height: nothing to check
+        check_climber_size(torso_on_wall_m(pose.landmarks_raw, wall), climber_torso_m(climber), climber.height_m)
     ev = limb_evidence(pose, wall, load_video(inputs["video"]) if "video" in inputs else None, config)
     result = detect_contacts(pose.t, ev.xyz, ev.confidence, config, joints=ev.joints, flow_speed=ev.flow_speed)
     if config.hold_from_image and wall.surface is None and "video" in inputs and len(result.holds):

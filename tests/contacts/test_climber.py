@@ -9,7 +9,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pipeline.contacts import check_climber_seen, climber_frames
+from pipeline.body import ClimberConfig
+from pipeline.contacts import check_climber_seen, check_climber_size, climber_frames, climber_torso_m
 from pipeline.errors import EstimationError
 from pipeline.synth import load_scene, render_empty_wall
 
@@ -38,3 +39,14 @@ def test_an_empty_wall_exits_non_zero_and_writes_no_contacts(tmp_path):
     assert "Traceback" not in run.stderr
     assert not (out / "contacts").exists()
     assert not any((out / ".cache" / "contacts").glob("*/manifest.json"))
+
+
+def test_a_person_of_the_wrong_size_is_not_the_climber():
+    expected = climber_torso_m(ClimberConfig())
+    assert 0.45 < expected < 0.52  # mid-shoulders to mid-hips of a 1.75 m body
+    assert check_climber_size(1.05 * expected, expected, 1.75) == pytest.approx(1.05)
+    assert np.isnan(check_climber_size(float("nan"), expected, 1.75))  # nothing mapped: nothing to check
+    with pytest.raises(EstimationError, match=r"no climber found.*0\.32 m.*--climber"):
+        check_climber_size(0.32, expected, 1.75)
+    with pytest.raises(EstimationError, match="no climber found"):
+        check_climber_size(2.0 * expected, expected, 1.75)

@@ -99,15 +99,18 @@ def test_holds_are_merged_and_sets_ordered():
     assert abs(result.sets[1].t_end - 3.0) <= tol and abs(result.sets[2].t_start - 3.6) <= tol
 
 
-def test_short_occlusions_are_bridged_but_long_ones_are_not():
+def test_short_occlusions_are_bridged_and_long_ones_only_on_the_same_spot():
     t, xyz = _paths()
     conf = np.ones((len(t), 4))
     conf[60:66, 1] = 0.0  # 0.2 s of LF occluded in the middle of its contact
     result = detect_contacts(t, xyz, conf, ContactsConfig())
     assert len([iv for iv in result.intervals if iv.limb == 1]) == 1
-    conf[60:120, 1] = 0.0  # 2 s: the contact is split, the unknown part is not invented
+    conf[60:120, 1] = 0.0  # 2 s hidden, seen again on the same hold: no move went unseen
+    same = [iv for iv in detect_contacts(t, xyz, conf, ContactsConfig()).intervals if iv.limb == 1]
+    assert len(same) == 1 and same[0].t_start < 2.0 and same[0].t_end >= 4.0
+    xyz[120:, 1, 0] += 0.3  # seen again 30 cm away: split, the unknown part is not invented
     split = [iv for iv in detect_contacts(t, xyz, conf, ContactsConfig()).intervals if iv.limb == 1]
-    assert len(split) == 2 and split[0].t_end < 2.0 and split[1].t_start >= 4.0
+    assert len(split) >= 2 and split[0].t_end < 2.0 and split[1].t_start >= 4.0
 
 
 def test_a_sliding_limb_makes_no_contact():

@@ -33,19 +33,21 @@ STAGES: tuple[StageSpec, ...] = (
         version=f"18.{model_digest()}",
         run=_contacts,
     ),
-    StageSpec("keyposes", inputs=("contacts",), sections=("keyposes", "climber"), version="4", run=_keyposes),
-    StageSpec("trajectory", inputs=("keyposes",), sections=("trajectory", "climber"), version="4", run=_trajectory),
+    StageSpec("keyposes", inputs=("contacts", "wall"), sections=("keyposes", "climber"), version="5", run=_keyposes),
+    StageSpec("trajectory", inputs=("keyposes",), sections=("trajectory", "climber"), version="5", run=_trajectory),
     StageSpec(
         "bodyfit", inputs=("pose2d", "wall", "contacts", "keyposes"), sections=("bodyfit",), version="2", run=_bodyfit
     ),
     # the observed motion is the body fitted to the video (bodyfit), not the keypose path retimed
-    StageSpec("dynamics", inputs=("bodyfit", "contacts"), sections=("dynamics", "climber"), version="2", run=_dynamics),
-    StageSpec("timing", inputs=("trajectory",), sections=("timing", "dynamics", "climber"), version="4", run=_timing),
+    StageSpec(
+        "dynamics", inputs=("bodyfit", "contacts", "wall"), sections=("dynamics", "climber"), version="3", run=_dynamics
+    ),
+    StageSpec("timing", inputs=("trajectory",), sections=("timing", "dynamics", "climber"), version="5", run=_timing),
     StageSpec(
         "report",
         inputs=("video", "wall", "pose2d", "contacts", "keyposes", "trajectory", "bodyfit", "dynamics", "timing"),
         sections=("report", "dynamics", "climber"),
-        version="7",
+        version="8",
         run=_report,
     ),
 )

@@ -47,6 +47,7 @@ from pipeline.config import PipelineConfig, load_pipeline_config  # noqa: E402
 from pipeline.dynamics import DynamicsConfig  # noqa: E402
 from pipeline.dynamics._stage import run_files  # noqa: E402
 from pipeline.runner import create_run_folder, run_stages  # noqa: E402
+from pipeline.wall import load_wall  # noqa: E402
 
 UPSTREAM = {"video", "wall", "pose2d", "contacts", "keyposes"}
 #: Frames whose centre-of-mass acceleration is at most this are "quiet" (outside dynamic moves), m/s².
@@ -78,10 +79,10 @@ def truth_scores(scene: Path, q_fit: np.ndarray, climber: ClimberConfig) -> dict
             "contact_error_cm": round(100 * float(np.median(contact)), 2) if contact else None}  # fmt: skip
 
 
-def dynamics_scores(out: Path, contacts: Artefact, climber: ClimberConfig) -> dict:
+def dynamics_scores(out: Path, contacts: Artefact, climber: ClimberConfig, wall_normal: np.ndarray) -> dict:
     dyn = out / "dynamics"
     summary = run_files(DynamicsConfig(), climber, out / "bodyfit" / "trajectory.npz",
-                        contacts.file("intervals.csv"), dyn)  # fmt: skip
+                        contacts.file("intervals.csv"), dyn, wall_normal=wall_normal)  # fmt: skip
     z = np.load(dyn / "dynamics.npz")
     body = build_body_model(climber)
     weight = body.mass * 9.81
@@ -120,7 +121,7 @@ def bench(name: str, work: Path, config: PipelineConfig, clip: Path, scene: Path
         }  # fmt: skip
         if scene is not None:
             result |= truth_scores(scene, fit.q, config.climber)
-        result |= dynamics_scores(out, arts["contacts"], config.climber)
+        result |= dynamics_scores(out, arts["contacts"], config.climber, load_wall(arts["wall"]).normal)
     return result
 
 

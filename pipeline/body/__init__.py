@@ -12,6 +12,7 @@ from pipeline.body._kinematics import (
     default_pose,
     forward_kinematics,
     pose_from_rotations,
+    rotated_body,
 )
 from pipeline.body._landmarks import POSE_LANDMARK_NAMES, pose_landmark_markers
 from pipeline.body._limits import LIMIT_CONES, LimitCone, LimitReport, check_limits, cone_margins
@@ -44,5 +45,6 @@ __all__ = [
     "marker_positions",
     "pose_from_rotations",
     "pose_landmark_markers",
+    "rotated_body",
     "with_contact_points",
 ]

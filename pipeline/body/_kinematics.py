@@ -18,6 +18,7 @@ __all__ = [
     "default_pose",
     "forward_kinematics",
     "pose_from_rotations",
+    "rotated_body",
 ]
 
 #: Default climbing pose: joint -> rotation vector (ball, rad, parent axes) or angle (hinge, rad).
@@ -119,3 +120,16 @@ def default_pose(body: BodyModel) -> np.ndarray:
     (+-0.30, 0.50, 0.06) m: arms raised, elbows bent 60 deg, hips flexed 90 deg, knees 123 deg.
     """
     return pose_from_rotations(body, _DEFAULT_ROOT, _DEFAULT_ROTATIONS)
+
+
+def rotated_body(q: np.ndarray, R: np.ndarray, shift: np.ndarray | None = None) -> np.ndarray:
+    """Configurations ``q`` (nq,) or (N, nq) with the whole body rotated by ``R`` (3, 3) about W's
+    origin, then shifted by ``shift`` (3,) m: the root's placement moved, the joints unchanged."""
+    q = np.array(q, dtype=float)
+    flat = np.atleast_2d(q)
+    R, shift = np.asarray(R, float), np.zeros(3) if shift is None else np.asarray(shift, float)
+    for row in flat:
+        row[:3] = R @ row[:3] + shift
+        turned = pin.Quaternion(R) * pin.Quaternion(row[6], row[3], row[4], row[5])  # (w, x, y, z)
+        row[3:7] = turned.normalized().coeffs()  # (x, y, z, w), pinocchio's order
+    return flat.reshape(q.shape)

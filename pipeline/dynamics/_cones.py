@@ -9,10 +9,22 @@ from pipeline.errors import InputError
 __all__ = ["cone_facets", "foot_normal"]
 
 
-def foot_normal(tilt_deg: float = 30.0) -> np.ndarray:
-    """Unit foot-contact normal: vertical (+y) tilted ``tilt_deg`` towards the wall normal (+z)."""
+def foot_normal(tilt_deg: float = 30.0, wall_normal: np.ndarray = (0.0, 0.0, 1.0)) -> np.ndarray:
+    """Unit foot-contact normal: "up along the wall" tilted ``tilt_deg`` towards the wall's outward
+    ``wall_normal`` (W; default a vertical wall, +z), as a foothold's standing surface faces.
+
+    Up along the wall is +y projected onto the wall's plane: +y itself on a vertical wall, where
+    the normal is (0, cos t, sin t); on a board overhanging by θ the normal turns with the board,
+    (0, cos(t + θ), sin(t + θ)), so a foot pushes out of the board more than up.
+    """
+    n = np.asarray(wall_normal, float)
+    n = n / np.linalg.norm(n)
+    up = np.array([0.0, 1.0, 0.0]) - n[1] * n
+    norm = float(np.linalg.norm(up))
+    if norm < 1e-6:
+        raise InputError(f"foot_normal: wall_normal {tuple(n)} is horizontal (a roof): no 'up along the wall'")
     t = np.deg2rad(tilt_deg)
-    return np.array([0.0, np.cos(t), np.sin(t)])
+    return np.cos(t) * up / norm + np.sin(t) * n
 
 
 def cone_facets(normal: np.ndarray, mu: float, n_facets: int = 8) -> np.ndarray:

@@ -57,11 +57,13 @@ def climbing_contacts(
     mu: float = 0.8,
     foot_tilt_deg: float = 30.0,
     n_facets: int = 8,
+    wall_normal: np.ndarray = (0.0, 0.0, 1.0),
 ) -> ContactSpec:
     """The thesis' climbing contact model for limbs RF, LF, RH, LH (§4.4.3).
 
-    Feet: unilateral, friction ``mu``, normal tilted ``foot_tilt_deg`` from vertical towards the
-    wall normal; hands: bilateral. Weights default to 10^(4(1 - 2 alpha)) (eq. 3.8).
+    Feet: unilateral, friction ``mu``, normal tilted ``foot_tilt_deg`` from up along the wall
+    towards the wall's outward ``wall_normal`` (``foot_normal``); hands: bilateral. Weights
+    default to 10^(4(1 - 2 alpha)) (eq. 3.8).
 
     Parameters
     ----------
@@ -73,7 +75,7 @@ def climbing_contacts(
     alpha = np.atleast_2d(np.asarray(alpha, dtype=float))
     if alpha.shape[1] != 4:
         raise InputError(f"climbing_contacts: alpha must be (N, 4) for RF, LF, RH, LH; got {alpha.shape}")
-    normals = np.array([foot_normal(foot_tilt_deg)] * 2 + [[0.0, 1.0, 0.0]] * 2)
+    normals = np.array([foot_normal(foot_tilt_deg, wall_normal)] * 2 + [[0.0, 1.0, 0.0]] * 2)
     w = availability_to_weight(alpha) if weights is None else np.asarray(weights, dtype=float)
     return ContactSpec(w, alpha > 0.0, normals, np.full(4, mu), np.array([True, True, False, False]), n_facets)
 

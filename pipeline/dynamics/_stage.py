@@ -6,6 +6,8 @@ import json
 from collections.abc import Mapping
 from pathlib import Path
 
+import numpy as np
+
 from pipeline.body import ClimberConfig, body_data, build_body_model
 from pipeline.cache import Artefact
 from pipeline.dynamics._config import DynamicsConfig
@@ -19,24 +21,33 @@ TRAJECTORY_NPZ = "trajectory.npz"
 INTERVALS_CSV = "intervals.csv"
 
 
-def run_files(config: DynamicsConfig, climber: ClimberConfig, trajectory: Path, intervals: Path, out: Path) -> dict:
-    """Inverse dynamics of ``trajectory`` (NPZ t, q) with contact ``intervals`` (CSV) into ``out``.
+def run_files(config: DynamicsConfig, climber: ClimberConfig, trajectory: Path, intervals: Path, out: Path, *,
+              wall_normal: np.ndarray = (0.0, 0.0, 1.0)) -> dict:  # fmt: skip
+    """Inverse dynamics of ``trajectory`` (NPZ t, q) with contact ``intervals`` (CSV) into ``out``,
+    the feet's cones about the wall with outward ``wall_normal`` (W).
 
     Returns the summary written to ``out/summary.json``.
     """
     body = build_body_model(climber)
     t, q = read_trajectory(trajectory, body.nq)
     alpha = analysis_availability(t, read_intervals(intervals), config.transition_s)
-    result, v, a = trajectory_inverse_dynamics(body, body_data(body), t, q, configured_contacts(alpha, config), config)
+    contacts = configured_contacts(alpha, config, wall_normal)
+    result, v, a = trajectory_inverse_dynamics(body, body_data(body), t, q, contacts, config)
     Path(out).mkdir(parents=True, exist_ok=True)
-    extra = {"mass_kg": body.mass, "config": config.model_dump(mode="json"), "n_fallback": result.n_fallback}
+    extra = {"mass_kg": body.mass, "wall_normal": np.asarray(wall_normal, float).tolist(),
+             "config": config.model_dump(mode="json"), "n_fallback": result.n_fallback}  # fmt: skip
     write_results(Path(out), t, q, v, a, alpha, result, extra)
     return json.loads((Path(out) / "summary.json").read_text())
 
 
 def run_stage(config: DynamicsConfig, climber: ClimberConfig, *, inputs: Mapping[str, Artefact], out: Path) -> None:
-    """Stage kernel: reads the observed motion ``bodyfit/trajectory.npz`` (t, q) and ``contacts/intervals.csv``."""
-    run_files(config, climber, inputs["bodyfit"].file(TRAJECTORY_NPZ), inputs["contacts"].file(INTERVALS_CSV), out)
+    """Stage kernel: reads the observed motion ``bodyfit/trajectory.npz`` (t, q), ``contacts/intervals.csv``
+    and the wall's normal (the feet's cones turn with a tilted board)."""
+    from pipeline.wall import load_wall
+
+    normal = load_wall(inputs["wall"]).normal if "wall" in inputs else np.array([0.0, 0.0, 1.0])
+    run_files(config, climber, inputs["bodyfit"].file(TRAJECTORY_NPZ), inputs["contacts"].file(INTERVALS_CSV), out,
+              wall_normal=normal)  # fmt: skip
 
 
 def load_dynamics(artefact: Artefact) -> DynamicsOutput:

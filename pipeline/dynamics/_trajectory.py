@@ -34,9 +34,12 @@ def torque_bounds(body: BodyModel, source: str) -> np.ndarray:
     return np.concatenate([[max(lim) for lim in axis_limits(j, source)] for j in body.joint_names[1:]])
 
 
-def configured_contacts(alpha: np.ndarray, config: DynamicsConfig) -> ContactSpec:
-    """Climbing contact model of ``config`` for availabilities ``alpha`` (N, 4)."""
-    return climbing_contacts(alpha, mu=config.foot_mu, foot_tilt_deg=config.foot_tilt_deg, n_facets=config.cone_facets)
+def configured_contacts(alpha: np.ndarray, config: DynamicsConfig,
+                        wall_normal: np.ndarray = (0.0, 0.0, 1.0)) -> ContactSpec:  # fmt: skip
+    """Climbing contact model of ``config`` for availabilities ``alpha`` (N, 4) on the wall with
+    outward ``wall_normal`` (W)."""
+    return climbing_contacts(alpha, mu=config.foot_mu, foot_tilt_deg=config.foot_tilt_deg, n_facets=config.cone_facets,
+                             wall_normal=wall_normal)  # fmt: skip
 
 
 def solve_configured(body: BodyModel, terms, contacts: ContactSpec, config: DynamicsConfig) -> IDResult:

@@ -1,4 +1,9 @@
-"""One keypose per contact set (§4.4.3): CoM at the centre of the holds, 25 cm out, limbs on holds."""
+"""One keypose per contact set (§4.4.3): CoM at the centre of the holds, 25 cm out, limbs on holds.
+
+Solved in the wall's own frame (``pipeline.route.route_in_wall_frame``), where any planar wall is
+the vertical plane z = 0: "out" is along the wall's normal and the default pose leans with the
+wall; the keyposes are then turned back into W (``Keyposes.turned``).
+"""
 
 from __future__ import annotations
 
@@ -6,11 +11,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pipeline.body import BodyModel, body_data, com, contact_points, default_pose
+from pipeline.body import BodyModel, body_data, com, contact_points, default_pose, rotated_body
 from pipeline.errors import EstimationError
 from pipeline.keyposes._config import KeyposesConfig
 from pipeline.keyposes._ik import IKTask, solve_ik
-from pipeline.route import LIMBS, Route
+from pipeline.route import LIMBS, Route, route_in_wall_frame
 
 __all__ = ["Keyposes", "com_target", "solve_keyposes"]
 
@@ -39,6 +44,13 @@ class Keyposes:
     com: np.ndarray
     success: np.ndarray
 
+    def turned(self, R: np.ndarray, shift: np.ndarray) -> Keyposes:
+        """These keyposes with the whole scene rotated by ``R`` (3, 3) about W's origin, then
+        shifted by ``shift`` (3,) m (from the wall's frame into W)."""
+        move = lambda x: x @ R.T + shift  # noqa: E731  (row vectors)
+        return Keyposes(rotated_body(self.q, R, shift), move(self.targets), self.distance, move(self.com_target),
+                        move(self.com), self.success)  # fmt: skip
+
 
 def com_target(route: Route, k: int, offsets: np.ndarray, com_offset_m: float) -> np.ndarray:
     """CoM target of contact set ``k`` (3,), W, m.
@@ -60,7 +72,8 @@ def com_target(route: Route, k: int, offsets: np.ndarray, com_offset_m: float) -
 
 
 def solve_keyposes(route: Route, body: BodyModel, config: KeyposesConfig) -> Keyposes:
-    """IK keyposes for every contact set, each warm-started from the previous one.
+    """IK keyposes for every contact set, each warm-started from the previous one, on the route's
+    wall (``route.wall_normal``: solved in the wall's frame, returned in W).
 
     Raises
     ------
@@ -68,6 +81,12 @@ def solve_keyposes(route: Route, body: BodyModel, config: KeyposesConfig) -> Key
         When ``config.strict`` and a hold is farther than ``reach_tol_m`` from its limb after IK;
         the message names the contact set and the limb.
     """
+    on_wall, R, origin = route_in_wall_frame(route)
+    keyposes = _solve_on_vertical_wall(on_wall, body, config)
+    return keyposes if np.array_equal(R, np.eye(3)) and not origin.any() else keyposes.turned(R, origin)
+
+
+def _solve_on_vertical_wall(route: Route, body: BodyModel, config: KeyposesConfig) -> Keyposes:
     data = body_data(body)
     q_def = default_pose(body)
     c_def = com(body, data, q_def)

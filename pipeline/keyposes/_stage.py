@@ -32,9 +32,14 @@ __all__ = ["load_climb", "load_keyposes", "run_stage", "write_keyposes"]
 def run_stage(keyposes: KeyposesConfig, climber: ClimberConfig, *, inputs: Mapping[str, Artefact], out: Path) -> None:
     """Keyposes of the climb proper (``keyposes.climb``) of the ``contacts`` artefact's contact sets."""
     from pipeline.contacts import load_contacts
+    from pipeline.wall import load_wall
 
     c = load_contacts(inputs["contacts"])
-    route = route_from_tables(c.contact_sets_csv, c.holds_csv, climber=climber, timing=TimingConfig())
+    plane = {}
+    if "wall" in inputs:  # the wall the holds are on: a tilted board is no vertical wall
+        wall = load_wall(inputs["wall"])
+        plane = {"wall_normal": tuple(wall.normal), "wall_point": tuple(wall.point)}
+    route = route_from_tables(c.contact_sets_csv, c.holds_csv, climber=climber, timing=TimingConfig(), **plane)
     climb = select_climb(route, keyposes.climb)
     write_keyposes(climb.route, for_video(keyposes), out)
     (Path(out) / "climb.json").write_text(json.dumps(climb.to_json(), indent=1) + "\n")

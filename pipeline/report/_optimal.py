@@ -17,8 +17,10 @@ from pipeline.report._build import Motion
 __all__ = ["move_energy", "optimal_motion"]
 
 
-def optimal_motion(body: BodyModel, t: np.ndarray, q: np.ndarray, holds: np.ndarray, config: DynamicsConfig) -> Motion:
-    """Forces and torques of the optimal timed trajectory ``q`` (N, nq) at ``t`` (N,).
+def optimal_motion(body: BodyModel, t: np.ndarray, q: np.ndarray, holds: np.ndarray, config: DynamicsConfig,
+                   wall_normal: np.ndarray = (0.0, 0.0, 1.0)) -> Motion:  # fmt: skip
+    """Forces and torques of the optimal timed trajectory ``q`` (N, nq) at ``t`` (N,), the feet's
+    cones about the wall with outward ``wall_normal``.
 
     The timing stage ends its frames exactly at T, so the last step may be short: it is dropped
     (finite differences need a regular step).
@@ -29,7 +31,9 @@ def optimal_motion(body: BodyModel, t: np.ndarray, q: np.ndarray, holds: np.ndar
     data = body_data(body)
     points = contact_points(body, data, q)
     alpha = synthesis_availability(points, holds, regular_dt(t))
-    result, _, _ = trajectory_inverse_dynamics(body, data, t, q, configured_contacts(alpha, config), config)
+    result, _, _ = trajectory_inverse_dynamics(
+        body, data, t, q, configured_contacts(alpha, config, wall_normal), config
+    )
     return Motion(
         t=t,
         q=q,

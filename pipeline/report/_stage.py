@@ -58,7 +58,7 @@ def run_stage(
     holds = route.hold_positions()
     timing = load_timing(inputs["timing"])
     key_times = np.concatenate([[0.0], np.cumsum(timing["move_durations_s"])])
-    optimal = optimal_motion(body, timing["t"], timing["q"], holds, dynamics)
+    optimal = optimal_motion(body, timing["t"], timing["q"], holds, dynamics, route.wall_normal)
     seen = _observed_motion(body, inputs["dynamics"])
     climb = load_climb(inputs["keyposes"]) if "keyposes" in inputs else None
     data = ReportData(

@@ -1,6 +1,19 @@
 """Routes: holds in the wall frame and the ordered contact sets to climb them (``route.yaml``)."""
 
+from pipeline.route._frame import MAX_WALL_TILT_DEG, route_in_wall_frame, route_turned_onto, wall_rotation
 from pipeline.route._io import load_route, route_from_tables
 from pipeline.route._schema import HOLD_TYPES, LIMBS, ContactSet, Hold, Route
 
-__all__ = ["HOLD_TYPES", "LIMBS", "ContactSet", "Hold", "Route", "load_route", "route_from_tables"]
+__all__ = [
+    "HOLD_TYPES",
+    "LIMBS",
+    "MAX_WALL_TILT_DEG",
+    "ContactSet",
+    "Hold",
+    "Route",
+    "load_route",
+    "route_from_tables",
+    "route_in_wall_frame",
+    "route_turned_onto",
+    "wall_rotation",
+]

@@ -46,6 +46,8 @@ def route_from_tables(
     climber: ClimberConfig,
     timing: TimingConfig,
     name: str = "observed",
+    wall_normal: tuple[float, float, float] = (0.0, 0.0, 1.0),
+    wall_point: tuple[float, float, float] = (0.0, 0.0, 0.0),
 ) -> Route:
     """Build a route from the contacts stage's tables.
 
@@ -59,6 +61,9 @@ def route_from_tables(
         The run's sections.
     name : str
         Route name.
+    wall_normal, wall_point : (3,)
+        The wall's outward normal in W and a point of its plane, m (the wall artefact's; a tilted
+        board is not vertical).
 
     Raises
     ------
@@ -77,7 +82,8 @@ def route_from_tables(
     except ValueError as exc:
         raise InputError(f"{contact_sets_csv}: column 'index' must hold integers: {exc}") from exc
     sets = [{**{limb: (r[limb] or None) for limb in LIMBS}, "t_start": r["t_start"], "t_end": r["t_end"]} for r in rows]
-    data = {"name": name, "holds": holds, "contact_sets": sets, "climber": climber, "timing": timing}
+    plane = {"wall_normal": tuple(map(float, wall_normal)), "wall_point": tuple(map(float, wall_point))}
+    data = {"name": name, "holds": holds, "contact_sets": sets, "climber": climber, "timing": timing, **plane}
     source = f"{contact_sets_csv} + {holds_csv}"
     try:
         return validate_section(Route, data, source=source)

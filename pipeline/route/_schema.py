@@ -88,6 +88,7 @@ class Route(StrictModel):
 
     name: str = Field("route", description="Route name, used in reports.")
     wall_normal: Vec3 = Field((0.0, 0.0, 1.0), description="Outward wall normal in W (planar wall).")
+    wall_point: Vec3 = Field((0.0, 0.0, 0.0), description="A point of the wall plane in W, m.")
     holds: tuple[Hold, ...] = Field(min_length=1)
     contact_sets: tuple[ContactSet, ...] = Field(min_length=2, description="Ordered; a move = two successive sets.")
     climber: ClimberConfig = Field(default_factory=ClimberConfig)

@@ -60,14 +60,16 @@ class PathPhysics:
     n_root = 6
 
     def __init__(
-        self, body: BodyModel, path: Path, holds: np.ndarray, config: DynamicsConfig, *, table_density: int = 1
-    ) -> None:
+        self, body: BodyModel, path: Path, holds: np.ndarray, config: DynamicsConfig, *, table_density: int = 1,
+        wall_normal: np.ndarray = (0.0, 0.0, 1.0),
+    ) -> None:  # fmt: skip
         if config.torque_weighting not in ("uniform", "limb"):
             raise ConfigError(
                 f"timing: dynamics.torque_weighting {config.torque_weighting!r} is per-frame (two-pass); "
                 "the timing cost needs a constant W_tau: use 'uniform' or 'limb'"
             )
         self.body, self.path, self.config = body, path, config
+        self.wall_normal = np.asarray(wall_normal, float)
         self.data = body_data(body)
         self.holds = np.atleast_2d(np.asarray(holds, float))
         self.w_tau = torque_weights(
@@ -85,7 +87,8 @@ class PathPhysics:
 
     def _contacts(self, alpha: np.ndarray, weights: np.ndarray | None = None):
         c = self.config
-        return climbing_contacts(alpha, weights, mu=c.foot_mu, foot_tilt_deg=c.foot_tilt_deg, n_facets=c.cone_facets)
+        return climbing_contacts(alpha, weights, mu=c.foot_mu, foot_tilt_deg=c.foot_tilt_deg, n_facets=c.cone_facets,
+                                 wall_normal=self.wall_normal)  # fmt: skip
 
     def frames(self, s: np.ndarray, dt: float) -> FrameTerms:
         """Thesis per-frame inverse dynamics at ``s`` (N,) with step ``dt`` (s)."""

@@ -1,4 +1,8 @@
-"""q(s) from the keyposes (§4.3.3, fig. 4.37): splines, limit cones, contact interpolation, limb IK."""
+"""q(s) from the keyposes (§4.3.3, fig. 4.37): splines, limit cones, contact interpolation, limb IK.
+
+Built in the wall's own frame (``pipeline.route.route_in_wall_frame``), where lifting a limb off
+the wall and keeping it clear of the wall are along the wall's normal, and turned back into W.
+"""
 
 from __future__ import annotations
 
@@ -6,9 +10,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pipeline.body import BodyModel, body_data, contact_points
+from pipeline.body import BodyModel, body_data, contact_points, rotated_body
 from pipeline.keyposes import Keyposes
-from pipeline.route import Route
+from pipeline.route import Route, route_in_wall_frame
 from pipeline.trajectory._config import TrajectoryConfig
 from pipeline.trajectory._correct import contact_targets, correct_limbs
 from pipeline.trajectory._interp import choose_longest_paths, interpolate_keys
@@ -40,7 +44,18 @@ class Trajectory:
 
 
 def build_trajectory(route: Route, keyposes: Keyposes, body: BodyModel, config: TrajectoryConfig) -> Trajectory:
-    """Interpolate the keyposes of ``route`` into q(s) on ``samples_per_interval`` samples per move."""
+    """Interpolate the keyposes of ``route`` into q(s) on ``samples_per_interval`` samples per move,
+    on the route's wall (solved in the wall's frame, returned in W)."""
+    on_wall, R, origin = route_in_wall_frame(route)
+    if np.array_equal(R, np.eye(3)) and not origin.any():
+        return _build_on_vertical_wall(route, keyposes, body, config)
+    tr = _build_on_vertical_wall(on_wall, keyposes.turned(R.T, -R.T @ origin), body, config)
+    q = rotated_body(tr.path.q, R, origin)
+    return Trajectory(Path.from_samples(body, tr.path.s, q, tr.path.s_keys), tr.targets @ R.T + origin, tr.distance,
+                      tr.longest)  # fmt: skip
+
+
+def _build_on_vertical_wall(route: Route, keyposes: Keyposes, body: BodyModel, config: TrajectoryConfig) -> Trajectory:
     k = route.n_keys
     s_keys = np.linspace(0.0, 1.0, k)
     s = np.linspace(0.0, 1.0, (k - 1) * config.samples_per_interval + 1)

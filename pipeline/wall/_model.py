@@ -85,6 +85,14 @@ class WallModel:
             return max(self.surface.planes, key=lambda p: p.inliers).normal
         return wall_normal(self.tilt_deg)
 
+    @property
+    def point(self) -> np.ndarray:
+        """A point (3,) of the wall plane of :attr:`normal`, W, m (planar walls: W's origin)."""
+        if self.surface is not None:
+            plane = max(self.surface.planes, key=lambda p: p.inliers)
+            return -plane.offset * np.asarray(plane.normal, float)
+        return np.zeros(3)
+
     def map_points(self, frame_index: int, pixels: np.ndarray) -> PointsOnWall:
         """See :func:`map_points`."""
         return map_points(self, frame_index, pixels)

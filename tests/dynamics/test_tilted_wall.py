@@ -1,0 +1,60 @@
+"""The feet's friction cones turn with the wall: a static set on a 40° board (issue 17)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from pipeline.body import body_data, build_body_model
+from pipeline.dynamics import (
+    DynamicsConfig,
+    cone_facets,
+    configured_contacts,
+    foot_normal,
+    inverse_dynamics,
+    torque_weights,
+)
+from pipeline.keyposes import KeyposesConfig, solve_keyposes
+from pipeline.route import load_route, route_turned_onto
+from pipeline.wall import wall_normal as overhang_normal
+
+ROUTE = Path(__file__).resolve().parents[2] / "fixtures" / "routes" / "boulder_deadpoint.yaml"
+
+
+def test_foot_normal_turns_with_the_board():
+    np.testing.assert_allclose(foot_normal(30.0), [0, np.cos(np.pi / 6), 0.5])  # the vertical wall's, as before
+    np.testing.assert_allclose(foot_normal(30.0, overhang_normal(40.0)), [0, np.cos(np.deg2rad(70)),
+                               np.sin(np.deg2rad(70))], atol=1e-12)  # fmt: skip
+
+
+def _static_set(tilt_deg: float):
+    """Forces of the first contact set's keypose (all four limbs on holds) held still on the board."""
+    route = route_turned_onto(load_route(ROUTE), overhang_normal(tilt_deg))
+    body = build_body_model(route.climber)
+    q = solve_keyposes(route, body, KeyposesConfig()).q[:1]
+    config = DynamicsConfig()
+    contacts = configured_contacts(np.ones((1, 4)), config, overhang_normal(tilt_deg))
+    zero = np.zeros((1, body.nv))
+    result = inverse_dynamics(body, body_data(body), q, zero, zero, contacts, torque_weights(body))
+    return body, config, result
+
+
+def test_on_a_40_degree_board_the_hands_pull_the_body_in_and_carry_more_of_the_force():
+    """Measured (boulder_deadpoint's first set, torque-minimal forces, mu 0.8): the hands carry 28 %
+    of the total contact force on the vertical wall and 35 % on the 40° board, pulling the body
+    into the board (n·f < 0) while the feet push up at the upper edge of their cones (58.7° above
+    the horizontal). Their share of the *weight* (vertical force) drops from 23 % to 8 %: the
+    torque-minimal split lets the feet carry it, and the hands hold the body against their push."""
+    share = {}
+    for tilt in (0.0, 40.0):
+        body, config, result = _static_set(tilt)
+        f, n = result.f[0], overhang_normal(tilt)  # (4, 3) RF, LF, RH, LH, on the body
+        assert result.success[0] and result.residual[0] < 1e-6 and result.friction_violation[0] < 1e-6
+        np.testing.assert_allclose(f.sum(axis=0)[1], body.mass * 9.81, rtol=1e-6)  # static: the whole weight
+        facets = cone_facets(foot_normal(config.foot_tilt_deg, n), config.foot_mu, config.cone_facets)
+        assert (facets @ f[:2].T).max() <= 1e-6  # every foot force inside its cone about the board
+        assert (f[2:] @ n).max() < 0  # the hands pull the body towards the board
+        magnitude = np.linalg.norm(f, axis=1)
+        share[tilt] = magnitude[2:].sum() / magnitude.sum()
+    assert share[40.0] > share[0.0] + 0.05, share

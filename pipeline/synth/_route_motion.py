@@ -103,7 +103,8 @@ def _optimal(sub: Route, body: BodyModel, path, scene: Scene) -> tuple[list[Segm
     from pipeline.dynamics import DynamicsConfig
     from pipeline.timing import PathPhysics, optimize_timing, s_of_t
 
-    res = optimize_timing(PathPhysics(body, path, sub.hold_positions(), DynamicsConfig()), sub.n_keys, sub.timing)
+    physics = PathPhysics(body, path, sub.hold_positions(), DynamicsConfig(), wall_normal=sub.wall_normal)
+    res = optimize_timing(physics, sub.n_keys, sub.timing)
     t_keys = np.concatenate([[0.0], np.cumsum(res.move_durations)])
     ds = 1.0 / (sub.n_keys - 1)
     segs = [(t_keys[m], t_keys[m + 1], m * ds, (m + 1) * ds, "move") for m in range(sub.n_keys - 1)]
@@ -122,8 +123,15 @@ def route_motion(scene: Scene, body: BodyModel, surface: WallSurface, route: Rou
     """
     if route is None:
         raise ConfigError(f"scene {scene.name!r}: motion.source 'route' needs holds.route")
-    if not surface.is_planar or scene.wall.tilt_deg != 0.0:
-        raise ConfigError(f"scene {scene.name!r}: route motion is for vertical planar walls (keyposes assume z = 0)")
+    if not surface.is_planar:
+        raise ConfigError(f"scene {scene.name!r}: route motion is for planar walls (keyposes solve on one plane)")
+    board = surface.normal(np.zeros((1, 2)))[0]
+    if not np.allclose(route.wall_normal, board, atol=1e-4):
+        raise ConfigError(
+            f"scene {scene.name!r}: the route's wall_normal {tuple(np.round(route.wall_normal, 4))} is not the "
+            f"scene's wall ({scene.wall.tilt_deg}° overhang: {tuple(np.round(board, 4))}); turn the route onto "
+            "the wall (pipeline.route.route_turned_onto, scripts/make_route_fixtures.py) or set wall.tilt_deg"
+        )
     sub, first = sub_route(route, scene.motion.sets)
     keys = solve_keyposes(sub, body, KeyposesConfig(strict=False))
     path = build_trajectory(sub, keys, body, TrajectoryConfig()).path

@@ -63,8 +63,11 @@ def test_route_motion_errors():
         sub_route(route, (3, 9))
     body = build_body_model(route.climber)
     bulge = small_scene(holds={"route": str(ROUTE)}, motion={"source": "route"}, wall={"shape": "bulge"})
-    with pytest.raises(ConfigError, match="vertical planar walls"):
+    with pytest.raises(ConfigError, match="planar walls"):
         route_motion(bulge, body, make_surface(bulge.wall), route)
+    tilted = small_scene(holds={"route": str(ROUTE)}, motion={"source": "route"}, wall={"tilt_deg": 30.0})
+    with pytest.raises(ConfigError, match=r"wall_normal .* is not the scene's wall.*route_turned_onto"):
+        route_motion(tilted, body, make_surface(tilted.wall), route)  # a vertical route on an overhang
 
 
 def test_optimal_timing_drives_the_motion(tmp_path: Path):

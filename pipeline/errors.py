@@ -1,11 +1,33 @@
 """The error tree: every error ClimbTime raises on purpose derives from :class:`ClimbTimeError`.
 
-Messages say what was wrong, where (file, key, frame, limb) and what to do about it.
+Messages say what was wrong, where (file, key, frame, limb) and what to do about it. Each kind
+has its exit code (``exit_code``), the same in every ``climbtime`` command:
+
+=====  ===========================================================================================
+code   meaning
+=====  ===========================================================================================
+0      done
+1      internal error: a bug (the message names it; ``CLIMBTIME_DEBUG=1`` prints the traceback)
+2      usage error: an unknown option, a missing argument (the command's ``--help`` says more)
+3      bad input: a config, wall, climber, route, video or data file that is missing or invalid
+4      the input cannot support an answer: no climber found, no contact set, an estimate failed
+5      the run folder or the file system: a corrupted artefact, a read-only or full disk, a path
+       that is a file
+6      a stage that has not been built yet was asked for
+130    interrupted (Ctrl-C)
+=====  ===========================================================================================
 """
 
 from __future__ import annotations
 
 __all__ = [
+    "EXIT_BAD_INPUT",
+    "EXIT_CANNOT_ESTIMATE",
+    "EXIT_FILE_SYSTEM",
+    "EXIT_INTERNAL",
+    "EXIT_INTERRUPTED",
+    "EXIT_UNAVAILABLE",
+    "EXIT_USAGE",
     "ArtefactError",
     "ClimbTimeError",
     "ConfigError",
@@ -14,9 +36,14 @@ __all__ = [
     "StageNotAvailableError",
 ]
 
+EXIT_INTERNAL, EXIT_USAGE, EXIT_BAD_INPUT, EXIT_CANNOT_ESTIMATE, EXIT_FILE_SYSTEM, EXIT_UNAVAILABLE = 1, 2, 3, 4, 5, 6
+EXIT_INTERRUPTED = 130
+
 
 class ClimbTimeError(Exception):
-    """Base of every deliberate ClimbTime error; the CLI prints it and exits non-zero."""
+    """Base of every deliberate ClimbTime error; the CLI prints it and exits with ``exit_code``."""
+
+    exit_code = EXIT_BAD_INPUT
 
 
 class ConfigError(ClimbTimeError):
@@ -30,10 +57,16 @@ class InputError(ClimbTimeError):
 class ArtefactError(ClimbTimeError):
     """A cached artefact is missing, corrupted or was written by an incompatible version."""
 
+    exit_code = EXIT_FILE_SYSTEM
+
 
 class StageNotAvailableError(ClimbTimeError):
     """A pipeline stage whose capability has not been built yet was asked to run."""
 
+    exit_code = EXIT_UNAVAILABLE
+
 
 class EstimationError(ClimbTimeError):
     """An estimate (homography, IK, QP, ...) failed in a way the calling stage declares fatal."""
+
+    exit_code = EXIT_CANNOT_ESTIMATE

@@ -3,12 +3,16 @@
 Layout::
 
     RUN/.cache/<stage>/<key>/          a complete artefact: its files + manifest.json
-    RUN/.cache/<stage>/.partial-*      a stage being written (or killed halfway): never trusted
+    RUN/.cache/<stage>/.partial-*      a stage being written (or killed halfway): never trusted;
+                                       named with its writer's pid, removed only once that process is gone
     RUN/<stage>                        symlink to the artefact of the latest run of that stage
 
 An artefact becomes visible only by the final ``rename`` of its complete folder, after its
 manifest (which lists the SHA-256 of every file) has been written, so a stage killed at any point
-leaves nothing a later run would trust. Reading verifies every file hash.
+leaves nothing a later run would trust. Reading verifies every file hash, and refuses an artefact
+with a symbolic link in it (never followed out of the run folder) or a file its manifest does not
+list. Two processes that compute the same artefact publish one: the second finds the first's
+complete artefact in place, verifies it and drops its own copy (keys are content addresses).
 """
 
 from __future__ import annotations
@@ -54,6 +58,8 @@ class ArtefactStore:
     def verify(self, stage: str, key: str) -> VerifyResult:
         """Check that the artefact exists, its manifest matches, and every file hash agrees."""
         folder = self.folder(stage, key)
+        if folder.is_symlink():
+            return VerifyResult(False, "the artefact folder is a symbolic link")
         if not folder.is_dir():
             return VerifyResult(False, "missing")
         try:
@@ -62,6 +68,12 @@ class ArtefactStore:
             return VerifyResult(False, str(exc))
         if manifest.key != key or manifest.stage != stage:
             return VerifyResult(False, "manifest names another artefact")
+        for path in folder.rglob("*"):
+            name = str(path.relative_to(folder))
+            if path.is_symlink():
+                return VerifyResult(False, f"{name} is a symbolic link")
+            if path.is_file() and name != MANIFEST_NAME and name not in manifest.files:
+                return VerifyResult(False, f"file {name} is not in the manifest")
         for name, digest in manifest.files.items():
             path = folder / name
             if not path.is_file() or hash_file(path) != digest:
@@ -74,7 +86,7 @@ class ArtefactStore:
         if result:
             return Artefact(stage=stage, key=key, path=self.folder(stage, key))
         if result.reason != "missing":
-            shutil.rmtree(self.folder(stage, key), ignore_errors=True)
+            _remove(self.folder(stage, key))
         return None
 
     def manifest(self, stage: str, key: str) -> Manifest:
@@ -89,7 +101,7 @@ class ArtefactStore:
         """
         parent = self.cache_dir / stage
         parent.mkdir(parents=True, exist_ok=True)
-        tmp = parent / f"{_PARTIAL}{key}-{uuid.uuid4().hex[:8]}"
+        tmp = parent / f"{_PARTIAL}{key}-{os.getpid()}-{uuid.uuid4().hex[:8]}"
         tmp.mkdir()
         try:
             yield tmp
@@ -108,9 +120,18 @@ class ArtefactStore:
         sealed.write(tmp)
         _fsync_tree(tmp)
         final = self.folder(manifest.stage, manifest.key)
-        if final.exists():
-            shutil.rmtree(final)
-        os.rename(tmp, final)
+        for _ in range(3):
+            try:
+                os.rename(tmp, final)
+                break
+            except OSError:  # in place already: another process published it, or a corrupted one
+                if self.verify(manifest.stage, manifest.key):
+                    shutil.rmtree(tmp, ignore_errors=True)
+                    break
+                _remove(final)
+        else:
+            raise ArtefactError(f"{final}: cannot publish the artefact (something keeps replacing it); "
+                                "make sure one run at a time writes this run folder")  # fmt: skip
         return Artefact(stage=manifest.stage, key=manifest.key, path=final)
 
     def link(self, artefact: Artefact) -> Path:
@@ -127,11 +148,38 @@ class ArtefactStore:
         return Path(os.readlink(link)).name if link.is_symlink() else None
 
     def clean_partials(self) -> int:
-        """Remove leftovers of killed stages; returns how many were removed."""
+        """Remove leftovers of killed stages (their writer is gone); returns how many were removed."""
         leftovers = list(self.cache_dir.glob(f"*/{_PARTIAL}*")) if self.cache_dir.is_dir() else []
-        for path in leftovers:
-            shutil.rmtree(path, ignore_errors=True)
-        return len(leftovers)
+        gone = [path for path in leftovers if not _writer_alive(path.name)]
+        for path in gone:
+            _remove(path)
+        return len(gone)
+
+
+def _writer_alive(partial_name: str) -> bool:
+    """Whether the process that named a ``.partial-<key>-<pid>-<id>`` folder still runs (this
+    one's own folders count as alive; a name without a pid is a leftover of an older version)."""
+    parts = partial_name.removeprefix(_PARTIAL).split("-")
+    if len(parts) < 3 or not parts[-2].isdigit():
+        return False
+    pid = int(parts[-2])
+    if pid == os.getpid():
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # another user's process: alive
+        return True
+    return True
+
+
+def _remove(path: Path) -> None:
+    """Remove a folder, or a symbolic link in its place (never what the link points to)."""
+    if path.is_symlink() or path.is_file():
+        path.unlink(missing_ok=True)
+    else:
+        shutil.rmtree(path, ignore_errors=True)
 
 
 def _fsync_tree(folder: Path) -> None:

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import os
 import sys
+import traceback
 
 import typer
 import yaml
@@ -10,7 +12,7 @@ from rich.markup import escape
 
 from pipeline.cli import _dynamics, _optimize, _pipeline_cmds, _render, _wall
 from pipeline.cli._console import console
-from pipeline.errors import ClimbTimeError
+from pipeline.cli._errors import describe_failure
 
 __all__ = ["app", "main"]
 
@@ -46,9 +48,13 @@ def config_show(
 
 
 def main() -> None:
-    """Console entry point: ClimbTime errors become a message and exit code 2."""
+    """Console entry point: a failure becomes one message and the exit code of its kind
+    (``pipeline.errors``: 2 usage, 3 bad input, 4 cannot estimate, 5 file system, 1 a bug)."""
     try:
         app()
-    except ClimbTimeError as exc:
-        console.print(f"[bold red]error:[/] {escape(str(exc))}")
-        sys.exit(2)
+    except (Exception, KeyboardInterrupt) as exc:  # the user gets a message, never a traceback
+        if os.environ.get("CLIMBTIME_DEBUG"):
+            traceback.print_exc()
+        message, code = describe_failure(exc)
+        console.print(f"[bold red]error:[/] {escape(message)}")
+        sys.exit(code)

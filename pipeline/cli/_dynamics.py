@@ -20,13 +20,13 @@ def dynamics(
     config: Annotated[Optional[Path], typer.Option(help="YAML with DynamicsConfig keys.")] = None,
 ) -> None:
     """Contact forces and joint torques of TRAJ (per-frame NPZ/CSV + summary.json into OUT)."""
-    from pipeline.body import ClimberConfig
+    from pipeline.config import load_climber_file
     from pipeline.config._load import load_yaml
     from pipeline.dynamics import DynamicsConfig, run_files
 
     cfg = load_yaml(config, DynamicsConfig) if config else DynamicsConfig()
     out.mkdir(parents=True, exist_ok=True)
-    summary = run_files(cfg, load_yaml(climber, ClimberConfig), traj, contacts, out)
+    summary = run_files(cfg, load_climber_file(climber), traj, contacts, out)
     counts = summary["status_counts"]
     console.print(
         f"{summary['frames']} frames: {counts['ok']} ok, {counts['infeasible']} infeasible, "

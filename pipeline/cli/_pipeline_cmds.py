@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import shutil
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Annotated, Optional
 
@@ -11,11 +14,12 @@ from rich.table import Table
 from pipeline.cli._console import console
 from pipeline.config import load_pipeline_config, validate_section
 from pipeline.config._pipeline import PipelineConfig
-from pipeline.errors import ConfigError
+from pipeline.errors import ConfigError, InputError
 from pipeline.runner import (
     StageOutcome,
     create_run_folder,
     open_run_folder,
+    run_folder_lock,
     run_stages,
     run_status,
     upstream_of,
@@ -47,10 +51,13 @@ def run(
 ) -> None:
     """Run every stage on VIDEO into the run folder OUT, reusing what is cached."""
     cfg = with_climber_box(load_pipeline_config(config, wall=wall, climber=climber), climber_box)
-    folder = create_run_folder(out, cfg, {"clip": video})
     _check_force(force)
-    console.print(f"run folder {out}")
-    run_stages(folder, force=frozenset(force or ()), on_stage=_report)
+    if not video.is_file():  # before the run folder is made: a failed start leaves nothing behind
+        raise InputError(f"{video}: clip file not found; check the path")
+    with _removed_if_nothing_made(out), run_folder_lock(out, _wait):
+        folder = create_run_folder(out, cfg, {"clip": video})
+        console.print(f"run folder {out}")
+        run_stages(folder, force=frozenset(force or ()), on_stage=_report)
 
 
 def stage(
@@ -60,15 +67,17 @@ def stage(
 ) -> None:
     """Run one stage (and whatever it needs) on an existing run folder."""
     stage_named(name)
-    folder = open_run_folder(run_dir)
-    run_stages(folder, only=upstream_of(name), force=frozenset([name] if force else []), on_stage=_report)
+    open_run_folder(run_dir, read_only=True)  # a run folder at all, before anything is locked or written
+    with run_folder_lock(run_dir, _wait):
+        folder = open_run_folder(run_dir)
+        run_stages(folder, only=upstream_of(name), force=frozenset([name] if force else []), on_stage=_report)
 
 
 def status(run_dir: Annotated[Path, typer.Argument(help="A run folder.")]) -> None:
-    """Each stage: cached / stale / missing / unavailable, with its cache key."""
-    folder = open_run_folder(run_dir)
+    """Each stage: cached / stale / corrupted / missing / unavailable, with its cache key (reads only)."""
+    folder = open_run_folder(run_dir, read_only=True)
     table = Table("stage", "state", "key", "linked", title=str(run_dir))
-    colours = {"cached": "green", "stale": "yellow", "missing": "red", "unavailable": "dim"}
+    colours = {"cached": "green", "stale": "yellow", "corrupted": "red", "missing": "red", "unavailable": "dim"}
     for plan, state in run_status(folder):
         linked = folder.store.linked_key(plan.spec.name) or "-"
         table.add_row(plan.spec.name, f"[{colours[state]}]{state}[/]", plan.key, linked)
@@ -80,9 +89,10 @@ def demo(
 ) -> None:
     """Run every stage that exists on the bundled example clip."""
     cfg = load_pipeline_config(DEMO_DIR / "run.yaml", wall=DEMO_DIR / "wall.yaml", climber=DEMO_DIR / "climber.yaml")
-    folder = create_run_folder(out, cfg, {"clip": DEMO_DIR / "clip.mp4"})
-    console.print(f"demo run folder {out}")
-    _, blocked = run_stages(folder, skip_unavailable=True, on_stage=_report)
+    with run_folder_lock(out, _wait):
+        folder = create_run_folder(out, cfg, {"clip": DEMO_DIR / "clip.mp4"})
+        console.print(f"demo run folder {out}")
+        _, blocked = run_stages(folder, skip_unavailable=True, on_stage=_report)
     for plan in blocked:
         console.print(f"  [dim]not built[/] {plan.spec.name:<11} (issue {plan.spec.issue or 'upstream'})")
     console.print(f"outputs: {out}/<stage>/")
@@ -101,6 +111,24 @@ def with_climber_box(cfg: PipelineConfig, box: str | None) -> PipelineConfig:
     data = {**cfg.pose2d.model_dump(), "climber_box": values}
     pose2d = validate_section(type(cfg.pose2d), data, source="--climber-box")
     return cfg.model_copy(update={"pose2d": pose2d})
+
+
+@contextmanager
+def _removed_if_nothing_made(out: Path) -> Iterator[None]:
+    """A run folder this command creates is removed again if the command fails before any stage
+    has written an artefact (a clip that is not a video leaves nothing behind)."""
+    new = not out.exists()
+    try:
+        yield
+    except BaseException:
+        cache = out / ".cache"
+        if new and out.is_dir() and not any(cache.glob("*/*/manifest.json")):
+            shutil.rmtree(out, ignore_errors=True)
+        raise
+
+
+def _wait(message: str) -> None:
+    console.print(f"[yellow]note:[/] {message}")
 
 
 def _check_force(force: list[str] | None) -> None:

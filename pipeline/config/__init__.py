@@ -12,6 +12,7 @@ from pipeline.config._load import load_yaml, read_yaml_mapping, validate_section
 __all__ = [
     "PipelineConfig",
     "StrictModel",
+    "load_climber_file",
     "load_pipeline_config",
     "load_yaml",
     "read_yaml_mapping",
@@ -20,7 +21,7 @@ __all__ = [
 
 
 def __getattr__(name: str) -> Any:
-    if name in ("PipelineConfig", "load_pipeline_config"):
+    if name in ("PipelineConfig", "load_climber_file", "load_pipeline_config"):
         from pipeline.config import _pipeline
 
         return getattr(_pipeline, name)

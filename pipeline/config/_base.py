@@ -11,6 +11,8 @@ class StrictModel(BaseModel):
     """A pydantic model that forbids unknown keys and is immutable once built.
 
     Every stage's config derives from it; defaults are written in the model and nowhere else.
+    NaN and infinity are refused in every number (a NaN hold position passed validation once,
+    then failed in the timing with a LinAlgError).
     """
 
-    model_config = ConfigDict(extra="forbid", frozen=True, validate_default=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, validate_default=True, allow_inf_nan=False)

@@ -12,6 +12,7 @@ from pipeline.config._base import StrictModel
 from pipeline.config._load import read_yaml_mapping, validate_section
 from pipeline.contacts._config import ContactsConfig
 from pipeline.dynamics._config import DynamicsConfig
+from pipeline.errors import ConfigError
 from pipeline.keyposes._config import KeyposesConfig
 from pipeline.pose2d._config import Pose2dConfig
 from pipeline.report._config import ReportConfig
@@ -39,6 +40,10 @@ class PipelineConfig(StrictModel):
     report: ReportConfig = Field(default_factory=ReportConfig)
 
 
+#: What a given climber.yaml must state.
+_GIVEN_CLIMBER_KEYS = ("mass_kg", "height_m")
+
+
 def load_pipeline_config(
     config: Path | None = None, *, wall: Path | None = None, climber: Path | None = None
 ) -> PipelineConfig:
@@ -52,5 +57,17 @@ def load_pipeline_config(
     for name, path in (("wall", wall), ("climber", climber)):
         if path is not None:
             model = type(getattr(resolved, name))
-            updates[name] = validate_section(model, read_yaml_mapping(path), source=str(path))
+            updates[name] = (load_climber_file(path) if name == "climber"
+                             else validate_section(model, read_yaml_mapping(path), source=str(path)))  # fmt: skip
     return resolved.model_copy(update=updates)
+
+
+def load_climber_file(path: Path) -> ClimberConfig:
+    """A ``climber.yaml``, which must state the mass and the height: a climber file that says
+    nothing must not silently mean the default 65 kg, 1.75 m."""
+    data = read_yaml_mapping(path)
+    missing = [k for k in _GIVEN_CLIMBER_KEYS if k not in data]
+    if missing:
+        raise ConfigError(f"{path}: a climber file needs {' and '.join(missing)} (e.g. mass_kg: 62, "
+                          "height_m: 1.70); leave --climber out for the defaults (65 kg, 1.75 m)")  # fmt: skip
+    return validate_section(ClimberConfig, data, source=str(path))

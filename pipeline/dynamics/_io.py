@@ -40,13 +40,23 @@ def read_trajectory(path: Path, nq: int) -> tuple[np.ndarray, np.ndarray]:
     path = Path(path)
     if not path.is_file():
         raise InputError(f"{path}: trajectory file not found")
-    with np.load(path, allow_pickle=False) as npz:
-        for key in ("t", "q"):
-            if key not in npz:
-                raise InputError(f"{path}: missing array {key!r}; expected 't' (N,) and 'q' (N, {nq})")
-        t, q = np.asarray(npz["t"], float), np.asarray(npz["q"], float)
+    try:
+        with np.load(path, allow_pickle=False) as npz:
+            if not hasattr(npz, "files"):
+                raise ValueError("a single array, not an NPZ archive")
+            for key in ("t", "q"):
+                if key not in npz:
+                    raise InputError(f"{path}: missing array {key!r}; expected 't' (N,) and 'q' (N, {nq})")
+            t, q = np.asarray(npz["t"], float), np.asarray(npz["q"], float)
+    except (ValueError, OSError, EOFError, TypeError) as exc:  # pickles, random bytes, truncated archives
+        raise InputError(f"{path}: not a trajectory NPZ ({exc}); give an .npz with arrays t (N,) and q (N, "
+                         f"{nq}), e.g. a run's bodyfit/trajectory.npz") from None  # fmt: skip
     if t.ndim != 1 or q.shape != (t.size, nq):
         raise InputError(f"{path}: t has shape {t.shape} and q {q.shape}; expected (N,) and (N, {nq})")
+    if not (np.isfinite(t).all() and np.isfinite(q).all()):
+        raise InputError(f"{path}: t or q holds NaN or infinite values; give a trajectory without gaps")
+    if t.size > 1 and not (np.diff(t) > 0).all():
+        raise InputError(f"{path}: the times t do not increase from frame to frame; sort or resample the trajectory")
     return t, q
 
 
@@ -66,8 +76,10 @@ def read_intervals(path: Path) -> list[list[tuple[float, float]]]:
                 raise InputError(f"{path}:{line}: limb {row['limb']!r} is not one of {', '.join(LIMBS)}")
             try:
                 span = (float(row["t_start"]), float(row["t_end"]))
-            except ValueError:
+            except (ValueError, TypeError):
                 raise InputError(f"{path}:{line}: t_start/t_end must be numbers (s)") from None
+            if not (np.isfinite(span).all() and span[1] >= span[0]):
+                raise InputError(f"{path}:{line}: interval {span} must be finite and end after it starts (s)")
             intervals[LIMBS.index(row["limb"])].append(span)
     return intervals
 

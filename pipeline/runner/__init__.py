@@ -3,7 +3,7 @@
 from pipeline.runner._execute import StageOutcome, execute, library_versions
 from pipeline.runner._pipeline import plan_run, run_stages, run_status, upstream_of
 from pipeline.runner._plan import StagePlan, StageState, plan_stages, stage_state
-from pipeline.runner._run_folder import RunFolder, create_run_folder, open_run_folder
+from pipeline.runner._run_folder import RunFolder, create_run_folder, open_run_folder, run_folder_lock
 
 __all__ = [
     "RunFolder",
@@ -16,6 +16,7 @@ __all__ = [
     "open_run_folder",
     "plan_run",
     "plan_stages",
+    "run_folder_lock",
     "run_stages",
     "run_status",
     "stage_state",

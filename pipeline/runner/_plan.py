@@ -17,7 +17,7 @@ from pipeline.cache import ArtefactStore, StageSpec, stage_key
 __all__ = ["SOURCE_PREFIX", "StagePlan", "StageState", "plan_stages", "stage_state"]
 
 SOURCE_PREFIX = "source:"
-StageState = Literal["cached", "stale", "missing", "unavailable"]
+StageState = Literal["cached", "stale", "corrupted", "missing", "unavailable"]
 
 
 @dataclass(frozen=True)
@@ -49,11 +49,16 @@ def plan_stages(
 
 
 def stage_state(store: ArtefactStore, plan: StagePlan) -> StageState:
-    """cached: the expected artefact verifies; stale: an older one is linked; else missing."""
+    """cached: the expected artefact verifies; corrupted: it is there but fails verification (a
+    changed, missing or extra file, a symbolic link; the next run recomputes it); stale: an older
+    one is linked; else missing."""
     if not plan.spec.available:
         return "unavailable"
-    if store.verify(plan.spec.name, plan.key):
+    result = store.verify(plan.spec.name, plan.key)
+    if result:
         return "cached"
+    if result.reason != "missing":
+        return "corrupted"
     return "stale" if store.linked_key(plan.spec.name) is not None else "missing"
 
 

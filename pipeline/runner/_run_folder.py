@@ -2,12 +2,18 @@
 
 ``RUN/run.json`` records the sources, ``RUN/config.yaml`` the effective config (every default
 resolved), so that ``climbtime stage`` and ``climbtime status`` can work on the folder alone.
+While a command writes the folder it holds ``RUN/.lock`` (``run_folder_lock``): a second command
+on the same folder waits for it, then finds the first's artefacts cached. ``climbtime status``
+only reads (``open_run_folder(..., read_only=True)``), so it works on a read-only folder.
 """
 
 from __future__ import annotations
 
+import fcntl
 import json
 import os
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -18,10 +24,11 @@ from pipeline.config import load_pipeline_config
 from pipeline.config._pipeline import PipelineConfig
 from pipeline.errors import InputError
 
-__all__ = ["RunFolder", "create_run_folder", "open_run_folder"]
+__all__ = ["RunFolder", "create_run_folder", "open_run_folder", "run_folder_lock"]
 
 RUN_JSON = "run.json"
 CONFIG_YAML = "config.yaml"
+LOCK_NAME = ".lock"
 
 
 @dataclass(frozen=True)
@@ -38,26 +45,61 @@ class RunFolder:
 def create_run_folder(path: Path, config: PipelineConfig, sources: dict[str, Path]) -> RunFolder:
     """Create or update ``path`` for these sources and config (hashing each source file)."""
     path = Path(path)
+    keys = _source_keys(sources)  # before anything is created: a missing clip leaves no folder behind
+    if path.exists() and not path.is_dir():
+        raise InputError(f"{path}: --out is a file, not a folder; choose another --out")
     path.mkdir(parents=True, exist_ok=True)
-    for name, source in sources.items():
-        if not Path(source).is_file():
-            raise InputError(f"{source}: {name} file not found; check the path")
-    keys = {name: hash_file(Path(p))[:16] for name, p in sources.items()}
     record = {"sources": {n: {"path": str(Path(p).resolve()), "sha256_16": keys[n]} for n, p in sources.items()}}
     _write_atomic(path / RUN_JSON, json.dumps(record, indent=2) + "\n")
     _write_atomic(path / CONFIG_YAML, yaml.safe_dump(config.model_dump(mode="json"), sort_keys=False))
     return RunFolder(path, ArtefactStore(path), config, {n: Path(p).resolve() for n, p in sources.items()}, keys)
 
 
-def open_run_folder(path: Path) -> RunFolder:
-    """Open an existing run folder; its sources must still exist and match their recorded hash."""
+def _source_keys(sources: dict[str, Path]) -> dict[str, str]:
+    for name, source in sources.items():
+        if not Path(source).is_file():
+            raise InputError(f"{source}: {name} file not found; check the path")
+    return {name: hash_file(Path(p))[:16] for name, p in sources.items()}
+
+
+@contextmanager
+def run_folder_lock(path: Path, on_wait: Callable[[str], None] | None = None) -> Iterator[None]:
+    """Hold ``path/.lock`` (created with the folder) while the block runs; if another process
+    holds it, call ``on_wait`` with a message and wait for it."""
+    path = Path(path)
+    if path.exists() and not path.is_dir():
+        raise InputError(f"{path}: --out is a file, not a folder; choose another --out")
+    path.mkdir(parents=True, exist_ok=True)
+    with open(path / LOCK_NAME, "a+") as handle:
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            if on_wait is not None:
+                on_wait(f"waiting for another climbtime command writing {path} to finish")
+            fcntl.flock(handle, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(handle, fcntl.LOCK_UN)
+
+
+def open_run_folder(path: Path, *, read_only: bool = False) -> RunFolder:
+    """Open an existing run folder; its sources must still exist and match their recorded hash.
+    ``read_only``: nothing is written (``climbtime status``)."""
     path = Path(path)
     if not (path / RUN_JSON).is_file():
         raise InputError(f"{path}: not a run folder (no {RUN_JSON}); create one with `climbtime run`")
-    record = json.loads((path / RUN_JSON).read_text())
+    try:
+        record = json.loads((path / RUN_JSON).read_text())
+        sources = {n: Path(s["path"]) for n, s in record["sources"].items()}
+    except (ValueError, KeyError, TypeError, AttributeError) as exc:
+        raise InputError(f"{path / RUN_JSON}: not a run record ({exc}); run `climbtime run` into a new --out") from None
     config = load_pipeline_config(path / CONFIG_YAML)
-    sources = {n: Path(s["path"]) for n, s in record["sources"].items()}
-    folder = create_run_folder(path, config, sources)
+    if read_only:
+        folder = RunFolder(path, ArtefactStore(path), config, {n: p.resolve() for n, p in sources.items()},
+                           _source_keys(sources))  # fmt: skip
+    else:
+        folder = create_run_folder(path, config, sources)
     for name, entry in record["sources"].items():
         if folder.source_keys[name] != entry["sha256_16"]:
             print(f"note: {sources[name]} changed since the run was created; stages will recompute")

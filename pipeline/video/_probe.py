@@ -79,10 +79,35 @@ def _probe_open(container: av.container.InputContainer, path: Path, apply_rotati
     pts = np.array(sorted(p.pts for p in container.demux(stream) if p.pts is not None and not p.is_discard), float)
     if pts.size == 0:
         raise InputError(f"{path}: the video stream holds no frames; the clip is empty or truncated")
+    _check_is_a_clip(path, container, stream, pts.size)
     container.seek(0)
     rotation = _rotation(container, stream) if apply_rotation else 0
     t = (pts - pts[0]) * float(stream.time_base)
     return _info(path, container, stream, t, rotation)
+
+
+#: FFmpeg demuxers that turn files that are not videos into frames: text (tty), still images.
+_NOT_VIDEO_FORMATS = ("tty", "image2", "png_pipe", "jpeg_pipe", "bmp_pipe", "webp_pipe", "gif", "tiff_pipe",
+                      "ppm_pipe", "pgm_pipe", "svg_pipe", "bin", "ansi")  # fmt: skip
+#: Codecs of still images and text renderings, not of a filmed clip.
+_NOT_VIDEO_CODECS = ("ansi", "bintext", "xbin", "idf", "png", "bmp", "tiff", "gif", "webp", "ppm", "pgm", "svg")
+#: A clip needs this many frames (a move is at least two) and this many pixels on each side.
+MIN_FRAMES, MIN_SIDE_PX = 2, 32
+
+
+def _check_is_a_clip(path: Path, container, stream, n_frames: int) -> None:
+    """A filmed clip, not a text file or an image FFmpeg can also decode."""
+    fmt, codec = container.format.name, stream.codec_context.name
+    if set(fmt.split(",")) & set(_NOT_VIDEO_FORMATS) or codec in _NOT_VIDEO_CODECS:
+        raise InputError(f"{path}: not a video clip (FFmpeg reads it as {fmt!r} / {codec!r}: a text file or an "
+                         "image); give the climbing clip (mp4, mov, mkv, ...)")  # fmt: skip
+    if n_frames < MIN_FRAMES:
+        raise InputError(f"{path}: the clip has {n_frames} frame(s); a climb needs a video of at least "
+                         f"{MIN_FRAMES} frames (a still photo is not enough)")  # fmt: skip
+    w, h = stream.codec_context.width, stream.codec_context.height
+    if min(w, h) < MIN_SIDE_PX:
+        raise InputError(f"{path}: the video is {w}x{h} px; at least {MIN_SIDE_PX} px on each side are needed "
+                         "to see the climber")  # fmt: skip
 
 
 def _rotation(container: av.container.InputContainer, stream: av.video.stream.VideoStream) -> int:

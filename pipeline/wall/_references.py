@@ -36,13 +36,27 @@ def resolve_frame(key: int | str, timestamps_s: Sequence[float]) -> int:
     return index
 
 
-def point_references(config: WallConfig, timestamps_s: Sequence[float]) -> Correspondences:
-    """The hand-given reference points of ``config``, grouped by the frame they were read in."""
+def point_references(config: WallConfig, timestamps_s: Sequence[float],
+                     image_size: tuple[int, int] | None = None) -> Correspondences:  # fmt: skip
+    """The hand-given reference points of ``config``, grouped by the frame they were read in.
+
+    Raises
+    ------
+    ConfigError
+        A pixel outside the ``image_size`` (width, height) frame: it was read off another video,
+        or its x and y are swapped.
+    """
     grouped: dict[int, list[tuple[tuple[float, float], np.ndarray]]] = {}
     for point in config.references.points:
         uv = np.asarray(point.wall_uv_m, float) if point.hole is None else hole_uv(config.grid, point.hole)
         uv = uv + np.asarray(point.offset_uv_m)
         for key, pixel in point.pixels.items():
+            if image_size is not None and not (0 <= pixel[0] <= image_size[0] and 0 <= pixel[1] <= image_size[1]):
+                raise ConfigError(
+                    f"wall.yaml: references.points {point.name!r} pixel {tuple(pixel)} (frame {key!r}) is outside "
+                    f"the {image_size[0]}x{image_size[1]} frame; read it off this clip's frames (climbtime wall "
+                    "frame VIDEO --at T --out frame.png shows a pixel grid) as x (right) and y (down)"
+                )
             grouped.setdefault(resolve_frame(key, timestamps_s), []).append((pixel, uv))
     return {f: (np.array([p for p, _ in rows], float), np.array([uv for _, uv in rows])) for f, rows in grouped.items()}
 

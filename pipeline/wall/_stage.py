@@ -79,7 +79,7 @@ def run_stage(config: WallConfig, climber: ClimberConfig, *, inputs: Mapping[str
         clip = Path(info.source_path)
         run_sfm(config.sfm.photos or clip, out, config.sfm, clip=clip)
         return
-    refs = point_references(config, info.timestamps_s)
+    refs = point_references(config, info.timestamps_s, (info.width, info.height))
     scale = _fronto_scale(config, climber, inputs) if config.type == "fronto_parallel" else None
     with _single_threaded():
         refs, track = _scan(config, info, refs)

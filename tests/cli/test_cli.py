@@ -105,16 +105,16 @@ def test_stage_command_and_force(demo_run):
 
 def test_bad_inputs_exit_nonzero_with_a_clear_message(tmp_path: Path):
     missing = _climbtime("run", str(tmp_path / "nope.mp4"), "--out", str(tmp_path / "run"))
-    assert missing.returncode == 2 and "nope.mp4: clip file not found" in missing.stderr
+    assert missing.returncode == 3 and "nope.mp4: clip file not found" in missing.stderr
     bad = tmp_path / "bad.mp4"
     bad.write_text("definitely not a video\n" * 20)
     unreadable = _climbtime("run", str(bad), "--out", str(tmp_path / "run2"))
-    assert unreadable.returncode == 2 and "not a readable video" in unreadable.stderr
+    assert unreadable.returncode == 3 and "not a readable video" in unreadable.stderr
     assert not (tmp_path / "run2" / "video").exists()
     unknown = _climbtime("stage", "nonsense", "--run", str(tmp_path / "run2"))
-    assert unknown.returncode == 2 and "valid stages: video" in unknown.stderr
+    assert unknown.returncode == 3 and "valid stages: video" in unknown.stderr
     not_a_run = _climbtime("status", str(tmp_path))
-    assert not_a_run.returncode == 2 and "not a run folder" in not_a_run.stderr
+    assert not_a_run.returncode == 3 and "not a run folder" in not_a_run.stderr
     shutil.rmtree(tmp_path / "run2", ignore_errors=True)
 
 

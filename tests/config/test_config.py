@@ -54,9 +54,17 @@ def test_not_a_mapping_and_bad_yaml(tmp_path: Path):
 
 def test_climber_file_overrides_run_config(tmp_path: Path):
     (tmp_path / "run.yaml").write_text("climber:\n  mass_kg: 60\n")
-    (tmp_path / "climber.yaml").write_text("mass_kg: 72.5\n")
+    (tmp_path / "climber.yaml").write_text("mass_kg: 72.5\nheight_m: 1.8\n")
     config = load_pipeline_config(tmp_path / "run.yaml", climber=tmp_path / "climber.yaml")
     assert config.climber.mass_kg == 72.5
+
+
+@pytest.mark.parametrize("text", ["", "mass_kg: 72.5\n", "sex: female\n"])
+def test_a_climber_file_must_give_mass_and_height(tmp_path: Path, text: str):
+    """An empty or partial climber.yaml once meant 65 kg / 1.75 m without a word."""
+    (tmp_path / "climber.yaml").write_text(text)
+    with pytest.raises(ConfigError, match=r"climber file needs .*height_m.*leave --climber out"):
+        load_pipeline_config(climber=tmp_path / "climber.yaml")
 
 
 def test_configs_are_immutable():

@@ -34,7 +34,7 @@ def test_an_empty_wall_exits_non_zero_and_writes_no_contacts(tmp_path):
     out = tmp_path / "run"
     run = subprocess.run([sys.executable, "-m", "pipeline", "run", str(clip), "--wall", str(ROOT / "fixtures" / "demo"
                           / "wall.yaml"), "--out", str(out)], capture_output=True, text=True, timeout=300)  # fmt: skip
-    assert run.returncode != 0, run.stdout + run.stderr
+    assert run.returncode == 4, run.stdout + run.stderr  # the input cannot support an answer
     assert "no climber found" in run.stderr and "--climber-box" in run.stderr, run.stderr
     assert "Traceback" not in run.stderr
     assert not (out / "contacts").exists()

@@ -75,7 +75,7 @@ def test_corrupted_artefact_is_detected_and_recomputed(tmp_path, clip, calls):
     good = target.read_text()
     target.write_text('{"tampered": true}')
     folder = create_run_folder(tmp_path / "run", PipelineConfig(), {"clip": clip})
-    assert dict((p.spec.name, s) for p, s in run_status(folder, FAKE_STAGES))["b"] == "stale"
+    assert dict((p.spec.name, s) for p, s in run_status(folder, FAKE_STAGES))["b"] == "corrupted"
     outcomes = _run(tmp_path / "run", clip)
     assert _actions(outcomes) == {"a": "cached", "b": "computed", "c": "cached"}
     assert (tmp_path / "run" / "b" / "b.json").read_text() == good

@@ -3,12 +3,16 @@
 from __future__ import annotations
 
 import json
+import os
+import shutil
+import uuid
 from pathlib import Path
 from typing import Annotated
 
 import typer
 
 from pipeline.cli._console import console
+from pipeline.errors import InputError
 
 __all__ = ["optimize", "optimize_route"]
 
@@ -27,7 +31,12 @@ def optimize(
 
 
 def optimize_route(route_file: Path, out: Path) -> dict:
-    """Run the three stages on ``route_file`` and return the timing summary (``timing/timing.json``)."""
+    """Run the three stages on ``route_file`` and return the timing summary (``timing/timing.json``).
+
+    The three folders are written into a temporary folder in ``out`` and moved into place only
+    when all three are done: a failure leaves an earlier run's results whole, never new keyposes
+    beside old timing.
+    """
     from pipeline.dynamics import DynamicsConfig
     from pipeline.keyposes import KeyposesConfig, write_keyposes
     from pipeline.route import load_route
@@ -35,13 +44,23 @@ def optimize_route(route_file: Path, out: Path) -> dict:
     from pipeline.trajectory import TrajectoryConfig, write_trajectory
 
     route = load_route(route_file)
-    dirs = {name: Path(out) / name for name in ("keyposes", "trajectory", "timing")}
-    for d in dirs.values():
-        d.mkdir(parents=True, exist_ok=True)
-    with console.status("keyposes (IK)..."):
-        kp = write_keyposes(route, KeyposesConfig(), dirs["keyposes"])
-    with console.status("trajectory q(s)..."):
-        tr = write_trajectory(route, kp, TrajectoryConfig(), dirs["trajectory"])
-    with console.status(f"timing ({route.timing.solver}, x0 = {list(route.timing.x0_s)} s)..."):
-        write_timing(route, tr.path, route.timing, DynamicsConfig(), dirs["timing"])
-    return json.loads((dirs["timing"] / "timing.json").read_text())
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise InputError(f"{out}: --out is a file, not a folder; choose another --out")
+    out.mkdir(parents=True, exist_ok=True)
+    tmp = out / f".partial-{os.getpid()}-{uuid.uuid4().hex[:8]}"
+    names = ("keyposes", "trajectory", "timing")
+    try:
+        with console.status("keyposes (IK)..."):
+            kp = write_keyposes(route, KeyposesConfig(), tmp / "keyposes")
+        with console.status("trajectory q(s)..."):
+            tr = write_trajectory(route, kp, TrajectoryConfig(), tmp / "trajectory")
+        with console.status(f"timing ({route.timing.solver}, x0 = {list(route.timing.x0_s)} s)..."):
+            write_timing(route, tr.path, route.timing, DynamicsConfig(), tmp / "timing")
+        for name in names:  # the old results go only once the new ones are complete
+            if (out / name).exists():
+                shutil.rmtree(out / name)
+            os.rename(tmp / name, out / name)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    return json.loads((out / "timing" / "timing.json").read_text())

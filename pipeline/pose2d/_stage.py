@@ -35,6 +35,7 @@ from pathlib import Path
 import numpy as np
 
 from pipeline.cache import Artefact
+from pipeline.errors import ConfigError
 from pipeline.pose2d._config import Pose2dConfig
 from pipeline.pose2d._limbs import limb_points
 from pipeline.pose2d._models import PoseModels, load_models, model_hashes
@@ -128,9 +129,21 @@ def _summary(arrays: dict[str, np.ndarray], cfg: Pose2dConfig) -> dict:
     }
 
 
+def _check_box_in_frame(box: tuple[float, float, float, float] | None, info: VideoInfo) -> None:
+    """A ``--climber-box`` must overlap the (displayed) frame, or it can pick no one."""
+    if box is None:
+        return
+    x0, y0, x1, y1 = box
+    if x1 <= 0 or y1 <= 0 or x0 >= info.width or y0 >= info.height:
+        raise ConfigError(f"pose2d: --climber-box {tuple(box)} lies outside the {info.width}x{info.height} frame; "
+                          "give X0,Y0,X1,Y1 in pixels of the displayed video (climbtime wall frame VIDEO --at T "
+                          "--out frame.png shows a pixel grid)")  # fmt: skip
+
+
 def run_stage(config: Pose2dConfig, *, inputs: Mapping[str, Artefact], out: Path) -> None:
     """Write ``out/pose2d.npz`` and ``out/pose2d.json`` for the clip of ``inputs["video"]``."""
     info = load_video(inputs["video"])
+    _check_box_in_frame(config.climber_box, info)
     arrays = pose_arrays(track_clip(info, config), info, config)
     np.savez_compressed(out / POSE2D_NPZ, **arrays)
     (out / POSE2D_JSON).write_text(json.dumps(_summary(arrays, config), indent=1) + "\n")

@@ -289,6 +289,8 @@ BOX_CASES = [
         ("a,b,c,d", r"four numbers"),
         ("1,2,3,4,5", r"four numbers"),
         ("nan,0,10,10", r"finite|climber_box"),
+        ("5000,5000,6000,6000", r"outside the 640x360 frame"),
+        ("-500,-500,-10,-10", r"outside the 640x360 frame"),
         ("", r"four numbers"),
     )
 ]

@@ -7,6 +7,7 @@ import hashlib
 import os
 import random
 import re
+import resource
 import signal
 import subprocess
 import sys
@@ -14,6 +15,7 @@ import time
 from pathlib import Path
 
 import pytest
+import yaml
 
 from pipeline.cache import ArtefactStore
 from pipeline.cache._manifest import Manifest
@@ -164,3 +166,33 @@ def test_sigkill_inside_every_stage_then_a_rerun_equals_an_uninterrupted_run(tmp
         _, err = rerun.communicate(timeout=600)
         assert rerun.returncode == 0 and "Traceback" not in err, (stage, err)
         assert _data_files(run) == files, stage
+
+
+def test_a_file_size_limit_is_a_clear_error_and_nothing_half_written_stays(tmp_path, single_run):
+    """Writing past ``ulimit -f`` (the disk full, as far as the process can tell) fails with exit 5
+    and a message; a re-run without the limit completes and equals a single run."""
+    run = tmp_path / "run"
+    limit = lambda: resource.setrlimit(resource.RLIMIT_FSIZE, (150_000, 150_000))  # noqa: E731
+    limited = _climbtime("demo", "--out", str(run), preexec_fn=limit)
+    _, err = limited.communicate(timeout=600)
+    assert limited.returncode == 5 and "file-size limit" in err and "Traceback" not in err, err
+    again = _climbtime("demo", "--out", str(run))
+    _, err = again.communicate(timeout=600)
+    assert again.returncode == 0, err
+    assert _data_files(run) == single_run
+
+
+def test_a_failed_optimize_leaves_the_earlier_results_whole(tmp_path):
+    out = tmp_path / "opt"
+    route = ROOT / "fixtures" / "routes" / "boulder_deadpoint.yaml"
+    first = _climbtime("optimize", str(route), "--out", str(out))
+    assert first.communicate(timeout=600) and first.returncode == 0
+    before = {p: p.read_bytes() for p in out.rglob("*") if p.is_file()}
+    far = yaml.safe_load(route.read_text())
+    far["holds"][3]["position"] = [0.25, 9.0, 0.04]  # a hand hold 9 m up: unreachable
+    bad = tmp_path / "far.yaml"
+    bad.write_text(yaml.safe_dump(far))
+    failed = _climbtime("optimize", str(bad), "--out", str(out))
+    _, err = failed.communicate(timeout=600)
+    assert failed.returncode == 4 and "unreachable" in err, err
+    assert {p: p.read_bytes() for p in out.rglob("*") if p.is_file()} == before

@@ -67,6 +67,11 @@ def _run(clip: Callable[[Path], Path], *extra: str) -> Callable[[Path], list[str
     return lambda tmp: ["run", str(clip(tmp)), "--out", str(tmp / "run"), *extra]
 
 
+def _missing(option: str, name: str) -> Callable[[Path], list[str]]:
+    """The demo clip run with ``option`` naming a file that does not exist."""
+    return lambda tmp: ["run", str(DEMO / "clip.mp4"), "--out", str(tmp / "run"), option, str(tmp / name)]
+
+
 def _truncated(tmp: Path) -> Path:
     return _write(tmp / "cut.mp4", (DEMO / "clip.mp4").read_bytes()[:2000])
 
@@ -138,7 +143,7 @@ def _with_config(data_or_text) -> Callable[[Path], list[str]]:
 CONFIG_CASES = [
     Case(
         "config missing",
-        lambda t: ["run", str(DEMO / "clip.mp4"), "--out", str(t / "r"), "--config", str(t / "no.yaml")],
+        _missing("--config", "no.yaml"),
         3,
         r"no\.yaml: config file not found",
     ),
@@ -200,7 +205,7 @@ def _pixel(value) -> Callable[[dict], None]:
 WALL_CASES = [
     Case(
         "wall missing",
-        lambda t: ["run", str(DEMO / "clip.mp4"), "--out", str(t / "r"), "--wall", str(t / "w.yaml")],
+        _missing("--wall", "w.yaml"),
         3,
         r"w\.yaml: config file not found",
     ),
@@ -273,7 +278,7 @@ CLIMBER_CASES = [
     Case("climber is a list", _with_climber("- 60\n- 1.7\n"), 3, r"expected a mapping"),
     Case(
         "climber missing",
-        lambda t: ["run", str(DEMO / "clip.mp4"), "--out", str(t / "r"), "--climber", str(t / "c.yaml")],
+        _missing("--climber", "c.yaml"),
         3,
         r"c\.yaml: config file not found",
     ),
@@ -401,26 +406,6 @@ DYNAMICS_CASES = [
     Case("dynamics traj t backwards", _dyn(lambda t: _traj(t, t=np.arange(20)[::-1] / 30.0)), 3, r"do not increase"),
     Case("dynamics contacts missing", _dyn(_traj, lambda t: t / "none.csv"), 3, r"intervals file not found"),
     Case("dynamics contacts no columns", _dyn(_traj, lambda t: _csv(t, "a,b\n1,2\n")), 3, r"missing column"),
-    Case("dynamics contacts bad limb", _dyn(_traj, lambda t: _csv(t, "limb,t_start,t_end\nXX,0,1\n")), 3, r"limb 'XX'"),
-    Case(
-        "dynamics contacts text time",
-        _dyn(_traj, lambda t: _csv(t, "limb,t_start,t_end\nRF,a,1\n")),
-        3,
-        r"must be numbers",
-    ),
-    Case(
-        "dynamics contacts backwards",
-        _dyn(_traj, lambda t: _csv(t, "limb,t_start,t_end\nRF,1.0,0.5\n")),
-        3,
-        r"end after it starts",
-    ),
-    Case("dynamics contacts NaN", _dyn(_traj, lambda t: _csv(t, "limb,t_start,t_end\nRF,nan,0.5\n")), 3, r"finite"),
-    Case(
-        "dynamics contacts short row",
-        _dyn(_traj, lambda t: _csv(t, "limb,t_start,t_end\nRF,0.1\n")),
-        3,
-        r"must be numbers",
-    ),
     Case(
         "dynamics config bad",
         lambda t: [*_dyn(_traj)(t), "--config", str(_yaml(t / "d.yaml", {"foot_mu": -1}))],
@@ -428,6 +413,18 @@ DYNAMICS_CASES = [
         r"foot_mu",
     ),
 ]
+
+#: Bad rows of a contact intervals CSV (header limb,t_start,t_end).
+BAD_INTERVAL_ROWS = [
+    ("bad limb", "XX,0,1", r"limb 'XX'"),
+    ("text time", "RF,a,1", r"must be numbers"),
+    ("backwards", "RF,1.0,0.5", r"end after it starts"),
+    ("NaN", "RF,nan,0.5", r"finite"),
+    ("short row", "RF,0.1", r"must be numbers"),
+]
+for label, row, pattern in BAD_INTERVAL_ROWS:
+    csv_file = lambda t, row=row: _csv(t, f"limb,t_start,t_end\n{row}\n")  # noqa: E731
+    DYNAMICS_CASES.append(Case(f"dynamics contacts {label}", _dyn(_traj, csv_file), 3, pattern))
 
 # --- run folders: stage and status -------------------------------------------------------------
 

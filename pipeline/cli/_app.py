@@ -24,6 +24,28 @@ app = typer.Typer(
     add_completion=False,
 )
 config_app = typer.Typer(help="Inspect configs.", no_args_is_help=True)
+
+
+def _print_version(value: bool) -> None:
+    if value:
+        from importlib.metadata import PackageNotFoundError, version
+
+        try:
+            typer.echo(f"climbtime {version('climbtime')}")
+        except PackageNotFoundError:
+            typer.echo("climbtime (not installed as a package)")
+        raise typer.Exit()
+
+
+@app.callback()
+def _options(
+    show_version: bool = typer.Option(
+        False, "--version", callback=_print_version, is_eager=True, help="Print the version and exit."
+    ),
+) -> None:
+    """Climbing movement from video to physics."""
+
+
 app.add_typer(config_app, name="config")
 
 for _command in (_pipeline_cmds.run, _pipeline_cmds.stage, _pipeline_cmds.status, _pipeline_cmds.demo):

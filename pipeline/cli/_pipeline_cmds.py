@@ -2,40 +2,53 @@
 
 from __future__ import annotations
 
+import json
 import shutil
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Annotated, Optional
+from typing import TYPE_CHECKING, Annotated, Optional
 
 import typer
-from rich.table import Table
 
 from pipeline.cli._console import console
-from pipeline.config import load_pipeline_config, validate_section
-from pipeline.config._pipeline import PipelineConfig
 from pipeline.errors import ConfigError, InputError
-from pipeline.runner import (
-    StageOutcome,
-    create_run_folder,
-    open_run_folder,
-    run_folder_lock,
-    run_stages,
-    run_status,
-    upstream_of,
-)
-from pipeline.stages import stage_named
+
+if TYPE_CHECKING:
+    from pipeline.config._pipeline import PipelineConfig
+    from pipeline.runner import StageOutcome
 
 __all__ = ["DEMO_DIR", "demo", "run", "stage", "status"]
 
 DEMO_DIR = Path(__file__).resolve().parents[2] / "fixtures" / "demo"
 
 
-def _report(outcome: StageOutcome) -> None:
-    if outcome.action == "cached":
-        console.print(f"  [green]cached[/]    {outcome.name:<11} {outcome.key}")
-    else:
-        console.print(f"  [yellow]computed[/]  {outcome.name:<11} {outcome.key}  ({outcome.wall_time_s:.2f} s)")
+APPROXIMATE_WALL_WARNING = (
+    "  [yellow]warning:[/] no wall references: the wall is APPROXIMATE (a fronto-parallel plane scaled by the "
+    "climber's height), so positions, speeds and forces carry its scale error; give --wall wall.yaml with "
+    "reference points or markers (configs/wall.example.yaml)"
+)
+
+
+def _reporter(run_dir: Path):
+    """The per-stage console line, and a warning when the wall fell back to the approximate model."""
+
+    def report(outcome: StageOutcome) -> None:
+        if outcome.action == "cached":
+            console.print(f"  [green]cached[/]    {outcome.name:<11} {outcome.key}")
+        else:
+            console.print(f"  [yellow]computed[/]  {outcome.name:<11} {outcome.key}  ({outcome.wall_time_s:.2f} s)")
+        if outcome.name == "wall" and _wall_is_approximate(run_dir / "wall" / "wall.json"):
+            console.print(APPROXIMATE_WALL_WARNING)
+
+    return report
+
+
+def _wall_is_approximate(wall_json: Path) -> bool:
+    try:
+        return bool(json.loads(wall_json.read_text()).get("approximate", False))
+    except (OSError, ValueError, AttributeError):
+        return False
 
 
 def run(
@@ -50,6 +63,9 @@ def run(
     ] = None,
 ) -> None:
     """Run every stage on VIDEO into the run folder OUT, reusing what is cached."""
+    from pipeline.config import load_pipeline_config
+    from pipeline.runner import create_run_folder, run_folder_lock, run_stages
+
     cfg = with_climber_box(load_pipeline_config(config, wall=wall, climber=climber), climber_box)
     _check_force(force)
     if not video.is_file():  # before the run folder is made: a failed start leaves nothing behind
@@ -57,7 +73,7 @@ def run(
     with _removed_if_nothing_made(out), run_folder_lock(out, _wait):
         folder = create_run_folder(out, cfg, {"clip": video})
         console.print(f"run folder {out}")
-        run_stages(folder, force=frozenset(force or ()), on_stage=_report)
+        run_stages(folder, force=frozenset(force or ()), on_stage=_reporter(folder.path))
 
 
 def stage(
@@ -66,21 +82,37 @@ def stage(
     force: Annotated[bool, typer.Option(help="Recompute this stage even if cached.")] = False,
 ) -> None:
     """Run one stage (and whatever it needs) on an existing run folder."""
+    from pipeline.runner import open_run_folder, run_folder_lock, run_stages, upstream_of
+    from pipeline.stages import stage_named
+
     stage_named(name)
     open_run_folder(run_dir, read_only=True)  # a run folder at all, before anything is locked or written
     with run_folder_lock(run_dir, _wait):
         folder = open_run_folder(run_dir)
-        run_stages(folder, only=upstream_of(name), force=frozenset([name] if force else []), on_stage=_report)
+        run_stages(
+            folder, only=upstream_of(name), force=frozenset([name] if force else []), on_stage=_reporter(folder.path)
+        )
 
 
-def status(run_dir: Annotated[Path, typer.Argument(help="A run folder.")]) -> None:
+def status(
+    run_dir: Annotated[Path, typer.Argument(help="A run folder.")],
+    as_json: Annotated[bool, typer.Option("--json", help="Print the states as JSON on stdout.")] = False,
+) -> None:
     """Each stage: cached / stale / corrupted / missing / unavailable, with its cache key (reads only)."""
+    from rich.table import Table
+
+    from pipeline.runner import open_run_folder, run_status
+
     folder = open_run_folder(run_dir, read_only=True)
+    rows = [(plan.spec.name, state, plan.key, folder.store.linked_key(plan.spec.name)) for plan, state in
+            run_status(folder)]  # fmt: skip
+    if as_json:
+        typer.echo(json.dumps([{"stage": n, "state": s, "key": k, "linked": link} for n, s, k, link in rows]))
+        return
     table = Table("stage", "state", "key", "linked", title=str(run_dir))
     colours = {"cached": "green", "stale": "yellow", "corrupted": "red", "missing": "red", "unavailable": "dim"}
-    for plan, state in run_status(folder):
-        linked = folder.store.linked_key(plan.spec.name) or "-"
-        table.add_row(plan.spec.name, f"[{colours[state]}]{state}[/]", plan.key, linked)
+    for name, state, key, linked in rows:
+        table.add_row(name, f"[{colours[state]}]{state}[/]", key, linked or "-")
     console.print(table)
 
 
@@ -88,11 +120,14 @@ def demo(
     out: Annotated[Path, typer.Option("--out", help="Run folder for the demo.")] = Path("runs/demo"),
 ) -> None:
     """Run every stage that exists on the bundled example clip."""
+    from pipeline.config import load_pipeline_config
+    from pipeline.runner import create_run_folder, run_folder_lock, run_stages
+
     cfg = load_pipeline_config(DEMO_DIR / "run.yaml", wall=DEMO_DIR / "wall.yaml", climber=DEMO_DIR / "climber.yaml")
     with run_folder_lock(out, _wait):
         folder = create_run_folder(out, cfg, {"clip": DEMO_DIR / "clip.mp4"})
         console.print(f"demo run folder {out}")
-        _, blocked = run_stages(folder, skip_unavailable=True, on_stage=_report)
+        _, blocked = run_stages(folder, skip_unavailable=True, on_stage=_reporter(folder.path))
     for plan in blocked:
         console.print(f"  [dim]not built[/] {plan.spec.name:<11} (issue {plan.spec.issue or 'upstream'})")
     console.print(f"outputs: {out}/<stage>/")
@@ -100,6 +135,8 @@ def demo(
 
 def with_climber_box(cfg: PipelineConfig, box: str | None) -> PipelineConfig:
     """``cfg`` with ``pose2d.climber_box`` set from ``"x0,y0,x1,y1"`` (None: unchanged)."""
+    from pipeline.config import validate_section
+
     if box is None:
         return cfg
     try:
@@ -132,5 +169,7 @@ def _wait(message: str) -> None:
 
 
 def _check_force(force: list[str] | None) -> None:
+    from pipeline.stages import stage_named
+
     for name in force or ():
         stage_named(name)

@@ -5,7 +5,6 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Annotated, Optional
 
-import cv2
 import typer
 
 from pipeline.cli._console import console
@@ -30,6 +29,8 @@ def frame(
 
     box = _parse_crop(crop)
     image, index, t_s = grid_frame(video, at, step_px=step, zoom=zoom, crop=box)
+    import cv2
+
     if not cv2.imwrite(str(out), image):
         raise InputError(f"{out}: could not write the PNG; check the folder exists and is writable")
     console.print(

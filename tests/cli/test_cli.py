@@ -148,3 +148,31 @@ def test_demo_report_loads_in_headless_chromium(demo_run, tmp_path):
     assert 'data-images-ok="yes"' in dom and 'data-video-ready="yes"' in dom
     assert '<table id="moves">' in dom and "assets/timing.png" in dom and "assets/overlay.mp4" in dom
     assert shot.is_file() and shot.stat().st_size > 10_000
+
+
+def test_version_and_help_answer_without_loading_the_stages():
+    """``--help`` and ``--version`` import no stage (issue 19: they took ~5 s)."""
+    code = (
+        "import sys, pipeline.cli as c; sys.argv = ['climbtime', '--version']\n"
+        "try:\n    c.main()\nexcept SystemExit as e:\n    assert e.code == 0\n"
+        "heavy = [m for m in ('cv2', 'pinocchio', 'onnxruntime', 'open3d', 'pipeline.stages') if m in sys.modules]\n"
+        "print(heavy)"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    lines = done.stdout.strip().splitlines()
+    assert done.returncode == 0 and lines[0].startswith("climbtime ") and lines[1] == "[]", done.stdout + done.stderr
+
+
+def test_status_json_is_machine_readable(demo_run):
+    out, _ = demo_run
+    done = _climbtime("status", str(out), "--json")
+    states = json.loads(done.stdout)
+    assert done.returncode == 0 and [s["stage"] for s in states][:3] == ["video", "pose2d", "wall"]
+    assert {s["state"] for s in states} == {"cached"} and all(s["key"] == s["linked"] for s in states)
+
+
+def test_a_run_without_wall_references_warns_at_the_console(tmp_path):
+    """No --wall: the approximate fronto-parallel wall is said at the console, not only in the report."""
+    done = _climbtime("run", str(DEMO / "clip.mp4"), "--out", str(tmp_path / "run"))
+    assert done.returncode == 0, done.stderr
+    assert "warning: no wall references: the wall is APPROXIMATE" in " ".join(done.stderr.split())

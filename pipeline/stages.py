@@ -6,18 +6,38 @@ invalidates its cached artefacts and those of every stage after it.
 
 from __future__ import annotations
 
-from pipeline.bodyfit import run_stage as _bodyfit
+import importlib
+
 from pipeline.cache import StageSpec
-from pipeline.contacts import model_digest
-from pipeline.contacts import run_stage as _contacts
-from pipeline.dynamics import run_stage as _dynamics
-from pipeline.keyposes import run_stage as _keyposes
-from pipeline.pose2d import run_stage as _pose2d
-from pipeline.report import run_stage as _report
-from pipeline.timing import run_stage as _timing
-from pipeline.trajectory import run_stage as _trajectory
-from pipeline.video import run_stage as _video
-from pipeline.wall import run_stage as _wall
+from pipeline.contacts._model import model_digest
+
+
+def _kernel(package: str):
+    """The ``run_stage`` of ``package``, imported when the stage first runs: planning a run (and a
+    fully cached one) loads no stage's libraries."""
+
+    def run(*sections, inputs, out) -> None:
+        importlib.import_module(package).run_stage(*sections, inputs=inputs, out=out)
+
+    run.__qualname__ = f"{package}.run_stage"
+    return run
+
+
+_video, _pose2d, _wall, _contacts, _keyposes, _trajectory, _bodyfit, _dynamics, _timing, _report = (
+    _kernel(f"pipeline.{name}")
+    for name in (
+        "video",
+        "pose2d",
+        "wall",
+        "contacts",
+        "keyposes",
+        "trajectory",
+        "bodyfit",
+        "dynamics",
+        "timing",
+        "report",
+    )
+)
 
 __all__ = ["STAGES", "stage_named"]
 

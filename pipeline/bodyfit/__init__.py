@@ -3,21 +3,16 @@
 See ``pipeline/bodyfit/README.md`` for the method, the files and the measured accuracy.
 """
 
-from pipeline.bodyfit._config import BodyFitConfig
-from pipeline.bodyfit._fit import BodyFit, fit_body
-from pipeline.bodyfit._stage import BODYFIT_NPZ, TRAJECTORY_NPZ, BodyFitArtefact, load_bodyfit, run_stage
-from pipeline.bodyfit._terms import FitModel, FrameEvidence, make_fit_model
+import lazy_loader
 
-__all__ = [
-    "BODYFIT_NPZ",
-    "TRAJECTORY_NPZ",
-    "BodyFit",
-    "BodyFitArtefact",
-    "BodyFitConfig",
-    "FitModel",
-    "FrameEvidence",
-    "fit_body",
-    "load_bodyfit",
-    "make_fit_model",
-    "run_stage",
-]
+# Names load with their submodule on first use: importing the package (or its config, for
+# pipeline.config) does not load the stage's heavy libraries.
+__getattr__, __dir__, __all__ = lazy_loader.attach(
+    __name__,
+    submod_attrs={
+        "_config": ["BodyFitConfig"],
+        "_fit": ["BodyFit", "fit_body"],
+        "_stage": ["BODYFIT_NPZ", "BodyFitArtefact", "TRAJECTORY_NPZ", "load_bodyfit", "run_stage"],
+        "_terms": ["FitModel", "FrameEvidence", "make_fit_model"],
+    },
+)

@@ -1,26 +1,16 @@
 """Keyposes: one full-body pose per contact set by inverse kinematics (thesis §4.4.3)."""
 
-from pipeline.keyposes._climb import ClimbSelection, climb_start, leaves_wall, select_climb
-from pipeline.keyposes._config import ClimbConfig, KeyposesConfig
-from pipeline.keyposes._ik import IKResult, IKTask, solve_ik
-from pipeline.keyposes._solve import Keyposes, com_target, solve_keyposes
-from pipeline.keyposes._stage import load_climb, load_keyposes, run_stage, write_keyposes
+import lazy_loader
 
-__all__ = [
-    "ClimbConfig",
-    "ClimbSelection",
-    "IKResult",
-    "IKTask",
-    "Keyposes",
-    "KeyposesConfig",
-    "climb_start",
-    "com_target",
-    "leaves_wall",
-    "load_climb",
-    "load_keyposes",
-    "run_stage",
-    "select_climb",
-    "solve_ik",
-    "solve_keyposes",
-    "write_keyposes",
-]
+# Names load with their submodule on first use: importing the package (or its config, for
+# pipeline.config) does not load the stage's heavy libraries.
+__getattr__, __dir__, __all__ = lazy_loader.attach(
+    __name__,
+    submod_attrs={
+        "_climb": ["ClimbSelection", "climb_start", "leaves_wall", "select_climb"],
+        "_config": ["ClimbConfig", "KeyposesConfig"],
+        "_ik": ["IKResult", "IKTask", "solve_ik"],
+        "_solve": ["Keyposes", "com_target", "solve_keyposes"],
+        "_stage": ["load_climb", "load_keyposes", "run_stage", "write_keyposes"],
+    },
+)

@@ -1,27 +1,17 @@
 """The ``report`` stage: the coach's optimal-vs-observed report (HTML, JSON, CSV, plots, video, exports)."""
 
-from pipeline.report._build import Motion, ReportData, build_report
-from pipeline.report._config import ReportConfig
-from pipeline.report._exports import coordinates_storage, marker_trajectories, write_motion_exports
-from pipeline.report._moves import MoveRow, ObservedSets, move_table, totals
-from pipeline.report._overlay import ClipLayers, ReplayLayer, write_overlay
-from pipeline.report._stage import observed_sets, run_stage
+import lazy_loader
 
-__all__ = [
-    "ClipLayers",
-    "Motion",
-    "MoveRow",
-    "ObservedSets",
-    "ReplayLayer",
-    "ReportConfig",
-    "ReportData",
-    "build_report",
-    "coordinates_storage",
-    "marker_trajectories",
-    "move_table",
-    "observed_sets",
-    "run_stage",
-    "totals",
-    "write_motion_exports",
-    "write_overlay",
-]
+# Names load with their submodule on first use: importing the package (or its config, for
+# pipeline.config) does not load the stage's heavy libraries.
+__getattr__, __dir__, __all__ = lazy_loader.attach(
+    __name__,
+    submod_attrs={
+        "_build": ["Motion", "ReportData", "build_report"],
+        "_config": ["ReportConfig"],
+        "_exports": ["coordinates_storage", "marker_trajectories", "write_motion_exports"],
+        "_moves": ["MoveRow", "ObservedSets", "move_table", "totals"],
+        "_overlay": ["ClipLayers", "ReplayLayer", "write_overlay"],
+        "_stage": ["observed_sets", "run_stage"],
+    },
+)

@@ -4,30 +4,18 @@
 ``truth.json`` (and ``sweep/`` photos); the formats are documented in ``fixtures/scenes/README.md``.
 """
 
-from pipeline.synth._api import RenderResult, SceneWorld, build_world, render_empty_wall, render_scene
-from pipeline.synth._camera import Camera, camera_path, intrinsics, look_at, project
-from pipeline.synth._io import write_json, write_mp4, write_npz
-from pipeline.synth._scene import Scene, load_scene
-from pipeline.synth._surface import WallSurface, make_surface
-from pipeline.synth._truth import TRUTH_VERSION
+import lazy_loader
 
-__all__ = [
-    "TRUTH_VERSION",
-    "Camera",
-    "RenderResult",
-    "Scene",
-    "SceneWorld",
-    "WallSurface",
-    "build_world",
-    "camera_path",
-    "intrinsics",
-    "load_scene",
-    "look_at",
-    "make_surface",
-    "project",
-    "render_empty_wall",
-    "render_scene",
-    "write_json",
-    "write_mp4",
-    "write_npz",
-]
+# Names load with their submodule on first use: importing the package (or its config, for
+# pipeline.config) does not load the stage's heavy libraries.
+__getattr__, __dir__, __all__ = lazy_loader.attach(
+    __name__,
+    submod_attrs={
+        "_api": ["RenderResult", "SceneWorld", "build_world", "render_empty_wall", "render_scene"],
+        "_camera": ["Camera", "camera_path", "intrinsics", "look_at", "project"],
+        "_io": ["write_json", "write_mp4", "write_npz"],
+        "_scene": ["Scene", "load_scene"],
+        "_surface": ["WallSurface", "make_surface"],
+        "_truth": ["TRUTH_VERSION"],
+    },
+)

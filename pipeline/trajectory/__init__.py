@@ -1,22 +1,17 @@
 """Trajectory: the spatial climbing path q(s), s in [0, 1], interpolated from the keyposes (§4.3.3)."""
 
-from pipeline.trajectory._config import TrajectoryConfig
-from pipeline.trajectory._observed import observed_knots, observed_motion
-from pipeline.trajectory._path import Path
-from pipeline.trajectory._quat import slerp, squad
-from pipeline.trajectory._solve import Trajectory, build_trajectory
-from pipeline.trajectory._stage import load_trajectory, run_stage, write_trajectory
+import lazy_loader
 
-__all__ = [
-    "Path",
-    "Trajectory",
-    "TrajectoryConfig",
-    "build_trajectory",
-    "load_trajectory",
-    "observed_knots",
-    "observed_motion",
-    "run_stage",
-    "slerp",
-    "squad",
-    "write_trajectory",
-]
+# Names load with their submodule on first use: importing the package (or its config, for
+# pipeline.config) does not load the stage's heavy libraries.
+__getattr__, __dir__, __all__ = lazy_loader.attach(
+    __name__,
+    submod_attrs={
+        "_config": ["TrajectoryConfig"],
+        "_observed": ["observed_knots", "observed_motion"],
+        "_path": ["Path"],
+        "_quat": ["slerp", "squad"],
+        "_solve": ["Trajectory", "build_trajectory"],
+        "_stage": ["load_trajectory", "run_stage", "write_trajectory"],
+    },
+)

@@ -1,20 +1,16 @@
 """The ``video`` stage: probe a clip (real timestamps, rotation) and decode its frames upright."""
 
-from pipeline.video._config import VideoConfig
-from pipeline.video._frames import FrameReader, frame_reader, iter_frames, read_frame
-from pipeline.video._prefetch import prefetch
-from pipeline.video._probe import VideoInfo, probe_video
-from pipeline.video._stage import load_video, run_stage
+import lazy_loader
 
-__all__ = [
-    "FrameReader",
-    "VideoConfig",
-    "VideoInfo",
-    "frame_reader",
-    "iter_frames",
-    "load_video",
-    "prefetch",
-    "probe_video",
-    "read_frame",
-    "run_stage",
-]
+# Names load with their submodule on first use: importing the package (or its config, for
+# pipeline.config) does not load the stage's heavy libraries.
+__getattr__, __dir__, __all__ = lazy_loader.attach(
+    __name__,
+    submod_attrs={
+        "_config": ["VideoConfig"],
+        "_frames": ["FrameReader", "frame_reader", "iter_frames", "read_frame"],
+        "_prefetch": ["prefetch"],
+        "_probe": ["VideoInfo", "probe_video"],
+        "_stage": ["load_video", "run_stage"],
+    },
+)

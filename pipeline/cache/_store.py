@@ -109,8 +109,10 @@ class ArtefactStore:
             if tmp.exists():
                 shutil.rmtree(tmp, ignore_errors=True)
 
-    def commit(self, tmp: Path, manifest: Manifest) -> Artefact:
-        """Hash the files of ``tmp``, write the manifest last, then rename into place."""
+    def commit(self, tmp: Path, manifest: Manifest, *, replace: bool = False) -> Artefact:
+        """Hash the files of ``tmp``, write the manifest last, then rename into place. An artefact
+        already in place that verifies is kept (another process published the same one), unless
+        ``replace`` (a forced recompute)."""
         files = {
             str(p.relative_to(tmp)): hash_file(p)
             for p in sorted(tmp.rglob("*"))
@@ -120,6 +122,8 @@ class ArtefactStore:
         sealed.write(tmp)
         _fsync_tree(tmp)
         final = self.folder(manifest.stage, manifest.key)
+        if replace:
+            _remove(final)
         for _ in range(3):
             try:
                 os.rename(tmp, final)

@@ -13,10 +13,12 @@ import cv2
 import numpy as np
 
 from pipeline.progress import track
-from pipeline.video import VideoInfo, iter_frames
+from pipeline.video import VideoInfo, iter_frames, prefetch
 
 __all__ = ["ClipLayers", "ReplayLayer", "write_overlay"]
 
+#: Overlay frames decoded and drawn ahead of the encoder.
+PANELS_AHEAD = 4
 _LIMB_BGR = ((40, 39, 214), (180, 119, 31), (14, 127, 255), (44, 160, 44))  # RF, LF, RH, LH
 # BlazePose landmark pairs drawn as the skeleton.
 _BONES = (
@@ -77,13 +79,19 @@ def write_overlay(path: Path, info: VideoInfo, clip: ClipLayers, replay: ReplayL
         stream = container.add_stream("libx264", rate=Fraction(round(info.fps_nominal or 25)))
         stream.width, stream.height, stream.pix_fmt = width, size[1], "yuv420p"
         stream.options = {"crf": "26", "preset": "veryfast", "threads": "1", "movflags": "+faststart"}
-        frames = iter_frames(info)
-        for index, t, image in track(frames, total=info.frames, description="overlay video"):
-            left = cv2.resize(_draw_clip(image, clip, index), size, interpolation=cv2.INTER_AREA)
-            panel = left if replay is None else np.hstack([left, _draw_replay(replay, t, size)])
+        panels = (_panel(image, clip, replay, index, t, size) for index, t, image in iter_frames(info))
+        # decoding and drawing run ahead in a producer thread while the encoder works (both release the GIL)
+        for panel in track(prefetch(panels, PANELS_AHEAD), total=info.frames, description="overlay video"):
             container.mux(stream.encode(av.VideoFrame.from_ndarray(panel, format="bgr24")))
         container.mux(stream.encode())
     return path
+
+
+def _panel(image: np.ndarray, clip: ClipLayers, replay: ReplayLayer | None, index: int, t: float,
+           size: tuple[int, int]) -> np.ndarray:  # fmt: skip
+    """One frame of the overlay: the clip with its layers, and the optimal replay beside it."""
+    left = cv2.resize(_draw_clip(image, clip, index), size, interpolation=cv2.INTER_AREA)
+    return left if replay is None else np.hstack([left, _draw_replay(replay, t, size)])
 
 
 def _draw_clip(image: np.ndarray, clip: ClipLayers, k: int) -> np.ndarray:

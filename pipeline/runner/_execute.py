@@ -93,7 +93,7 @@ def _run_one(store, plan: StagePlan, sections, done, forced: bool) -> tuple[Stag
     with store.writing(spec.name, plan.key) as tmp:
         spec.call(sections, inputs, tmp)
         wall = time.perf_counter() - start
-        artefact = store.commit(tmp, _manifest(plan, wall))
+        artefact = store.commit(tmp, _manifest(plan, wall), replace=forced)
     store.link(artefact)
     return StageOutcome(spec.name, plan.key, "computed", wall), artefact
 

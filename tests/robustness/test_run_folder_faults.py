@@ -73,6 +73,17 @@ def test_a_second_writer_of_the_same_artefact_keeps_the_first(tmp_path):
     assert not list((tmp_path / ".cache" / "s").glob(".partial-*"))
 
 
+def test_a_forced_recompute_replaces_the_artefact(tmp_path):
+    store = ArtefactStore(tmp_path)
+    first = _publish(store, text="old")
+    with store.writing("s", "k1") as tmp:
+        (tmp / "out.csv").write_text("new")
+        manifest = Manifest(stage="s", key="k1", version="1", inputs={}, config={}, libraries={}, wall_time_s=0.0,
+                            created_utc="", files={})  # fmt: skip
+        store.commit(tmp, manifest, replace=True)
+    assert (first / "out.csv").read_text() == "new" and store.verify("s", "k1")
+
+
 def test_partials_are_removed_only_once_their_writer_is_gone(tmp_path):
     store = ArtefactStore(tmp_path)
     parent = tmp_path / ".cache" / "s"

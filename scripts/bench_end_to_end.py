@@ -1,0 +1,71 @@
+"""The whole chain from nothing, video to report, against the clip's own duration (issue 20).
+
+Usage: .venv/bin/python scripts/bench_end_to_end.py [--clips gym_bouldering demo] [--repeats 1]
+
+Each clip runs as ``climbtime run`` (the demo as ``climbtime demo``) into a fresh temporary run
+folder, start-up included. Prints one JSON object per clip on its own line:
+``{clip, clip_s, wall_s, ratio, stages_s: {...}, load_1min}``; ``ratio`` is wall time over the
+clip's duration (the target is <= 1: the report is ready before the clip would have finished
+playing). Real clips come from ``../shared/data/clips/`` (skipped when absent).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+CLIPS = ROOT.parent / "shared" / "data" / "clips"
+WALLS = {"moonboard_bluebird": ROOT / "fixtures" / "walls" / "moonboard_bluebird.yaml"}
+
+
+def _command(clip: str, out: Path) -> tuple[list[str], Path] | None:
+    if clip == "demo":
+        return ["demo", "--out", str(out)], ROOT / "fixtures" / "demo" / "clip.mp4"
+    path = CLIPS / f"{clip}.mp4"
+    if not path.is_file():
+        return None
+    wall = ["--wall", str(WALLS[clip])] if clip in WALLS else []
+    return ["run", str(path), "--out", str(out), *wall], path
+
+
+def bench(clip: str) -> dict | None:
+    from pipeline.video import probe_video
+
+    with tempfile.TemporaryDirectory() as tmp:
+        made = _command(clip, Path(tmp) / "run")
+        if made is None:
+            return None
+        argv, path = made
+        start = time.perf_counter()
+        done = subprocess.run([sys.executable, "-m", "pipeline", *argv], capture_output=True, text=True)
+        wall = time.perf_counter() - start
+    if done.returncode != 0:
+        raise SystemExit(f"{clip}: climbtime failed ({done.returncode}): {done.stderr[-2000:]}")
+    stages = {m[1]: float(m[2]) for m in re.finditer(r"computed\s+(\w+)\s+\w+\s+\(([\d.]+) s\)", done.stderr)}
+    clip_s = probe_video(path).duration_s
+    return {"clip": clip, "clip_s": round(clip_s, 3), "wall_s": round(wall, 3), "ratio": round(wall / clip_s, 3),
+            "stages_s": stages, "startup_and_io_s": round(wall - sum(stages.values()), 3),
+            "load_1min": round(os.getloadavg()[0], 2)}  # fmt: skip
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("--clips", nargs="*", default=["gym_bouldering", "demo"])
+    p.add_argument("--repeats", type=int, default=1)
+    args = p.parse_args()
+    for clip in args.clips:
+        for _ in range(args.repeats):
+            result = bench(clip)
+            print(json.dumps(result if result else {"clip": clip, "skipped": "clip not found"}), flush=True)
+
+
+if __name__ == "__main__":
+    main()

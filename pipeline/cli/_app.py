@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import logging
 import os
 import sys
 import traceback
@@ -42,8 +43,15 @@ def _options(
     show_version: bool = typer.Option(
         False, "--version", callback=_print_version, is_eager=True, help="Print the version and exit."
     ),
+    verbose: int = typer.Option(0, "--verbose", "-v", count=True, help="More detail (-v info, -vv debug)."),
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="Errors only: no progress, no per-stage lines."),
 ) -> None:
     """Climbing movement from video to physics."""
+    level = logging.ERROR if quiet else (logging.WARNING, logging.INFO, logging.DEBUG)[min(verbose, 2)]
+    logging.basicConfig(level=level, format="%(levelname)s: %(message)s (%(name)s)", stream=sys.stderr, force=True)
+    console.quiet = quiet
+    if quiet:
+        os.environ["CLIMBTIME_QUIET"] = "1"
 
 
 app.add_typer(config_app, name="config")
@@ -78,5 +86,6 @@ def main() -> None:
         if os.environ.get("CLIMBTIME_DEBUG"):
             traceback.print_exc()
         message, code = describe_failure(exc)
+        console.quiet = False  # an error is always said
         console.print(f"[bold red]error:[/] {escape(message)}")
         sys.exit(code)

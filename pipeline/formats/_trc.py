@@ -50,7 +50,7 @@ def write_trc(path: Path, markers: MarkerTrajectories, *, units: str = "mm") -> 
     flat = np.where(np.isnan(markers.positions), np.nan, markers.positions * scale).reshape(n, 3 * m)
     for k in range(n):
         values = "\t".join("" if np.isnan(v) else f"{v:.6f}" for v in flat[k])
-        lines.append(f"{k + 1}\t{markers.time[k]:.6f}\t{values}")
+        lines.append(f"{k + 1}\t{markers.time[k]:.6f}\t{values}\t")  # OpenSim's rows end with a tab
     Path(path).write_text("\n".join(lines) + "\n")
 
 

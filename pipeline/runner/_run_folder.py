@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import fcntl
 import json
+import logging
 import os
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -25,6 +26,8 @@ from pipeline.config._pipeline import PipelineConfig
 from pipeline.errors import InputError
 
 __all__ = ["RunFolder", "create_run_folder", "open_run_folder", "run_folder_lock"]
+
+_log = logging.getLogger(__name__)
 
 RUN_JSON = "run.json"
 CONFIG_YAML = "config.yaml"
@@ -102,7 +105,7 @@ def open_run_folder(path: Path, *, read_only: bool = False) -> RunFolder:
         folder = create_run_folder(path, config, sources)
     for name, entry in record["sources"].items():
         if folder.source_keys[name] != entry["sha256_16"]:
-            print(f"note: {sources[name]} changed since the run was created; stages will recompute")
+            _log.warning("%s changed since the run was created; stages will recompute", sources[name])
     return folder
 
 

@@ -176,3 +176,11 @@ def test_a_run_without_wall_references_warns_at_the_console(tmp_path):
     done = _climbtime("run", str(DEMO / "clip.mp4"), "--out", str(tmp_path / "run"))
     assert done.returncode == 0, done.stderr
     assert "warning: no wall references: the wall is APPROXIMATE" in " ".join(done.stderr.split())
+
+
+def test_quiet_says_nothing_but_errors(demo_run):
+    out, _ = demo_run
+    quiet = _climbtime("-q", "demo", "--out", str(out))
+    assert quiet.returncode == 0 and quiet.stderr.strip() == "" and quiet.stdout.strip() == ""
+    failed = _climbtime("-q", "status", str(out / "nowhere"))
+    assert failed.returncode == 3 and "not a run folder" in failed.stderr

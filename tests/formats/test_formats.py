@@ -34,12 +34,15 @@ def test_trc_round_trip_with_missing_markers(tmp_path: Path):
     rng = np.random.default_rng(1)
     positions = rng.normal(size=(4, 3, 3))
     positions[2, 1] = np.nan
+    positions[3, 2] = np.nan  # the last marker missing: its row must keep every cell (OpenSim counts them)
     markers = MarkerTrajectories(("RH", "LH", "C7"), np.arange(4) / 30, positions, 30.0)
     write_trc(tmp_path / "m.trc", markers)
     lines = (tmp_path / "m.trc").read_text().splitlines()
     assert lines[0].split("\t")[:3] == ["PathFileType", "4", "(X/Y/Z)"]
     assert lines[1].split("\t")[:5] == ["DataRate", "CameraRate", "NumFrames", "NumMarkers", "Units"]
     assert lines[3].split("\t")[:3] == ["Frame#", "Time", "RH"] and lines[4].split("\t")[2:5] == ["X1", "Y1", "Z1"]
+    rows = lines[6:]
+    assert all(r.endswith("\t") and len(r.split("\t")) == 2 + 9 + 1 for r in rows)  # OpenSim's trailing tab
     back = read_trc(tmp_path / "m.trc")
     assert back.names == markers.names and back.rate_hz == 30.0
     np.testing.assert_allclose(back.positions, positions, atol=1e-8, equal_nan=True)

@@ -50,7 +50,7 @@ STAGES: tuple[StageSpec, ...] = (
         "contacts",
         inputs=("video", "wall", "pose2d"),
         sections=("contacts", "climber"),
-        version=f"18.{model_digest()}",
+        version=f"19.{model_digest()}",
         run=_contacts,
     ),
     StageSpec("keyposes", inputs=("contacts", "wall"), sections=("keyposes", "climber"), version="5", run=_keyposes),
@@ -60,7 +60,7 @@ STAGES: tuple[StageSpec, ...] = (
     ),
     # the observed motion is the body fitted to the video (bodyfit), not the keypose path retimed
     StageSpec(
-        "dynamics", inputs=("bodyfit", "contacts", "wall"), sections=("dynamics", "climber"), version="3", run=_dynamics
+        "dynamics", inputs=("bodyfit", "contacts", "wall"), sections=("dynamics", "climber"), version="4", run=_dynamics
     ),
     StageSpec("timing", inputs=("trajectory",), sections=("timing", "dynamics", "climber"), version="5", run=_timing),
     StageSpec(

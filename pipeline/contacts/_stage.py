@@ -7,7 +7,9 @@ Files written:
   files; ``name``: the wall's nearest known hold within ``hold_name_radius_m``, e.g. a MoonBoard
   grid hole "F13", empty if none);
 - ``contact_sets.csv`` — ``index, t_start, t_end, RF, LF, RH, LH`` (hold id; empty = no contact);
-- ``intervals.csv`` — ``limb, hold, t_start, t_end, first_frame, last_frame``: every contact;
+- ``intervals.csv`` — ``limb, hold, t_start, t_end, first_frame, last_frame, kind``: every contact;
+  ``kind`` is ``hand``, ``foot`` or ``hook`` (a heel hook: a foot on a hold at or above the hips,
+  ``_hooks.py``; the dynamics give it a cone that pulls into the wall);
 - ``contacts.npz`` — ``t`` (N,) s, ``limb_xyz`` (N, 4, 3) raw mapped points, ``path`` (N, 4, 3)
   3-frame median, ``hold_per_frame`` (N, 4) int (−1 none), ``holds`` (H, 3) m, ``states`` (N, 4) int
   (the contact model's decoded state: 0 on a hold, 1 moving);
@@ -33,6 +35,7 @@ from pipeline.contacts._detect import ContactsResult, detect_contacts
 from pipeline.contacts._evaluate import name_holds
 from pipeline.contacts._flow import limb_flow_speeds
 from pipeline.contacts._hold_image import BUSY_MARGIN_S, holds_from_image
+from pipeline.contacts._hooks import contact_kinds, hips_px
 from pipeline.contacts._intervals import frame_step
 from pipeline.contacts._parallax import map_off_wall
 from pipeline.errors import EstimationError
@@ -81,7 +84,10 @@ def run_stage(config: ContactsConfig, climber: ClimberConfig, *, inputs: Mapping
     names = list(wall.holds)
     hold_names = name_holds(result.holds, names, np.array([wall.holds[k] for k in names]).reshape(-1, 3),
                             radius_m=config.hold_name_radius_m)  # fmt: skip
-    _write(out, result, ev.xyz, hold_names, approximate=wall.approximate)
+    hips = map_limbs(wall, hips_px(pose.landmarks_raw), image_size=(pose.width, pose.height),
+                     protrusion_m=config.hold_protrusion_m, prior_hfov_deg=config.camera_hfov_deg)[:, 0, 1]  # fmt: skip
+    kinds = contact_kinds(result.intervals, result.interval_holds, result.holds, hips)
+    _write(out, result, ev.xyz, hold_names, kinds, approximate=wall.approximate)
 
 
 @dataclass(frozen=True)
@@ -134,7 +140,8 @@ def holds_seen(result: ContactsResult, wall: WallModel, landmarks_px: np.ndarray
     return replace(result, holds=plane_to_world(uv, wall.tilt_deg) + out_of_wall)
 
 
-def _write(out: Path, r: ContactsResult, xyz: np.ndarray, hold_names: list[str | None], *, approximate: bool) -> None:
+def _write(out: Path, r: ContactsResult, xyz: np.ndarray, hold_names: list[str | None], kinds: list[str], *,
+           approximate: bool) -> None:  # fmt: skip
     with open(out / "holds.csv", "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["id", "x", "y", "z", "observations", "name"])
@@ -147,9 +154,9 @@ def _write(out: Path, r: ContactsResult, xyz: np.ndarray, hold_names: list[str |
             w.writerow([i, f"{s.t_start:.4f}", f"{s.t_end:.4f}", *("" if h < 0 else str(h + 1) for h in s.holds)])
     with open(out / "intervals.csv", "w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(["limb", "hold", "t_start", "t_end", "first_frame", "last_frame"])
-        for iv, h in zip(r.intervals, r.interval_holds, strict=True):
-            w.writerow([LIMBS[iv.limb], str(h + 1), f"{iv.t_start:.4f}", f"{iv.t_end:.4f}", iv.first, iv.last])
+        w.writerow(["limb", "hold", "t_start", "t_end", "first_frame", "last_frame", "kind"])
+        for iv, h, kind in zip(r.intervals, r.interval_holds, kinds, strict=True):
+            w.writerow([LIMBS[iv.limb], str(h + 1), f"{iv.t_start:.4f}", f"{iv.t_end:.4f}", iv.first, iv.last, kind])
     np.savez(
         out / "contacts.npz",
         t=r.t,

@@ -11,11 +11,11 @@ import lazy_loader
 __getattr__, __dir__, __all__ = lazy_loader.attach(
     __name__,
     submod_attrs={
-        "_cones": ["cone_facets", "foot_normal"],
+        "_cones": ["cone_facets", "foot_normal", "hook_normal"],
         "_config": ["DynamicsConfig"],
         "_derivatives": ["finite_differences"],
         "_inverse": ["ContactSpec", "IDResult", "assemble_qp", "climbing_contacts", "inverse_dynamics", "solve_id"],
-        "_io": ["DynamicsOutput", "read_intervals", "read_trajectory"],
+        "_io": ["DynamicsOutput", "read_hooks", "read_intervals", "read_trajectory"],
         "_qp": ["INFEASIBLE", "OK", "QPBatch", "UNSUPPORTED", "solve_fast", "solve_reference"],
         "_stage": ["load_dynamics", "run_files", "run_stage"],
         "_terms": ["DynamicsTerms", "dynamics_terms"],

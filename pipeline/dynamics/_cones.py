@@ -6,7 +6,7 @@ import numpy as np
 
 from pipeline.errors import InputError
 
-__all__ = ["cone_facets", "foot_normal"]
+__all__ = ["cone_facets", "foot_normal", "hook_normal"]
 
 
 def foot_normal(tilt_deg: float = 30.0, wall_normal: np.ndarray = (0.0, 0.0, 1.0)) -> np.ndarray:
@@ -25,6 +25,20 @@ def foot_normal(tilt_deg: float = 30.0, wall_normal: np.ndarray = (0.0, 0.0, 1.0
         raise InputError(f"foot_normal: wall_normal {tuple(n)} is horizontal (a roof): no 'up along the wall'")
     t = np.deg2rad(tilt_deg)
     return np.cos(t) * up / norm + np.sin(t) * n
+
+
+def hook_normal(tilt_deg: float = 30.0, wall_normal: np.ndarray = (0.0, 0.0, 1.0)) -> np.ndarray:
+    """Unit cone axis of a heel hook: "up along the wall" tilted ``tilt_deg`` *into* the wall.
+
+    A heel hooked over a hold at hip height presses down on it and pulls the body towards it:
+    the hold's reaction on the heel points up and into the wall, where a foot standing on a hold
+    (``foot_normal``) can only push up and out. Same friction cone, mirrored about the wall's
+    plane; toe hooks (a toe under a hold, pulling up) are not modelled.
+    """
+    n = np.asarray(wall_normal, float)
+    n = n / np.linalg.norm(n)
+    stand = foot_normal(tilt_deg, n)
+    return stand - 2.0 * float(stand @ n) * n
 
 
 def cone_facets(normal: np.ndarray, mu: float, n_facets: int = 8) -> np.ndarray:

@@ -60,6 +60,18 @@ def read_trajectory(path: Path, nq: int) -> tuple[np.ndarray, np.ndarray]:
     return t, q
 
 
+def read_hooks(path: Path) -> list[list[tuple[float, float]]]:
+    """Per limb (RF, LF, RH, LH), the ``(t_start, t_end)`` of its contacts whose ``kind`` column is
+    ``hook`` (a heel hook; none when the CSV has no ``kind`` column). ``path`` is checked by
+    :func:`read_intervals`."""
+    hooks: list[list[tuple[float, float]]] = [[] for _ in LIMBS]
+    with open(path, newline="") as fh:
+        for row in csv.DictReader(fh):
+            if (row.get("kind") or "") == "hook" and row.get("limb") in LIMBS:
+                hooks[LIMBS.index(row["limb"])].append((float(row["t_start"]), float(row["t_end"])))
+    return hooks
+
+
 def read_intervals(path: Path) -> list[list[tuple[float, float]]]:
     """Contact intervals per limb (RF, LF, RH, LH order) from a CSV with ``limb, t_start, t_end``."""
     path = Path(path)

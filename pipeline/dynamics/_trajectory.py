@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pinocchio as pin
 
 from pipeline.body import BodyModel
+from pipeline.dynamics._cones import hook_normal
 from pipeline.dynamics._config import DynamicsConfig
 from pipeline.dynamics._derivatives import finite_differences
 from pipeline.dynamics._inverse import ContactSpec, IDResult, climbing_contacts, solve_id
@@ -34,12 +37,18 @@ def torque_bounds(body: BodyModel, source: str) -> np.ndarray:
     return np.concatenate([[max(lim) for lim in axis_limits(j, source)] for j in body.joint_names[1:]])
 
 
-def configured_contacts(alpha: np.ndarray, config: DynamicsConfig,
-                        wall_normal: np.ndarray = (0.0, 0.0, 1.0)) -> ContactSpec:  # fmt: skip
+def configured_contacts(alpha: np.ndarray, config: DynamicsConfig, wall_normal: np.ndarray = (0.0, 0.0, 1.0),
+                        hooking: np.ndarray | None = None) -> ContactSpec:  # fmt: skip
     """Climbing contact model of ``config`` for availabilities ``alpha`` (N, 4) on the wall with
-    outward ``wall_normal`` (W)."""
-    return climbing_contacts(alpha, mu=config.foot_mu, foot_tilt_deg=config.foot_tilt_deg, n_facets=config.cone_facets,
+    outward ``wall_normal`` (W); ``hooking`` (N, 4) bool: the frames in which a foot heel-hooks
+    its hold (its cone about ``hook_normal``: up and into the wall)."""
+    spec = climbing_contacts(alpha, mu=config.foot_mu, foot_tilt_deg=config.foot_tilt_deg, n_facets=config.cone_facets,
                              wall_normal=wall_normal)  # fmt: skip
+    if hooking is None or not np.any(hooking):
+        return spec
+    normals = np.repeat(np.asarray(spec.normals, float)[None], len(alpha), axis=0)
+    normals[np.asarray(hooking, bool)] = hook_normal(config.foot_tilt_deg, wall_normal)
+    return replace(spec, normals=normals)
 
 
 def solve_configured(body: BodyModel, terms, contacts: ContactSpec, config: DynamicsConfig) -> IDResult:

@@ -12,6 +12,7 @@ from pipeline.dynamics import (
     cone_facets,
     configured_contacts,
     foot_normal,
+    hook_normal,
     inverse_dynamics,
     torque_weights,
 )
@@ -58,3 +59,23 @@ def test_on_a_40_degree_board_the_hands_pull_the_body_in_and_carry_more_of_the_f
         magnitude = np.linalg.norm(f, axis=1)
         share[tilt] = magnitude[2:].sum() / magnitude.sum()
     assert share[40.0] > share[0.0] + 0.05, share
+
+
+def test_a_heel_hook_pulls_the_body_into_the_wall_within_its_cone():
+    """A foot heel-hooked on a hold at hip height, the other limbs on their holds, held still: the
+    hook's force lies in its cone (up and into the wall, ``hook_normal``), residual 0."""
+    route = load_route(ROUTE)
+    high = route.model_copy(update={"holds": tuple(h.model_copy(update={"position": (0.55, 1.05, 0.04)})
+                                                   if h.id == "f1" else h for h in route.holds)})  # fmt: skip
+    body = build_body_model(high.climber)
+    q = solve_keyposes(high, body, KeyposesConfig(strict=False)).q[:1]
+    config, n = DynamicsConfig(), np.array([0.0, 0.0, 1.0])
+    hooking = np.array([[True, False, False, False]])
+    contacts = configured_contacts(np.ones((1, 4)), config, n, hooking)
+    zero = np.zeros((1, body.nv))
+    result = inverse_dynamics(body, body_data(body), q, zero, zero, contacts, torque_weights(body))
+    assert result.success[0] and result.residual[0] < 1e-6 and result.friction_violation[0] < 1e-6
+    f_hook = result.f[0, 0]
+    np.testing.assert_allclose(hook_normal(30.0), [0, np.cos(np.pi / 6), -0.5])
+    assert (cone_facets(hook_normal(config.foot_tilt_deg), config.foot_mu, config.cone_facets) @ f_hook).max() <= 1e-6
+    assert np.linalg.norm(f_hook) > 10.0  # it carries force

@@ -20,7 +20,7 @@ if TYPE_CHECKING:
 
 __all__ = ["DEMO_DIR", "demo", "run", "stage", "status"]
 
-DEMO_DIR = Path(__file__).resolve().parents[2] / "fixtures" / "demo"
+DEMO_DIR = Path(__file__).resolve().parents[1] / "demo"  # package data: the wheel ships it
 
 
 APPROXIMATE_WALL_WARNING = (

@@ -6,6 +6,7 @@ on the same trajectory, in one run. Prints one JSON object.
 
 from __future__ import annotations
 
+import argparse
 import json
 import time
 
@@ -97,4 +98,5 @@ def main() -> None:
 
 
 if __name__ == "__main__":
+    argparse.ArgumentParser(description=__doc__.split("\n")[0]).parse_args()
     main()

@@ -19,6 +19,7 @@ Prints one JSON object.
 
 from __future__ import annotations
 
+import argparse
 import json
 import sys
 import time
@@ -147,6 +148,8 @@ def main(quick: bool, max_evals: int) -> dict:
 
 
 if __name__ == "__main__":
-    args = sys.argv[1:]
-    n_ref = int(args[args.index("--ref-evals") + 1]) if "--ref-evals" in args else 5000
-    print(json.dumps(main("--quick" in args, n_ref), indent=1))
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("--quick", action="store_true")
+    p.add_argument("--ref-evals", type=int, default=5000)
+    a = p.parse_args()
+    print(json.dumps(main(a.quick, a.ref_evals), indent=1))

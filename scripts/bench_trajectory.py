@@ -12,9 +12,9 @@ Usage: .venv/bin/python scripts/bench_trajectory.py [ROUTE] [--costs]
 
 from __future__ import annotations
 
+import argparse
 import itertools
 import json
-import sys
 import time
 from pathlib import Path
 
@@ -93,5 +93,8 @@ def uniform_costs(body, route, path) -> dict[str, float]:
 
 
 if __name__ == "__main__":
-    args = [a for a in sys.argv[1:] if not a.startswith("--")]
-    print(json.dumps(main(args[0] if args else "vertical_44", "--costs" in sys.argv)))
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("route", nargs="?", default="vertical_44")
+    p.add_argument("--costs", action="store_true")
+    a = p.parse_args()
+    print(json.dumps(main(a.route, a.costs)))

@@ -15,6 +15,7 @@ Usage: .venv/bin/python scripts/bench_wall.py [--skip-sfm]
 
 from __future__ import annotations
 
+import argparse
 import json
 import sys
 import tempfile
@@ -159,4 +160,7 @@ def main() -> None:
 
 
 if __name__ == "__main__":
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--skip-sfm", action="store_true", help="leave out the SfM dihedral (the slowest part)")
+    parser.parse_args()  # main() reads --skip-sfm from sys.argv
     main()

@@ -14,8 +14,8 @@ is mid-sole). ``person_height_px`` (median head-top to heel span) puts the error
 
 from __future__ import annotations
 
+import argparse
 import json
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -70,7 +70,9 @@ def evaluate(scene: Path) -> dict:
 
 
 def main() -> None:
-    print(json.dumps({Path(s).name: evaluate(Path(s)) for s in sys.argv[1:]}, indent=1))
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("scenes", nargs="+", type=Path, help="rendered scene folders (clip.mp4 + truth)")
+    print(json.dumps({s.name: evaluate(s) for s in p.parse_args().scenes}, indent=1))
 
 
 if __name__ == "__main__":

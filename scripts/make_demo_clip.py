@@ -8,6 +8,7 @@ Usage: .venv/bin/python scripts/make_demo_clip.py
 
 from __future__ import annotations
 
+import argparse
 import sys
 from pathlib import Path
 
@@ -16,4 +17,5 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from render_fixtures import DEMO_SCENE, SCENES, render_one
 
 if __name__ == "__main__":
+    argparse.ArgumentParser(description=__doc__.split("\n")[0]).parse_args()
     render_one(SCENES / f"{DEMO_SCENE}.yaml")

@@ -18,7 +18,7 @@ Usage: ``python scripts/make_route_fixtures.py [OUT_DIR]`` (default ``fixtures/r
 
 from __future__ import annotations
 
-import sys
+import argparse
 from pathlib import Path
 
 import numpy as np
@@ -218,4 +218,6 @@ def main(out: Path) -> None:
 
 
 if __name__ == "__main__":
-    main(Path(sys.argv[1]) if len(sys.argv) > 1 else Path("fixtures/routes"))
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("out", nargs="?", type=Path, default=Path("fixtures/routes"))
+    main(p.parse_args().out)

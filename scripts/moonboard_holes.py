@@ -12,7 +12,7 @@ overlay. Usage: .venv/bin/python scripts/moonboard_holes.py CLIP OUT.csv
 
 from __future__ import annotations
 
-import sys
+import argparse
 from pathlib import Path
 
 import av
@@ -68,4 +68,8 @@ def main(clip: Path, out: Path) -> None:
 
 
 if __name__ == "__main__":
-    main(Path(sys.argv[1]), Path(sys.argv[2]))
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("clip", type=Path)
+    p.add_argument("out", type=Path)
+    a = p.parse_args()
+    main(a.clip, a.out)

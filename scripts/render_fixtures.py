@@ -10,8 +10,8 @@ Usage: .venv/bin/python scripts/render_fixtures.py [NAME ...]
 
 from __future__ import annotations
 
+import argparse
 import shutil
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -71,4 +71,6 @@ def main(names: list[str]) -> None:
 
 
 if __name__ == "__main__":
-    main(sys.argv[1:])
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("names", nargs="*", help="scene names (default: every scene)")
+    main(p.parse_args().names)

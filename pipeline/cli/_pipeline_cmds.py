@@ -23,6 +23,10 @@ __all__ = ["DEMO_DIR", "demo", "run", "stage", "status"]
 DEMO_DIR = Path(__file__).resolve().parents[1] / "demo"  # package data: the wheel ships it
 
 
+DEFAULT_CLIMBER_NOTE = (
+    "  [yellow]note:[/] no --climber: the climber is taken to be {mass:g} kg and {height:g} m tall; forces and "
+    "torques scale with the mass and the body's size with the height: give --climber climber.yaml (mass_kg, height_m)"
+)
 APPROXIMATE_WALL_WARNING = (
     "  [yellow]warning:[/] no wall references: the wall is APPROXIMATE (a fronto-parallel plane scaled by the "
     "climber's height), so positions, speeds and forces carry its scale error; give --wall wall.yaml with "
@@ -73,6 +77,8 @@ def run(
     with _removed_if_nothing_made(out), run_folder_lock(out, _wait):
         folder = create_run_folder(out, cfg, {"clip": video})
         console.print(f"run folder {out}")
+        if climber is None and cfg.climber == type(cfg.climber)():
+            console.print(DEFAULT_CLIMBER_NOTE.format(mass=cfg.climber.mass_kg, height=cfg.climber.height_m))
         run_stages(folder, force=frozenset(force or ()), on_stage=_reporter(folder.path))
 
 

@@ -175,7 +175,9 @@ def test_a_run_without_wall_references_warns_at_the_console(tmp_path):
     """No --wall: the approximate fronto-parallel wall is said at the console, not only in the report."""
     done = _climbtime("run", str(DEMO / "clip.mp4"), "--out", str(tmp_path / "run"))
     assert done.returncode == 0, done.stderr
-    assert "warning: no wall references: the wall is APPROXIMATE" in " ".join(done.stderr.split())
+    said = " ".join(done.stderr.split())
+    assert "warning: no wall references: the wall is APPROXIMATE" in said
+    assert "note: no --climber: the climber is taken to be 65 kg and 1.75 m tall" in said
 
 
 def test_quiet_says_nothing_but_errors(demo_run):

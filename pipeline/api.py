@@ -76,13 +76,11 @@ def run_clip(clip: str | Path, out: str | Path, *, wall: str | Path | None = Non
     """Run every stage on ``clip`` into the run folder ``out`` (cached stages are reused), as
     ``climbtime run`` does, and return the run."""
     from pipeline.config import load_pipeline_config
-    from pipeline.runner import create_run_folder, run_folder_lock, run_stages
+    from pipeline.runner import run_clip_into
 
     as_path = lambda p: None if p is None else Path(p)  # noqa: E731
     cfg = load_pipeline_config(as_path(config), wall=as_path(wall), climber=as_path(climber))
-    with run_folder_lock(Path(out)):
-        folder = create_run_folder(Path(out), cfg, {"clip": Path(clip)})
-        run_stages(folder, force=frozenset(force))
+    run_clip_into(Path(out), cfg, Path(clip), force=frozenset(force))
     return Run(Path(out))
 
 

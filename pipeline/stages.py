@@ -12,9 +12,10 @@ from pipeline.cache import StageSpec
 from pipeline.contacts._model import model_digest
 
 
-def _kernel(package: str):
-    """The ``run_stage`` of ``package``, imported when the stage first runs: planning a run (and a
-    fully cached one) loads no stage's libraries."""
+def _kernel(stage: str):
+    """The ``run_stage`` of the package ``pipeline.<stage>``, imported when the stage first runs:
+    planning a run (and a fully cached one) loads no stage's libraries."""
+    package = f"pipeline.{stage}"
 
     def run(*sections, inputs, out) -> None:
         importlib.import_module(package).run_stage(*sections, inputs=inputs, out=out)
@@ -23,52 +24,50 @@ def _kernel(package: str):
     return run
 
 
-_video, _pose2d, _wall, _contacts, _keyposes, _trajectory, _bodyfit, _dynamics, _timing, _report = (
-    _kernel(f"pipeline.{name}")
-    for name in (
-        "video",
-        "pose2d",
-        "wall",
-        "contacts",
-        "keyposes",
-        "trajectory",
-        "bodyfit",
-        "dynamics",
-        "timing",
-        "report",
-    )
-)
-
 __all__ = ["STAGES", "stage_named"]
 
 STAGES: tuple[StageSpec, ...] = (
-    StageSpec("video", inputs=("source:clip",), sections=("video",), version="2", run=_video),
-    StageSpec("pose2d", inputs=("video",), sections=("pose2d",), version="3", run=_pose2d),
-    StageSpec("wall", inputs=("video", "pose2d"), sections=("wall", "climber"), version="6", run=_wall),
+    StageSpec("video", inputs=("source:clip",), sections=("video",), version="2", run=_kernel("video")),
+    StageSpec("pose2d", inputs=("video",), sections=("pose2d",), version="3", run=_kernel("pose2d")),
+    StageSpec("wall", inputs=("video", "pose2d"), sections=("wall", "climber"), version="6", run=_kernel("wall")),
     # the shipped contact model is part of the stage's code: refitting it recomputes contacts
     StageSpec(
         "contacts",
         inputs=("video", "wall", "pose2d"),
         sections=("contacts", "climber"),
         version=f"19.{model_digest()}",
-        run=_contacts,
+        run=_kernel("contacts"),
     ),
-    StageSpec("keyposes", inputs=("contacts", "wall"), sections=("keyposes", "climber"), version="5", run=_keyposes),
-    StageSpec("trajectory", inputs=("keyposes",), sections=("trajectory", "climber"), version="5", run=_trajectory),
     StageSpec(
-        "bodyfit", inputs=("pose2d", "wall", "contacts", "keyposes"), sections=("bodyfit",), version="2", run=_bodyfit
+        "keyposes", inputs=("contacts", "wall"), sections=("keyposes", "climber"), version="5", run=_kernel("keyposes")
+    ),
+    StageSpec(
+        "trajectory", inputs=("keyposes",), sections=("trajectory", "climber"), version="5", run=_kernel("trajectory")
+    ),
+    StageSpec(
+        "bodyfit",
+        inputs=("pose2d", "wall", "contacts", "keyposes"),
+        sections=("bodyfit",),
+        version="2",
+        run=_kernel("bodyfit"),
     ),
     # the observed motion is the body fitted to the video (bodyfit), not the keypose path retimed
     StageSpec(
-        "dynamics", inputs=("bodyfit", "contacts", "wall"), sections=("dynamics", "climber"), version="4", run=_dynamics
+        "dynamics",
+        inputs=("bodyfit", "contacts", "wall"),
+        sections=("dynamics", "climber"),
+        version="4",
+        run=_kernel("dynamics"),
     ),
-    StageSpec("timing", inputs=("trajectory",), sections=("timing", "dynamics", "climber"), version="5", run=_timing),
+    StageSpec(
+        "timing", inputs=("trajectory",), sections=("timing", "dynamics", "climber"), version="5", run=_kernel("timing")
+    ),
     StageSpec(
         "report",
         inputs=("video", "wall", "pose2d", "contacts", "keyposes", "trajectory", "bodyfit", "dynamics", "timing"),
         sections=("report", "dynamics", "climber"),
         version="8",
-        run=_report,
+        run=_kernel("report"),
     ),
 )
 

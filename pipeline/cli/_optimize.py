@@ -12,7 +12,6 @@ from typing import Annotated
 import typer
 
 from pipeline.cli._console import console
-from pipeline.errors import InputError
 
 __all__ = ["optimize", "optimize_route"]
 
@@ -40,14 +39,12 @@ def optimize_route(route_file: Path, out: Path) -> dict:
     from pipeline.dynamics import DynamicsConfig
     from pipeline.keyposes import KeyposesConfig, write_keyposes
     from pipeline.route import load_route
+    from pipeline.runner import output_folder
     from pipeline.timing import write_timing
     from pipeline.trajectory import TrajectoryConfig, write_trajectory
 
     route = load_route(route_file)
-    out = Path(out)
-    if out.exists() and not out.is_dir():
-        raise InputError(f"{out}: --out is a file, not a folder; choose another --out")
-    out.mkdir(parents=True, exist_ok=True)
+    out = output_folder(out)
     tmp = out / f".partial-{os.getpid()}-{uuid.uuid4().hex[:8]}"
     names = ("keyposes", "trajectory", "timing")
     try:

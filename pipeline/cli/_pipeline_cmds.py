@@ -68,18 +68,17 @@ def run(
 ) -> None:
     """Run every stage on VIDEO into the run folder OUT, reusing what is cached."""
     from pipeline.config import load_pipeline_config
-    from pipeline.runner import create_run_folder, run_folder_lock, run_stages
+    from pipeline.runner import run_clip_into
 
     cfg = with_climber_box(load_pipeline_config(config, wall=wall, climber=climber), climber_box)
     _check_force(force)
     if not video.is_file():  # before the run folder is made: a failed start leaves nothing behind
         raise InputError(f"{video}: clip file not found; check the path")
-    with _removed_if_nothing_made(out), run_folder_lock(out, _wait):
-        folder = create_run_folder(out, cfg, {"clip": video})
-        console.print(f"run folder {out}")
-        if climber is None and cfg.climber == type(cfg.climber)():
-            console.print(DEFAULT_CLIMBER_NOTE.format(mass=cfg.climber.mass_kg, height=cfg.climber.height_m))
-        run_stages(folder, force=frozenset(force or ()), on_stage=_reporter(folder.path))
+    console.print(f"run folder {out}")
+    if climber is None and cfg.climber == type(cfg.climber)():
+        console.print(DEFAULT_CLIMBER_NOTE.format(mass=cfg.climber.mass_kg, height=cfg.climber.height_m))
+    with _removed_if_nothing_made(out):
+        run_clip_into(out, cfg, video, force=frozenset(force or ()), on_stage=_reporter(out), on_wait=_wait)
 
 
 def stage(
@@ -127,13 +126,12 @@ def demo(
 ) -> None:
     """Run every stage that exists on the bundled example clip."""
     from pipeline.config import load_pipeline_config
-    from pipeline.runner import create_run_folder, run_folder_lock, run_stages
+    from pipeline.runner import run_clip_into
 
     cfg = load_pipeline_config(DEMO_DIR / "run.yaml", wall=DEMO_DIR / "wall.yaml", climber=DEMO_DIR / "climber.yaml")
-    with run_folder_lock(out, _wait):
-        folder = create_run_folder(out, cfg, {"clip": DEMO_DIR / "clip.mp4"})
-        console.print(f"demo run folder {out}")
-        _, blocked = run_stages(folder, skip_unavailable=True, on_stage=_reporter(folder.path))
+    console.print(f"demo run folder {out}")
+    _, blocked = run_clip_into(out, cfg, DEMO_DIR / "clip.mp4", skip_unavailable=True, on_stage=_reporter(out),
+                               on_wait=_wait)  # fmt: skip
     for plan in blocked:
         console.print(f"  [dim]not built[/] {plan.spec.name:<11} (issue {plan.spec.issue or 'upstream'})")
     console.print(f"outputs: {out}/<stage>/")

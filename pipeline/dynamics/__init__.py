@@ -15,7 +15,7 @@ __getattr__, __dir__, __all__ = lazy_loader.attach(
         "_config": ["DynamicsConfig"],
         "_derivatives": ["finite_differences"],
         "_inverse": ["ContactSpec", "IDResult", "assemble_qp", "climbing_contacts", "inverse_dynamics", "solve_id"],
-        "_io": ["DynamicsOutput", "read_hooks", "read_intervals", "read_trajectory"],
+        "_io": ["DynamicsOutput", "hook_frames", "read_intervals", "read_trajectory"],
         "_qp": ["INFEASIBLE", "OK", "QPBatch", "UNSUPPORTED", "solve_fast", "solve_reference"],
         "_stage": ["load_dynamics", "run_files", "run_stage"],
         "_terms": ["DynamicsTerms", "dynamics_terms"],

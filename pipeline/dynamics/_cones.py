@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from pipeline.errors import InputError
+from pipeline.wall._geometry import wall_rotation
 
 __all__ = ["cone_facets", "foot_normal", "hook_normal"]
 
@@ -13,18 +14,12 @@ def foot_normal(tilt_deg: float = 30.0, wall_normal: np.ndarray = (0.0, 0.0, 1.0
     """Unit foot-contact normal: "up along the wall" tilted ``tilt_deg`` towards the wall's outward
     ``wall_normal`` (W; default a vertical wall, +z), as a foothold's standing surface faces.
 
-    Up along the wall is +y projected onto the wall's plane: +y itself on a vertical wall, where
-    the normal is (0, cos t, sin t); on a board overhanging by θ the normal turns with the board,
-    (0, cos(t + θ), sin(t + θ)), so a foot pushes out of the board more than up.
+    In the wall's own frame (``pipeline.wall.wall_rotation``) it is (0, cos t, sin t), the
+    thesis' normal on a vertical wall; on a board overhanging by θ it turns with the board,
+    (0, cos(t + θ), sin(t + θ)) in W, so a foot pushes out of the board more than up.
     """
-    n = np.asarray(wall_normal, float)
-    n = n / np.linalg.norm(n)
-    up = np.array([0.0, 1.0, 0.0]) - n[1] * n
-    norm = float(np.linalg.norm(up))
-    if norm < 1e-6:
-        raise InputError(f"foot_normal: wall_normal {tuple(n)} is horizontal (a roof): no 'up along the wall'")
     t = np.deg2rad(tilt_deg)
-    return np.cos(t) * up / norm + np.sin(t) * n
+    return wall_rotation(wall_normal) @ np.array([0.0, np.cos(t), np.sin(t)])
 
 
 def hook_normal(tilt_deg: float = 30.0, wall_normal: np.ndarray = (0.0, 0.0, 1.0)) -> np.ndarray:
@@ -35,10 +30,8 @@ def hook_normal(tilt_deg: float = 30.0, wall_normal: np.ndarray = (0.0, 0.0, 1.0
     (``foot_normal``) can only push up and out. Same friction cone, mirrored about the wall's
     plane; toe hooks (a toe under a hold, pulling up) are not modelled.
     """
-    n = np.asarray(wall_normal, float)
-    n = n / np.linalg.norm(n)
-    stand = foot_normal(tilt_deg, n)
-    return stand - 2.0 * float(stand @ n) * n
+    t = np.deg2rad(tilt_deg)
+    return wall_rotation(wall_normal) @ np.array([0.0, np.cos(t), -np.sin(t)])
 
 
 def cone_facets(normal: np.ndarray, mu: float, n_facets: int = 8) -> np.ndarray:

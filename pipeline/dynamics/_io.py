@@ -60,16 +60,17 @@ def read_trajectory(path: Path, nq: int) -> tuple[np.ndarray, np.ndarray]:
     return t, q
 
 
-def read_hooks(path: Path) -> list[list[tuple[float, float]]]:
-    """Per limb (RF, LF, RH, LH), the ``(t_start, t_end)`` of its contacts whose ``kind`` column is
-    ``hook`` (a heel hook; none when the CSV has no ``kind`` column). ``path`` is checked by
-    :func:`read_intervals`."""
-    hooks: list[list[tuple[float, float]]] = [[] for _ in LIMBS]
+def hook_frames(path: Path, t: np.ndarray) -> np.ndarray:
+    """(N, 4) bool, limbs RF, LF, RH, LH: the frames at times ``t`` (N,) s inside a contact whose
+    ``kind`` column is ``hook`` (a heel hook); all False when the CSV has no ``kind`` column.
+    ``path`` is checked by :func:`read_intervals`."""
+    t = np.asarray(t, float)
+    hooking = np.zeros((len(t), len(LIMBS)), bool)
     with open(path, newline="") as fh:
         for row in csv.DictReader(fh):
             if (row.get("kind") or "") == "hook" and row.get("limb") in LIMBS:
-                hooks[LIMBS.index(row["limb"])].append((float(row["t_start"]), float(row["t_end"])))
-    return hooks
+                hooking[:, LIMBS.index(row["limb"])] |= (t >= float(row["t_start"])) & (t <= float(row["t_end"]))
+    return hooking
 
 
 def read_intervals(path: Path) -> list[list[tuple[float, float]]]:

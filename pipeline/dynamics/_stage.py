@@ -11,7 +11,7 @@ import numpy as np
 from pipeline.body import LIMBS, ClimberConfig, body_data, build_body_model
 from pipeline.cache import Artefact
 from pipeline.dynamics._config import DynamicsConfig
-from pipeline.dynamics._io import DynamicsOutput, read_hooks, read_intervals, read_trajectory, write_results
+from pipeline.dynamics._io import DynamicsOutput, hook_frames, read_intervals, read_trajectory, write_results
 from pipeline.dynamics._trajectory import configured_contacts, trajectory_inverse_dynamics
 from pipeline.dynamics._weights import analysis_availability
 
@@ -31,8 +31,7 @@ def run_files(config: DynamicsConfig, climber: ClimberConfig, trajectory: Path, 
     body = build_body_model(climber)
     t, q = read_trajectory(trajectory, body.nq)
     alpha = analysis_availability(t, read_intervals(intervals), config.transition_s)
-    hooking = np.stack([np.any([(t >= a) & (t <= b) for a, b in spans], axis=0) if spans else np.zeros(len(t), bool)
-                        for spans in read_hooks(intervals)], axis=1)  # fmt: skip
+    hooking = hook_frames(intervals, t)
     contacts = configured_contacts(alpha, config, wall_normal, hooking)
     result, v, a = trajectory_inverse_dynamics(body, body_data(body), t, q, contacts, config)
     Path(out).mkdir(parents=True, exist_ok=True)

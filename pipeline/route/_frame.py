@@ -13,48 +13,18 @@ from __future__ import annotations
 
 import numpy as np
 
-from pipeline.errors import ConfigError
 from pipeline.route._schema import Route
+from pipeline.wall._geometry import MAX_WALL_TILT_DEG, wall_rotation
 
 __all__ = ["MAX_WALL_TILT_DEG", "route_in_wall_frame", "route_turned_onto", "wall_rotation"]
-
-#: Beyond this the wall is a roof: "up along the wall" is no longer defined.
-MAX_WALL_TILT_DEG = 80.0
-
-
-def wall_rotation(normal: np.ndarray) -> np.ndarray:
-    """R (3, 3), W <- V, of the wall with outward ``normal`` (3,) in W (any length > 0).
-
-    Raises
-    ------
-    ConfigError
-        A zero normal, or a wall tilted more than ``MAX_WALL_TILT_DEG`` from vertical.
-    """
-    n = np.asarray(normal, float)
-    norm = float(np.linalg.norm(n))
-    if not np.isfinite(norm) or norm < 1e-9:
-        raise ConfigError(f"wall_normal {tuple(n)} is not a direction; give the wall's outward normal, e.g. [0, 0, 1]")
-    n = n / norm
-    up = np.array([0.0, 1.0, 0.0]) - n[1] * n
-    if np.linalg.norm(up) < np.sin(np.deg2rad(90.0 - MAX_WALL_TILT_DEG)):
-        raise ConfigError(f"wall_normal {tuple(np.round(n, 3))} is more than {MAX_WALL_TILT_DEG:.0f}° from "
-                          "horizontal: a roof is not modelled; give a wall's outward normal")  # fmt: skip
-    up /= np.linalg.norm(up)
-    return np.column_stack([np.cross(up, n), up, n])
 
 
 def route_in_wall_frame(route: Route) -> tuple[Route, np.ndarray, np.ndarray]:
     """``route`` with its holds (positions, normals) and CoM hints in the wall's frame V (its
     ``wall_normal`` then (0, 0, 1), its ``wall_point`` 0); R, W <- V, and the origin o of V in W."""
     R, o = wall_rotation(route.wall_normal), np.asarray(route.wall_point, float)
-    to_v = lambda p: tuple(float(c) for c in R.T @ (np.asarray(p, float) - o))  # noqa: E731
-    turn = lambda v: tuple(float(c) for c in R.T @ np.asarray(v, float))  # noqa: E731
-    holds = [h.model_copy(update={"position": to_v(h.position), "normal": None if h.normal is None else turn(h.normal)})
-             for h in route.holds]  # fmt: skip
-    sets = [cs.model_copy(update={"com": None if cs.com is None else to_v(cs.com)}) for cs in route.contact_sets]
-    update = {"holds": tuple(holds), "contact_sets": tuple(sets), "wall_normal": (0.0, 0.0, 1.0),
-              "wall_point": (0.0, 0.0, 0.0)}  # fmt: skip
-    return route.model_copy(update=update), R, o
+    exact = {"wall_normal": (0.0, 0.0, 1.0), "wall_point": (0.0, 0.0, 0.0)}  # by construction, not by rounding
+    return _moved(route, R.T, -R.T @ o).model_copy(update=exact), R, o
 
 
 def route_turned_onto(route: Route, normal: np.ndarray) -> Route:
@@ -62,12 +32,17 @@ def route_turned_onto(route: Route, normal: np.ndarray) -> Route:
     its holds (positions, normals) and CoM hints go with the wall (e.g. a vertical boulder set on
     a 40° board: ``normal = pipeline.wall.wall_normal(40)``)."""
     on_wall, _, o = route_in_wall_frame(route)
-    R = wall_rotation(normal)
-    to_w = lambda p: tuple(float(c) for c in R @ np.asarray(p, float) + o)  # noqa: E731
-    turn = lambda v: tuple(float(c) for c in R @ np.asarray(v, float))  # noqa: E731
-    holds = [h.model_copy(update={"position": to_w(h.position), "normal": None if h.normal is None else turn(h.normal)})
-             for h in on_wall.holds]  # fmt: skip
-    sets = [cs.model_copy(update={"com": None if cs.com is None else to_w(cs.com)}) for cs in on_wall.contact_sets]
-    update = {"holds": tuple(holds), "contact_sets": tuple(sets), "wall_normal": tuple(R[:, 2]),
-              "wall_point": tuple(o)}  # fmt: skip
+    return _moved(on_wall, wall_rotation(normal), o)
+
+
+def _moved(route: Route, rotation: np.ndarray, shift: np.ndarray) -> Route:
+    """``route`` with every point p moved to ``rotation @ p + shift`` and every direction turned by
+    ``rotation``: holds, their normals, CoM hints, the wall's point and normal."""
+    point = lambda p: tuple(float(c) for c in rotation @ np.asarray(p, float) + shift)  # noqa: E731
+    turn = lambda v: tuple(float(c) for c in rotation @ np.asarray(v, float))  # noqa: E731
+    maybe = lambda v, f: None if v is None else f(v)  # noqa: E731
+    holds = [h.model_copy(update={"position": point(h.position), "normal": maybe(h.normal, turn)}) for h in route.holds]
+    sets = [cs.model_copy(update={"com": maybe(cs.com, point)}) for cs in route.contact_sets]
+    update = {"holds": tuple(holds), "contact_sets": tuple(sets), "wall_normal": turn(route.wall_normal),
+              "wall_point": point(route.wall_point)}  # fmt: skip
     return route.model_copy(update=update)

@@ -1,9 +1,15 @@
 """Planning and executing pipeline stages on a run folder, with cached artefacts."""
 
 from pipeline.runner._execute import StageOutcome, execute, library_versions
-from pipeline.runner._pipeline import plan_run, run_stages, run_status, upstream_of
+from pipeline.runner._pipeline import plan_run, run_clip_into, run_stages, run_status, upstream_of
 from pipeline.runner._plan import StagePlan, StageState, plan_stages, stage_state
-from pipeline.runner._run_folder import RunFolder, create_run_folder, open_run_folder, run_folder_lock
+from pipeline.runner._run_folder import (
+    RunFolder,
+    create_run_folder,
+    open_run_folder,
+    output_folder,
+    run_folder_lock,
+)
 
 __all__ = [
     "RunFolder",
@@ -14,8 +20,10 @@ __all__ = [
     "execute",
     "library_versions",
     "open_run_folder",
+    "output_folder",
     "plan_run",
     "plan_stages",
+    "run_clip_into",
     "run_folder_lock",
     "run_stages",
     "run_status",

@@ -3,15 +3,16 @@
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
+from pathlib import Path
 
 from pipeline.cache import StageSpec
 from pipeline.errors import StageNotAvailableError
 from pipeline.runner._execute import StageOutcome, execute
 from pipeline.runner._plan import StagePlan, StageState, plan_stages, stage_state
-from pipeline.runner._run_folder import RunFolder
+from pipeline.runner._run_folder import RunFolder, create_run_folder, run_folder_lock
 from pipeline.stages import STAGES, stage_named
 
-__all__ = ["plan_run", "run_stages", "run_status", "upstream_of"]
+__all__ = ["plan_run", "run_clip_into", "run_stages", "run_status", "upstream_of"]
 
 
 def plan_run(run: RunFolder, stages: Sequence[StageSpec] = STAGES) -> list[StagePlan]:
@@ -62,3 +63,21 @@ def run_status(run: RunFolder, stages: Sequence[StageSpec] = STAGES) -> list[tup
 
 def _sections(run: RunFolder) -> dict[str, object]:
     return {name: getattr(run.config, name) for name in type(run.config).model_fields}
+
+
+def run_clip_into(
+    out: Path,
+    config,
+    clip: Path,
+    *,
+    force: frozenset[str] = frozenset(),
+    skip_unavailable: bool = False,
+    on_stage: Callable[[StageOutcome], None] | None = None,
+    on_wait: Callable[[str], None] | None = None,
+) -> tuple[list[StageOutcome], list[StagePlan]]:
+    """Every stage on ``clip`` into the run folder ``out`` with ``config`` (a PipelineConfig),
+    the folder locked while it is written (``run_folder_lock``): what ``climbtime run``,
+    ``climbtime demo`` and ``pipeline.api.run_clip`` do."""
+    with run_folder_lock(out, on_wait):
+        folder = create_run_folder(out, config, {"clip": clip})
+        return run_stages(folder, force=force, skip_unavailable=skip_unavailable, on_stage=on_stage)

@@ -25,7 +25,7 @@ from pipeline.config import load_pipeline_config
 from pipeline.config._pipeline import PipelineConfig
 from pipeline.errors import InputError
 
-__all__ = ["RunFolder", "create_run_folder", "open_run_folder", "run_folder_lock"]
+__all__ = ["RunFolder", "create_run_folder", "open_run_folder", "output_folder", "run_folder_lock"]
 
 _log = logging.getLogger(__name__)
 
@@ -49,13 +49,20 @@ def create_run_folder(path: Path, config: PipelineConfig, sources: dict[str, Pat
     """Create or update ``path`` for these sources and config (hashing each source file)."""
     path = Path(path)
     keys = _source_keys(sources)  # before anything is created: a missing clip leaves no folder behind
-    if path.exists() and not path.is_dir():
-        raise InputError(f"{path}: --out is a file, not a folder; choose another --out")
-    path.mkdir(parents=True, exist_ok=True)
+    output_folder(path)
     record = {"sources": {n: {"path": str(Path(p).resolve()), "sha256_16": keys[n]} for n, p in sources.items()}}
     _write_atomic(path / RUN_JSON, json.dumps(record, indent=2) + "\n")
     _write_atomic(path / CONFIG_YAML, yaml.safe_dump(config.model_dump(mode="json"), sort_keys=False))
     return RunFolder(path, ArtefactStore(path), config, {n: Path(p).resolve() for n, p in sources.items()}, keys)
+
+
+def output_folder(path: Path) -> Path:
+    """``path`` as an output folder, created if needed; a file in its place is an InputError."""
+    path = Path(path)
+    if path.exists() and not path.is_dir():
+        raise InputError(f"{path}: --out is a file, not a folder; choose another --out")
+    path.mkdir(parents=True, exist_ok=True)
+    return path
 
 
 def _source_keys(sources: dict[str, Path]) -> dict[str, str]:
@@ -70,9 +77,7 @@ def run_folder_lock(path: Path, on_wait: Callable[[str], None] | None = None) ->
     """Hold ``path/.lock`` (created with the folder) while the block runs; if another process
     holds it, call ``on_wait`` with a message and wait for it."""
     path = Path(path)
-    if path.exists() and not path.is_dir():
-        raise InputError(f"{path}: --out is a file, not a folder; choose another --out")
-    path.mkdir(parents=True, exist_ok=True)
+    output_folder(path)
     with open(path / LOCK_NAME, "a+") as handle:
         try:
             fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)

@@ -8,7 +8,15 @@ __getattr__, __dir__, __all__ = lazy_loader.attach(
     __name__,
     submod_attrs={
         "_config": ["WallConfig"],
-        "_geometry": ["grid_holes", "hole_uv", "plane_to_world", "wall_normal", "world_to_plane"],
+        "_geometry": [
+            "MAX_WALL_TILT_DEG",
+            "grid_holes",
+            "hole_uv",
+            "plane_to_world",
+            "wall_normal",
+            "wall_rotation",
+            "world_to_plane",
+        ],
         "_homography": ["HomographyFit", "apply_homography", "fit_homography"],
         "_model": ["PointsOnWall", "WallModel", "load_wall", "map_points"],
         "_overlay": ["grid_frame", "pixel_grid_overlay"],

@@ -9,7 +9,15 @@ import numpy as np
 from pipeline.errors import ConfigError
 from pipeline.wall._config import GridConfig
 
-__all__ = ["grid_holes", "hole_uv", "plane_to_world", "wall_normal", "world_to_plane"]
+__all__ = [
+    "MAX_WALL_TILT_DEG",
+    "grid_holes",
+    "hole_uv",
+    "plane_to_world",
+    "wall_normal",
+    "wall_rotation",
+    "world_to_plane",
+]
 
 _HOLE = re.compile(r"^([A-Za-z])(\d+)$")
 
@@ -36,6 +44,31 @@ def world_to_plane(xyz: np.ndarray, tilt_deg: float) -> np.ndarray:
         raise ValueError(f'Parameter "xyz" must have shape (N, 3), got {xyz.shape}')
     theta = np.radians(tilt_deg)
     return np.stack([xyz[:, 0], xyz[:, 1] * np.cos(theta) + xyz[:, 2] * np.sin(theta)], axis=1)
+
+
+#: Beyond this (degrees from vertical) the wall is a roof: "up along the wall" is no longer defined.
+MAX_WALL_TILT_DEG = 80.0
+
+
+def wall_rotation(normal: np.ndarray) -> np.ndarray:
+    """R (3, 3), W <- V, of the wall with outward ``normal`` (3,) in W (any length > 0).
+
+    Raises
+    ------
+    ConfigError
+        A zero normal, or a wall tilted more than ``MAX_WALL_TILT_DEG`` from vertical.
+    """
+    n = np.asarray(normal, float)
+    norm = float(np.linalg.norm(n))
+    if not np.isfinite(norm) or norm < 1e-9:
+        raise ConfigError(f"wall_normal {tuple(n)} is not a direction; give the wall's outward normal, e.g. [0, 0, 1]")
+    n = n / norm
+    up = np.array([0.0, 1.0, 0.0]) - n[1] * n
+    if np.linalg.norm(up) < np.sin(np.deg2rad(90.0 - MAX_WALL_TILT_DEG)):
+        raise ConfigError(f"wall_normal {tuple(np.round(n, 3))} is more than {MAX_WALL_TILT_DEG:.0f}° from "
+                          "horizontal: a roof is not modelled; give a wall's outward normal")  # fmt: skip
+    up /= np.linalg.norm(up)
+    return np.column_stack([np.cross(up, n), up, n])
 
 
 def wall_normal(tilt_deg: float) -> np.ndarray:

@@ -39,10 +39,10 @@ STAGES: tuple[StageSpec, ...] = (
         run=_kernel("contacts"),
     ),
     StageSpec(
-        "keyposes", inputs=("contacts", "wall"), sections=("keyposes", "climber"), version="5", run=_kernel("keyposes")
+        "keyposes", inputs=("contacts", "wall"), sections=("keyposes", "climber"), version="6", run=_kernel("keyposes")
     ),
     StageSpec(
-        "trajectory", inputs=("keyposes",), sections=("trajectory", "climber"), version="5", run=_kernel("trajectory")
+        "trajectory", inputs=("keyposes",), sections=("trajectory", "climber"), version="6", run=_kernel("trajectory")
     ),
     StageSpec(
         "bodyfit",
@@ -60,13 +60,13 @@ STAGES: tuple[StageSpec, ...] = (
         run=_kernel("dynamics"),
     ),
     StageSpec(
-        "timing", inputs=("trajectory",), sections=("timing", "dynamics", "climber"), version="5", run=_kernel("timing")
+        "timing", inputs=("trajectory",), sections=("timing", "dynamics", "climber"), version="6", run=_kernel("timing")
     ),
     StageSpec(
         "report",
         inputs=("video", "wall", "pose2d", "contacts", "keyposes", "trajectory", "bodyfit", "dynamics", "timing"),
         sections=("report", "dynamics", "climber"),
-        version="8",
+        version="9",
         run=_kernel("report"),
     ),
 )

@@ -34,7 +34,7 @@ def hook_normal(tilt_deg: float = 30.0, wall_normal: np.ndarray = (0.0, 0.0, 1.0
     return wall_rotation(wall_normal) @ np.array([0.0, np.cos(t), -np.sin(t)])
 
 
-def cone_facets(normal: np.ndarray, mu: float, n_facets: int = 8) -> np.ndarray:
+def cone_facets(normal: np.ndarray, mu: float | np.ndarray, n_facets: int = 8) -> np.ndarray:
     """Outward unit normals of the facets of a pyramid inscribed in a Coulomb cone.
 
     A force f (N) is inside the cone iff ``cone_facets(...) @ f <= 0``; each row's value is the
@@ -44,8 +44,8 @@ def cone_facets(normal: np.ndarray, mu: float, n_facets: int = 8) -> np.ndarray:
     ----------
     normal : ndarray, shape (..., 3)
         Contact normal (pointing from the hold into the limb, i.e. the direction of a push).
-    mu : float
-        Friction coefficient (> 0).
+    mu : float or ndarray, shape (...)
+        Friction coefficient (> 0), one per normal or one for all.
     n_facets : int
         3 to 8 facets.
 
@@ -55,8 +55,9 @@ def cone_facets(normal: np.ndarray, mu: float, n_facets: int = 8) -> np.ndarray:
     """
     if not 3 <= n_facets <= 8:
         raise InputError(f"friction cone: n_facets must be 3..8, got {n_facets}")
-    if not mu > 0.0:
-        raise InputError(f"friction cone: mu must be > 0, got {mu}")
+    mu = np.asarray(mu, dtype=float)
+    if not np.all(mu > 0.0):
+        raise InputError(f"friction cone: mu must be > 0, got {mu.min()}")
     n = np.asarray(normal, dtype=float)
     n = n / np.linalg.norm(n, axis=-1, keepdims=True)
     helper = np.where(np.abs(n[..., :1]) < 0.9, [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
@@ -65,5 +66,5 @@ def cone_facets(normal: np.ndarray, mu: float, n_facets: int = 8) -> np.ndarray:
     t2 = np.cross(n, t1)
     phi = 2.0 * np.pi * (np.arange(n_facets) + 0.5) / n_facets
     d = np.cos(phi)[:, None] * t1[..., None, :] + np.sin(phi)[:, None] * t2[..., None, :]
-    rows = d - mu * np.cos(np.pi / n_facets) * n[..., None, :]
+    rows = d - (mu[..., None, None] * np.cos(np.pi / n_facets)) * n[..., None, :]
     return rows / np.linalg.norm(rows, axis=-1, keepdims=True)

@@ -28,7 +28,7 @@ class ContactSpec:
         Whether each point may carry force (alpha > 0); force at an unavailable point is reported.
     normals : ndarray, shape (nc, 3) or (N, nc, 3)
         Unit cone normals, wall frame (direction of a push from the hold on the limb).
-    mu : ndarray, shape (nc,)
+    mu : ndarray, shape (nc,) or (N, nc)
         Friction coefficients.
     unilateral : ndarray, shape (nc,), bool
         True: force constrained to the polyhedral cone; False: bilateral, unconstrained.
@@ -46,7 +46,8 @@ class ContactSpec:
     def cone_rows(self, n_frames: int) -> np.ndarray:
         """Facet normals (N, n_unilateral, n_facets, 3) of the unilateral contacts."""
         normals = np.broadcast_to(self.normals, (n_frames, *np.shape(self.normals)[-2:]))
-        rows = [cone_facets(normals[:, i], float(self.mu[i]), self.n_facets) for i in np.flatnonzero(self.unilateral)]
+        mu = np.broadcast_to(self.mu, (n_frames, np.shape(self.mu)[-1]))
+        rows = [cone_facets(normals[:, i], mu[:, i], self.n_facets) for i in np.flatnonzero(self.unilateral)]
         return np.stack(rows, axis=1) if rows else np.zeros((n_frames, 0, self.n_facets, 3))
 
 

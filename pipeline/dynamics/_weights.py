@@ -15,6 +15,7 @@ __all__ = [
     "analysis_availability",
     "anatomical_weights",
     "availability_to_weight",
+    "nearest_holds",
     "sigmoid",
     "synthesis_availability",
     "torque_weights",
@@ -160,6 +161,12 @@ def analysis_availability(
 def sigmoid(x: np.ndarray, k1: float = 30.0, k2: float = 3.0) -> np.ndarray:
     """sigma(x) = (1 - tanh(k1 x - k2)) / 2 (eq. 4.16); x a distance (m) or a speed (m/s)."""
     return 0.5 * (1.0 - np.tanh(k1 * np.asarray(x, dtype=float) - k2))
+
+
+def nearest_holds(points: np.ndarray, holds: np.ndarray) -> np.ndarray:
+    """Index (N, nc) of the hold nearest each contact point ``points`` (N, nc, 3) among ``holds`` (n_h, 3)."""
+    points, holds = np.asarray(points, dtype=float), np.atleast_2d(np.asarray(holds, dtype=float))
+    return np.linalg.norm(points[:, :, None, :] - holds[None, None], axis=-1).argmin(axis=-1)
 
 
 def synthesis_availability(points: np.ndarray, holds: np.ndarray, dt: float) -> np.ndarray:

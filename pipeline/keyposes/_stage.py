@@ -39,7 +39,8 @@ def run_stage(keyposes: KeyposesConfig, climber: ClimberConfig, *, inputs: Mappi
     if "wall" in inputs:  # the wall the holds are on: a tilted board is no vertical wall
         wall = load_wall(inputs["wall"])
         plane = {"wall_normal": tuple(wall.normal), "wall_point": tuple(wall.point)}
-    route = route_from_tables(c.contact_sets_csv, c.holds_csv, climber=climber, timing=TimingConfig(), **plane)
+    route = route_from_tables(c.contact_sets_csv, c.holds_csv, climber=climber, timing=TimingConfig(),
+                              intervals_csv=c.intervals_csv, **plane)  # fmt: skip
     climb = select_climb(route, keyposes.climb)
     write_keyposes(climb.route, for_video(keyposes), out)
     (Path(out) / "climb.json").write_text(json.dumps(climb.to_json(), indent=1) + "\n")

@@ -7,7 +7,8 @@ import numpy as np
 from pipeline.body import BodyModel, body_data, com, contact_points
 from pipeline.dynamics import (
     DynamicsConfig,
-    configured_contacts,
+    HoldContactModel,
+    nearest_holds,
     regular_dt,
     synthesis_availability,
     trajectory_inverse_dynamics,
@@ -18,9 +19,9 @@ __all__ = ["move_energy", "optimal_motion"]
 
 
 def optimal_motion(body: BodyModel, t: np.ndarray, q: np.ndarray, holds: np.ndarray, config: DynamicsConfig,
-                   wall_normal: np.ndarray = (0.0, 0.0, 1.0)) -> Motion:  # fmt: skip
-    """Forces and torques of the optimal timed trajectory ``q`` (N, nq) at ``t`` (N,), the feet's
-    cones about the wall with outward ``wall_normal``.
+                   contact_model: HoldContactModel) -> Motion:  # fmt: skip
+    """Forces and torques of the optimal timed trajectory ``q`` (N, nq) at ``t`` (N,), each foot's
+    cone that of the hold it is nearest (``contact_model``, as in the timing optimisation).
 
     The timing stage ends its frames exactly at T, so the last step may be short: it is dropped
     (finite differences need a regular step).
@@ -31,9 +32,8 @@ def optimal_motion(body: BodyModel, t: np.ndarray, q: np.ndarray, holds: np.ndar
     data = body_data(body)
     points = contact_points(body, data, q)
     alpha = synthesis_availability(points, holds, regular_dt(t))
-    result, _, _ = trajectory_inverse_dynamics(
-        body, data, t, q, configured_contacts(alpha, config, wall_normal), config
-    )
+    contacts = contact_model.spec(alpha, nearest_holds(points, holds))
+    result, _, _ = trajectory_inverse_dynamics(body, data, t, q, contacts, config)
     return Motion(
         t=t,
         q=q,

@@ -28,7 +28,7 @@ from pipeline.report._layers import body_bones, clip_layers, fitted_body_px, rep
 from pipeline.report._moves import ObservedSets
 from pipeline.report._notes import climb_notes, observed_physics_notes, plausibility_notes, unseen_notes
 from pipeline.report._optimal import move_energy, optimal_motion
-from pipeline.route import Route
+from pipeline.route import Route, route_contact_model
 from pipeline.timing import load_timing
 from pipeline.trajectory import load_trajectory
 from pipeline.video import load_video, read_frame
@@ -58,7 +58,7 @@ def run_stage(
     holds = route.hold_positions()
     timing = load_timing(inputs["timing"])
     key_times = np.concatenate([[0.0], np.cumsum(timing["move_durations_s"])])
-    optimal = optimal_motion(body, timing["t"], timing["q"], holds, dynamics, route.wall_normal)
+    optimal = optimal_motion(body, timing["t"], timing["q"], holds, dynamics, route_contact_model(route, dynamics))
     seen = _observed_motion(body, inputs["dynamics"])
     climb = load_climb(inputs["keyposes"]) if "keyposes" in inputs else None
     data = ReportData(

@@ -1,5 +1,6 @@
 """Routes: holds in the wall frame and the ordered contact sets to climb them (``route.yaml``)."""
 
+from pipeline.route._contacts import route_contact_model
 from pipeline.route._frame import MAX_WALL_TILT_DEG, route_in_wall_frame, route_turned_onto, wall_rotation
 from pipeline.route._io import load_route, route_from_tables
 from pipeline.route._schema import HOLD_TYPES, LIMBS, ContactSet, Hold, Route
@@ -12,6 +13,7 @@ __all__ = [
     "Hold",
     "Route",
     "load_route",
+    "route_contact_model",
     "route_from_tables",
     "route_in_wall_frame",
     "route_turned_onto",

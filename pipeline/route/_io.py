@@ -48,6 +48,7 @@ def route_from_tables(
     name: str = "observed",
     wall_normal: tuple[float, float, float] = (0.0, 0.0, 1.0),
     wall_point: tuple[float, float, float] = (0.0, 0.0, 0.0),
+    intervals_csv: Path | None = None,
 ) -> Route:
     """Build a route from the contacts stage's tables.
 
@@ -64,6 +65,9 @@ def route_from_tables(
     wall_normal, wall_point : (3,)
         The wall's outward normal in W and a point of its plane, m (the wall artefact's; a tilted
         board is not vertical).
+    intervals_csv : Path, optional
+        The contacts stage's ``intervals.csv``: a foot whose contact on its set's hold is of
+        ``kind`` ``hook`` during the set is listed in the set's ``hooks``.
 
     Raises
     ------
@@ -82,6 +86,12 @@ def route_from_tables(
     except ValueError as exc:
         raise InputError(f"{contact_sets_csv}: column 'index' must hold integers: {exc}") from exc
     sets = [{**{limb: (r[limb] or None) for limb in LIMBS}, "t_start": r["t_start"], "t_end": r["t_end"]} for r in rows]
+    if intervals_csv is not None:
+        hooks = _hook_contacts(Path(intervals_csv))
+        for cs in sets:
+            span = (float(cs["t_start"]), float(cs["t_end"]))
+            hooked = (f for f in ("RF", "LF") if cs[f])
+            cs["hooks"] = [f for f in hooked if any(_overlap(span, iv) for iv in hooks.get((f, cs[f]), ()))]
     plane = {"wall_normal": tuple(map(float, wall_normal)), "wall_point": tuple(map(float, wall_point))}
     data = {"name": name, "holds": holds, "contact_sets": sets, "climber": climber, "timing": timing, **plane}
     source = f"{contact_sets_csv} + {holds_csv}"
@@ -89,6 +99,19 @@ def route_from_tables(
         return validate_section(Route, data, source=source)
     except ConfigError as exc:
         raise ConfigError(str(exc) if str(exc).startswith(source) else f"{source}: {exc}") from None
+
+
+def _hook_contacts(intervals_csv: Path) -> dict[tuple[str, str], list[tuple[float, float]]]:
+    """(foot, hold) -> the time spans of its heel-hook contacts (``kind`` ``hook``; none without the column)."""
+    out: dict[tuple[str, str], list[tuple[float, float]]] = {}
+    for r in _rows(intervals_csv, ("limb", "hold", "t_start", "t_end")):
+        if (r.get("kind") or "") == "hook":
+            out.setdefault((r["limb"], r["hold"]), []).append((float(r["t_start"]), float(r["t_end"])))
+    return out
+
+
+def _overlap(a: tuple[float, float], b: tuple[float, float]) -> bool:
+    return a[0] <= b[1] and b[0] <= a[1]
 
 
 def _rows(path: Path, columns: tuple[str, ...]) -> list[dict[str, str]]:

@@ -34,8 +34,12 @@ class Hold(StrictModel):
 
     id: str = Field(min_length=1, description="Unique hold id, e.g. '12' or 'top'.")
     position: Vec3 = Field(description="Contact point in the wall frame W (x right, y up, z out), m.")
-    normal: Vec3 | None = Field(None, description="Outward unit normal in W; None: the wall normal.")
-    mu: float = Field(0.8, gt=0.0, le=3.0, description="Friction coefficient.")
+    normal: Vec3 | None = Field(
+        None,
+        description="Outward unit normal in W, the axis of a foot's friction cone on this hold; None: the "
+        "thesis' standing cone turned with the wall (a smear: the wall's normal).",
+    )
+    mu: float | None = Field(None, gt=0.0, le=3.0, description="Friction coefficient; None: dynamics.foot_mu.")
     type: Literal[HOLD_TYPES] = Field("jug", description="Hold kind; 'foothold'/'smear' are for feet only.")
 
     _coerce_id = field_validator("id", mode="before")(_as_id)
@@ -62,6 +66,9 @@ class ContactSet(StrictModel):
     com: Vec3 | None = Field(None, description="Keypose hint: CoM in W, m (for sets with no contact, a flight).")
     t_start: float | None = Field(None, description="Observed start time, s (from the contacts stage).")
     t_end: float | None = Field(None, description="Observed end time, s.")
+    hooks: tuple[Literal["RF", "LF"], ...] = Field(
+        (), description="Feet that heel-hook their hold in this set (pulling up and into the wall), e.g. [RF]."
+    )
 
     @model_validator(mode="before")
     @classmethod
@@ -144,5 +151,8 @@ def _check_set(k: int, cs: ContactSet, by_id: dict[str, Hold]) -> None:
             )
         if limb.endswith("H") and by_id[hid].type in FOOT_ONLY:
             raise ConfigError(f"{cs.label(k)}, limb {limb}: hold {hid!r} is a {by_id[hid].type}, feet only")
+    for limb in cs.hooks:
+        if getattr(cs, limb) is None:
+            raise ConfigError(f"{cs.label(k)}: {limb} in hooks is on no hold; give it one or drop the hook")
     if cs.t_start is not None and cs.t_end is not None and cs.t_end < cs.t_start:
         raise ConfigError(f"{cs.label(k)}: t_end {cs.t_end} is before t_start {cs.t_start}")

@@ -101,9 +101,11 @@ def _intervals(route: Route, segs: list[Segment], first: int, n_keys: int) -> tu
 def _optimal(sub: Route, body: BodyModel, path, scene: Scene) -> tuple[list[Segment], np.ndarray, np.ndarray]:
     """The timing optimiser's t(s) (``pipeline.timing``, the route's ``timing:`` section), then a final hold."""
     from pipeline.dynamics import DynamicsConfig
+    from pipeline.route import route_contact_model
     from pipeline.timing import PathPhysics, optimize_timing, s_of_t
 
-    physics = PathPhysics(body, path, sub.hold_positions(), DynamicsConfig(), wall_normal=sub.wall_normal)
+    config = DynamicsConfig()
+    physics = PathPhysics(body, path, sub.hold_positions(), config, contact_model=route_contact_model(sub, config))
     res = optimize_timing(physics, sub.n_keys, sub.timing)
     t_keys = np.concatenate([[0.0], np.cumsum(res.move_durations)])
     ds = 1.0 / (sub.n_keys - 1)

@@ -59,7 +59,8 @@ class FrameState:
 def cost_forward(
     splines: TableSplines, s: np.ndarray, dt: float, holds: np.ndarray, w_tau: np.ndarray, n_root: int, qp
 ) -> FrameState:
-    """Forward pass. ``qp(h, J, w_f) -> (K, f, lam, mu)`` solves the frame QPs (active-set KKT)."""
+    """Forward pass. ``qp(h, J, w_f, near) -> (K, f, lam, mu)`` solves the frame QPs (active-set KKT)
+    with each foot's cone that of its nearest hold."""
     tab, der = splines(s)
     phi, p = tab["phi"], tab["p"]
     v = np.concatenate([np.zeros((1, phi.shape[1])), np.diff(phi, axis=0) / dt])
@@ -74,7 +75,7 @@ def cost_forward(
     sig_d, sig_v = sigmoid(d), sigmoid(speed)
     alpha = sig_d * sig_v  # eq. 4.17
     w_f = np.repeat(contact_weights(alpha), 3, axis=1)
-    K, f, lam, mu = qp(h, tab["J"], w_f)
+    K, f, lam, mu = qp(h, tab["J"], w_f, near)
     tau = h[:, n_root:] - _mtv(tab["J"][:, :, n_root:], f)
     tt, tf = cost_terms(tau, f, alpha, dt, w_tau)
     return FrameState(

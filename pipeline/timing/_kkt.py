@@ -112,8 +112,8 @@ def optimality_violated(
     Violations: an inactive facet with G f > 0, a negative multiplier on an active facet, or a
     contact held at its cone apex (rows ``replaced`` by f_i = 0) whose multiplier vector nu is not
     in the polar cone (some extreme ray r of the cone with nu . r > 0: the force would rather leave
-    the apex). ``rays``: contact -> (n_r, 3) extreme rays (:func:`cone_rays`); without them every
-    apex frame counts as violated.
+    the apex). ``rays``: contact -> (n_r, 3) extreme rays (:func:`cone_rays`), or (N, n_r, 3) when
+    the cones differ from frame to frame; without them every apex frame counts as violated.
     """
     scale = 1e-6 * (1.0 + np.abs(f).max(1, keepdims=True))
     primal = ((np.einsum("kpm,km->kp", G, f) > scale) & ~active).any(1)
@@ -127,7 +127,8 @@ def optimality_violated(
         rows = np.flatnonzero(contact == i)[:3]
         held = replaced[:, rows[0]]
         nu = mu[:, rows]
-        apex |= held & ((nu @ r.T).max(1) > 1e3 * mu_scale[:, 0])
+        along = nu @ r.T if r.ndim == 2 else np.einsum("kj,krj->kr", nu, r)  # one cone, or one per frame
+        apex |= held & (along.max(1) > 1e3 * mu_scale[:, 0])
     return primal | dual | apex
 
 
@@ -159,27 +160,27 @@ class ActiveSetQP:
 
     Parameters
     ----------
-    G : ndarray, shape (m, 3 n_c)
-        Friction-cone facet rows (the same on every frame).
+    cones : FrameCones
+        Friction-cone facet rows and rays of each frame, from the hold each foot is nearest.
     w_tau : ndarray, shape (nv - n_root,)
     n_root : int
     resolve : callable
         ``resolve(h, J, w_f, G) -> active (n, m)``: the dynamics core's QP on the frames given.
     """
 
-    def __init__(self, G: np.ndarray, w_tau: np.ndarray, n_root: int, resolve) -> None:
-        self.G, self.w_tau, self.n_root, self.resolve = G, w_tau, n_root, resolve
-        self.rays = cone_rays(G)
+    def __init__(self, cones, w_tau: np.ndarray, n_root: int, resolve) -> None:
+        self.cones, self.w_tau, self.n_root, self.resolve = cones, w_tau, n_root, resolve
         self.active: np.ndarray | None = None
         self.n_resolved = 0
         self.repair_rounds = 2
 
-    def __call__(self, h: np.ndarray, J: np.ndarray, w_f: np.ndarray):
-        """``(K, f, lam, mu)`` of every frame (see :func:`kkt_solve`)."""
-        G = np.broadcast_to(self.G, (h.shape[0], *self.G.shape))
+    def __call__(self, h: np.ndarray, J: np.ndarray, w_f: np.ndarray, near: np.ndarray):
+        """``(K, f, lam, mu)`` of every frame (see :func:`kkt_solve`), each foot's cone that of the
+        hold ``near`` (N, n_c) it is nearest."""
+        G, rays = self.cones.rows(near), self.cones.rays(near)
         active = self.active if self.active is not None and self.active.shape == G.shape[:2] else None
         active = self.resolve(h, J, w_f, G) if active is None else active.copy()
-        out = self._solve(h, J, w_f, G, active)
+        out = self._solve(h, J, w_f, G, active, rays)
         for attempt in range(self.repair_rounds + 1):
             bad = out[-1]
             if not bad.any():
@@ -189,7 +190,7 @@ class ActiveSetQP:
             else:  # still not optimal: the dynamics core's QP decides
                 active[bad] = self.resolve(h[bad], J[bad], w_f[bad], G[bad])
                 self.n_resolved += int(bad.sum())
-            sub = self._solve(h[bad], J[bad], w_f[bad], G[bad], active[bad])
+            sub = self._solve(h[bad], J[bad], w_f[bad], G[bad], active[bad], _frames(rays, bad))
             size = max(out[0].shape[1], sub[0].shape[1])
             out = (_pad_kkt(out[0], size), *out[1:])
             for full, part in zip(out, (_pad_kkt(sub[0], size), *sub[1:]), strict=True):
@@ -205,11 +206,16 @@ class ActiveSetQP:
         drop = (mu < -1e-9 * (1.0 + np.abs(mu).max(1, keepdims=True))) & active
         return (active | add) & ~drop
 
-    def _solve(self, h, J, w_f, G, active):
+    def _solve(self, h, J, w_f, G, active, rays):
         G2, act2 = independent_active_rows(G, active)
         K, f, lam, mu = kkt_solve(h, J, w_f, self.w_tau, G2, act2, self.n_root)
-        bad = optimality_violated(G, active, act2 & (G2 != G).any(-1), f, mu, self.rays)
+        bad = optimality_violated(G, active, act2 & (G2 != G).any(-1), f, mu, rays)
         return K, f, lam, mu, bad
+
+
+def _frames(rays: dict[int, np.ndarray], idx: np.ndarray) -> dict[int, np.ndarray]:
+    """The rays of frames ``idx`` (per-frame rays are sliced; one cone for all frames is kept)."""
+    return {i: (r if r.ndim == 2 else r[idx]) for i, r in rays.items()}
 
 
 def _pad_kkt(K: np.ndarray, size: int) -> np.ndarray:

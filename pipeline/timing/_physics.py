@@ -9,6 +9,7 @@ and the QP's active sets from ``solve_fast``.
 from __future__ import annotations
 
 import itertools
+from dataclasses import replace
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -18,10 +19,12 @@ from pipeline.body import BodyModel, body_data, contact_points
 from pipeline.dynamics import (
     DynamicsConfig,
     DynamicsTerms,
+    HoldContactModel,
     assemble_qp,
-    climbing_contacts,
     dynamics_terms,
     finite_differences,
+    hold_contact_model,
+    nearest_holds,
     solve_fast,
     solve_id,
     solve_reference,
@@ -29,6 +32,7 @@ from pipeline.dynamics import (
     torque_weights,
 )
 from pipeline.errors import ConfigError
+from pipeline.timing._cones import FrameCones
 from pipeline.timing._problem import FrameTerms
 from pipeline.timing._tables import PathTables
 
@@ -55,13 +59,17 @@ class PathPhysics:
         Torque weighting (uniform or limb), friction model, QP solver of the faithful cost.
     table_density : int
         Table samples per path sample.
+    contact_model : HoldContactModel, optional
+        Each limb's cone on each hold (a route's hold normals, smears, hooks:
+        ``pipeline.route.route_contact_model``); default the thesis' standing cone on every hold of
+        the wall with outward ``wall_normal``.
     """
 
     n_root = 6
 
     def __init__(
         self, body: BodyModel, path: Path, holds: np.ndarray, config: DynamicsConfig, *, table_density: int = 1,
-        wall_normal: np.ndarray = (0.0, 0.0, 1.0),
+        wall_normal: np.ndarray = (0.0, 0.0, 1.0), contact_model: HoldContactModel | None = None,
     ) -> None:  # fmt: skip
         if config.torque_weighting not in ("uniform", "limb"):
             raise ConfigError(
@@ -69,9 +77,13 @@ class PathPhysics:
                 "the timing cost needs a constant W_tau: use 'uniform' or 'limb'"
             )
         self.body, self.path, self.config = body, path, config
-        self.wall_normal = np.asarray(wall_normal, float)
         self.data = body_data(body)
         self.holds = np.atleast_2d(np.asarray(holds, float))
+        self.contact_model = contact_model or hold_contact_model(
+            len(self.holds), foot_mu=config.foot_mu, foot_tilt_deg=config.foot_tilt_deg, n_facets=config.cone_facets,
+            wall_normal=wall_normal,
+        )  # fmt: skip
+        self.cones = FrameCones(self.contact_model)
         self.w_tau = torque_weights(
             body,
             config.torque_weighting,
@@ -81,39 +93,30 @@ class PathPhysics:
         )
         s = np.linspace(0.0, 1.0, (path.s.size - 1) * table_density + 1)  # M table: n_f nv^2 doubles
         self.tables = path_tables(body, self.data, path, s)
-        nv = body.nv
-        dummy = DynamicsTerms(np.zeros((1, nv)), np.zeros((1, 4, 3, nv)))
-        self._G = assemble_qp(dummy, self._contacts(np.ones((1, 4))), self.w_tau).G[0]
-
-    def _contacts(self, alpha: np.ndarray, weights: np.ndarray | None = None):
-        c = self.config
-        return climbing_contacts(alpha, weights, mu=c.foot_mu, foot_tilt_deg=c.foot_tilt_deg, n_facets=c.cone_facets,
-                                 wall_normal=self.wall_normal)  # fmt: skip
 
     def frames(self, s: np.ndarray, dt: float) -> FrameTerms:
         """Thesis per-frame inverse dynamics at ``s`` (N,) with step ``dt`` (s)."""
         q = self.path(s)
         v, a = finite_differences(self.body, q, dt)
         terms = dynamics_terms(self.body, self.data, q, v, a)
-        alpha = synthesis_availability(contact_points(self.body, self.data, q), self.holds, dt)
-        res = solve_id(terms, self._contacts(alpha), self.w_tau, solver=self.config.solver)
+        points = contact_points(self.body, self.data, q)
+        alpha = synthesis_availability(points, self.holds, dt)
+        contacts = self.contact_model.spec(alpha, nearest_holds(points, self.holds))
+        res = solve_id(terms, contacts, self.w_tau, solver=self.config.solver)
         f = res.f.reshape(len(s), -1)
         bad = ~np.isfinite(f).all(1)
         f[bad] = _INFEASIBLE_FORCE
         tau = np.where(bad[:, None], _INFEASIBLE_FORCE, res.tau)
         return FrameTerms(tau, f, alpha)
 
-    def cones(self, p: np.ndarray) -> np.ndarray:
-        """Cone facet rows (N, 16, 12): feet cones are fixed in W (foot normal), hands bilateral."""
-        return np.broadcast_to(self._G, (p.shape[0], *self._G.shape)).copy()
-
     def active_sets(self, h: np.ndarray, J: np.ndarray, w_f: np.ndarray, G: np.ndarray) -> np.ndarray:
-        """Active facets (N, 16) of the frame QPs at (h, J, W_k), solved by ``solve_fast`` (batched), or
-        by quadprog frame by frame for a few frames (the repairs of a timing step: 2-10 frames, where
-        the batched interior point costs as much as for a hundred)."""
+        """Active facets (N, 16) of the frame QPs at (h, J, W_k) with the cone rows ``G``, solved by
+        ``solve_fast`` (batched), or by quadprog frame by frame for a few frames (the repairs of a
+        timing step: 2-10 frames, where the batched interior point costs as much as for a hundred)."""
         n = h.shape[0]
         terms = DynamicsTerms(h, J.reshape(n, 4, 3, -1))
-        qp = assemble_qp(terms, self._contacts(np.ones((n, 4)), w_f[:, ::3]), self.w_tau)
+        contacts = self.contact_model.spec(np.ones((n, 4)), np.zeros((n, 4), int), w_f[:, ::3])
+        qp = replace(assemble_qp(terms, contacts, self.w_tau), G=np.asarray(G, float))  # the frames' own cones
         f = solve_reference(qp, "quadprog")[0] if n <= _FEW_FRAMES else solve_fast(qp)[0]
         f = np.nan_to_num(f)
         scale = 1e-6 * (1.0 + np.abs(f).max(1, keepdims=True))

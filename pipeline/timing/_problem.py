@@ -13,6 +13,7 @@ from typing import Protocol
 import numpy as np
 
 from pipeline.timing._adjoint import FrameState, TableSplines, cost_backward, cost_forward
+from pipeline.timing._cones import FrameCones
 from pipeline.timing._cost import CostBreakdown, cost_terms, total_cost
 from pipeline.timing._kkt import ActiveSetQP
 from pipeline.timing._sampling import resample, resample_jacobian
@@ -42,8 +43,7 @@ class FramePhysics(Protocol):
     def frames(self, s: np.ndarray, dt: float) -> FrameTerms:
         """The thesis's per-frame inverse dynamics at path coordinates ``s`` (N,), step ``dt``."""
 
-    def cones(self, p: np.ndarray) -> np.ndarray:
-        """Friction-cone rows G (F f <= 0) for contact points ``p`` (N, n_c, 3): (N, m, 3 n_c)."""
+    cones: FrameCones  # friction-cone rows of each frame, from the hold each foot is nearest
 
     def active_sets(self, h: np.ndarray, J: np.ndarray, w_f: np.ndarray, G: np.ndarray) -> np.ndarray:
         """Active facets (N, m) of the frame QPs solved by the dynamics core."""
@@ -73,7 +73,7 @@ class TimingProblem:
         self._splines = TableSplines(physics.tables)
         self._holds = np.asarray(physics.holds, float)
         self._w_tau = np.asarray(physics.w_tau, float)
-        self._qp = ActiveSetQP(physics.cones(np.zeros((1, 4, 3)))[0], self._w_tau, physics.n_root, physics.active_sets)
+        self._qp = ActiveSetQP(physics.cones, self._w_tau, physics.n_root, physics.active_sets)
         self._ref2 = 1.0
         self._last: tuple[np.ndarray, FrameState] | None = None  # x and forward state of the last fast_value
         self.n_faithful = 0

@@ -51,7 +51,10 @@ def run_stage(
 def write_timing(route: Route, path, timing: TimingConfig, dynamics: DynamicsConfig, out: FsPath) -> TimingResult:
     """Optimise the timing of ``path`` and write the stage files into ``out``."""
     body = build_body_model(route.climber)
-    physics = PathPhysics(body, path, route.hold_positions(), dynamics, wall_normal=route.wall_normal)
+    from pipeline.route import route_contact_model
+
+    model = route_contact_model(route, dynamics)
+    physics = PathPhysics(body, path, route.hold_positions(), dynamics, contact_model=model)
     res = optimize_timing(physics, route.n_keys, timing)
     out = FsPath(out)
     out.mkdir(parents=True, exist_ok=True)

@@ -89,3 +89,22 @@ def test_route_from_tables(tmp_path):
     (tmp_path / "bad.csv").write_text("index,t_start\n0,0\n")
     with pytest.raises(InputError, match="missing column"):
         route_from_tables(tmp_path / "bad.csv", tmp_path / "holds.csv", climber=ClimberConfig(), timing=TimingConfig())
+
+
+def test_route_from_tables_lists_the_feet_that_hook(tmp_path):
+    """A foot whose contact on its set's hold is of kind ``hook`` during the set hooks it there."""
+    (tmp_path / "holds.csv").write_text("id,x,y,z,observations\na,0.1,0.3,0.02,4\nb,0.2,1.9,0.03,2\nc,0.4,1.1,0.03,2\n")
+    header = "index,t_start,t_end," + ",".join(LIMBS)
+    (tmp_path / "sets.csv").write_text(header + "\n0,0.0,0.8,a,a,b,b\n1,1.0,2.0,c,a,b,b\n2,2.2,3.0,c,a,,b\n")
+    (tmp_path / "intervals.csv").write_text(
+        "limb,hold,t_start,t_end,first_frame,last_frame,kind\n"
+        "RF,a,0.0,0.8,0,24,foot\nRF,c,1.0,3.0,30,90,hook\nLF,a,0.0,3.0,0,90,foot\n"
+    )
+    tables = (tmp_path / "sets.csv", tmp_path / "holds.csv")
+    r = route_from_tables(
+        *tables, climber=ClimberConfig(), timing=TimingConfig(), intervals_csv=tmp_path / "intervals.csv"
+    )
+    assert [cs.hooks for cs in r.contact_sets] == [(), ("RF",), ("RF",)]
+    assert all(
+        cs.hooks == () for cs in route_from_tables(*tables, climber=ClimberConfig(), timing=TimingConfig()).contact_sets
+    )

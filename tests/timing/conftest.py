@@ -11,6 +11,7 @@ import pytest
 import quadprog
 
 from pipeline.timing._cost import availability, contact_weights
+from pipeline.timing._kkt import cone_rays
 from pipeline.timing._problem import FrameTerms
 from pipeline.timing._tables import PathTables
 
@@ -20,6 +21,19 @@ NV, NC = 8, 4
 def _pyramid(mu: float = 0.8) -> np.ndarray:
     rows = np.array([[1, -mu, 0], [-1, -mu, 0], [0, -mu, 1], [0, -mu, -1]], float)
     return rows / np.linalg.norm(rows, axis=1, keepdims=True)
+
+
+class ToyCones:
+    """The same 4-facet pyramids on the two feet in every frame, whatever hold is nearest."""
+
+    def rows(self, near: np.ndarray) -> np.ndarray:
+        G = np.zeros((np.atleast_2d(near).shape[0], 8, 3 * NC))
+        G[:, :4, 0:3] = _pyramid()
+        G[:, 4:, 3:6] = _pyramid()
+        return G
+
+    def rays(self, near: np.ndarray) -> dict[int, np.ndarray]:
+        return cone_rays(self.rows(near[:1])[0])
 
 
 class ToyPhysics:
@@ -36,6 +50,7 @@ class ToyPhysics:
         self.J0, self.J1 = rng.normal(size=(3 * NC, NV)), 0.2 * rng.normal(size=(3 * NC, NV))
         self.holds = np.array([[0.2, 0.3, 0.0], [-0.2, 0.3, 0.0], [0.3, 1.8, 0.0], [-0.3, 1.8, 0.0], [-0.3, 2.4, 0.0]])
         self.w_tau = np.full(NV - 6, 10.0)
+        self.cones = ToyCones()
         s = np.linspace(0.0, 1.0, n_fine)
         g = np.tile(self.gvec, (s.size, 1))
         M = np.tile(self.M, (s.size, 1, 1))
@@ -56,11 +71,7 @@ class ToyPhysics:
         p[:, 3, 2] += 0.3 * np.sin(np.pi * u)
         return p
 
-    def cones(self, p: np.ndarray) -> np.ndarray:
-        G = np.zeros((p.shape[0], 8, 3 * NC))
-        G[:, :4, 0:3] = _pyramid()
-        G[:, 4:, 3:6] = _pyramid()
-        return G
+    cones = None  # set in __init__: a ToyCones
 
     def solve(self, h, J, w_f, G):
         """Per-frame QP with quadprog: forces (N, 12) and active facets (N, 8)."""
@@ -88,7 +99,7 @@ class ToyPhysics:
         alpha = availability(d, np.linalg.norm(pv, axis=-1))
         w_f = np.repeat(contact_weights(alpha), 3, axis=1)
         J = self._J(s)
-        f, _ = self.solve(h, J, w_f, self.cones(p))
+        f, _ = self.solve(h, J, w_f, self.cones.rows(np.zeros((len(s), NC), int)))
         tau = h[:, 6:] - np.einsum("nfv,nf->nv", J[:, :, 6:], f)
         return FrameTerms(tau, f, alpha)
 

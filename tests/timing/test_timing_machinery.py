@@ -81,7 +81,7 @@ def test_kkt_solve_matches_qp(toy_physics):
     h = rng.normal(size=(6, 8)) * 100
     J = np.repeat(toy.J0[None], 6, 0)
     w_f = np.repeat(10.0 ** rng.uniform(-4, 4, (6, 4)), 3, 1)
-    G = toy.cones(np.zeros((6, 4, 3)))
+    G = toy.cones.rows(np.zeros((6, 4), int))
     f_qp, active = toy.solve(h, J, w_f, G)
     G2, act2 = independent_active_rows(G, active)
     K, f, lam, mu = kkt_solve(h, J, w_f, toy.w_tau, G2, act2, 6)
@@ -91,7 +91,7 @@ def test_kkt_solve_matches_qp(toy_physics):
 
 
 def test_cone_rays_and_apex_optimality(toy_physics):
-    G = toy_physics().cones(np.zeros((1, 4, 3)))[0]
+    G = toy_physics().cones.rows(np.zeros((1, 4), int))[0]
     rays = cone_rays(G)
     assert set(rays) == {0, 1} and all(r.shape == (4, 3) for r in rays.values())  # 4-facet pyramids
     for i, r in rays.items():
@@ -115,10 +115,10 @@ def test_active_set_qp_repairs_stale_sets_like_the_qp(toy_physics):
     h = rng.normal(size=(20, 8)) * 100
     J = np.repeat(toy.J0[None], 20, 0)
     w_f = np.repeat(10.0 ** rng.uniform(-4, 4, (20, 4)), 3, 1)
-    G = toy.cones(np.zeros((1, 4, 3)))[0]
-    qp = ActiveSetQP(G, toy.w_tau, 6, toy.active_sets)
+    G = toy.cones.rows(np.zeros((1, 4), int))[0]
+    qp = ActiveSetQP(toy.cones, toy.w_tau, 6, toy.active_sets)
     qp.active = np.zeros((20, 8), bool)  # stale: nothing active
-    _, f, _, _ = qp(h, J, w_f)
+    _, f, _, _ = qp(h, J, w_f, np.zeros((20, 4), int))
     f_qp, _ = toy.solve(h, J, w_f, np.repeat(G[None], 20, 0))
     assert np.allclose(f, f_qp, atol=1e-6 * np.abs(f_qp).max())
     assert qp.n_resolved < 20  # most frames repaired by active-set swaps, without the QP solver

@@ -52,7 +52,7 @@ def test_fast_cost_matches_faithful_on_the_body(setup):
         d = np.eye(12)[i] * e
         fd = (P.value_and_grad(x + d)[0] - P.value_and_grad(x - d)[0]) / (2 * e)
         assert np.isclose(g[i], fd, rtol=1e-3, atol=1e-6 * np.abs(g).max())
-    assert ph.cones(np.zeros((3, 4, 3))).shape == (3, 16, 12)
+    assert ph.cones.rows(np.zeros((3, 4), int)).shape == (3, 16, 12)
 
 
 def test_per_frame_weighting_is_refused(setup):

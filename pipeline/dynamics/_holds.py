@@ -91,6 +91,8 @@ def hold_contact_model(
 
     Parameters
     ----------
+    wall_normal : ndarray, shape (3,) or (n_h, 3)
+        The wall's outward normal, or that of the face each hold is on (a dihedral).
     hold_normals : ndarray, shape (n_h, 3), optional
         A hold's own outward normal; NaN rows (or None): the hold has none.
     hold_mu : ndarray, shape (n_h,), optional
@@ -102,9 +104,13 @@ def hold_contact_model(
     """
     if n_holds < 1:
         raise InputError("hold contacts: a route needs at least one hold")
-    normals = np.tile(np.asarray(foot_normal(foot_tilt_deg, wall_normal), float), (n_holds, 1))
+    faces = np.asarray(wall_normal, float)
+    faces = np.broadcast_to(faces / np.linalg.norm(faces, axis=-1, keepdims=True), (n_holds, 3))
+    one_face = np.all(faces == faces[:1])
+    standing = foot_normal(foot_tilt_deg, faces[0]) if one_face else None
+    normals = np.array([standing if one_face else foot_normal(foot_tilt_deg, n) for n in faces], float)
     if smear is not None:
-        normals[np.asarray(smear, bool)] = np.asarray(wall_normal, float) / np.linalg.norm(wall_normal)
+        normals[np.asarray(smear, bool)] = faces[np.asarray(smear, bool)]
     if hold_normals is not None:
         own = np.asarray(hold_normals, float)
         given = np.isfinite(own).all(axis=1)
@@ -115,7 +121,8 @@ def hold_contact_model(
         hooked = np.asarray(hooked, bool)
         if hooked.shape != (4, n_holds) or hooked[2:].any():
             raise InputError(f"hold contacts: hooked must be (4, {n_holds}) with feet only (RF, LF) hooking")
-        per_limb[hooked] = hook_normal(foot_tilt_deg, wall_normal)
+        for i, h in zip(*np.nonzero(hooked), strict=True):
+            per_limb[i, h] = hook_normal(foot_tilt_deg, faces[h])
     mu = np.full(n_holds, float(foot_mu))
     if hold_mu is not None:
         own_mu = np.asarray(hold_mu, float)

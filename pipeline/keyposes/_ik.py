@@ -8,6 +8,7 @@ import numpy as np
 import pinocchio as pin
 
 from pipeline.body import HINGE_RANGES, BodyModel
+from pipeline.route import height_in_front
 
 __all__ = ["IKResult", "IKTask", "solve_ik"]
 
@@ -33,6 +34,9 @@ class IKTask:
     weights : dict
         ``contact, com, posture, wall`` weights, ``clearance`` (m) and optionally ``root``, the
         weight of the root orientation's distance to ``q_ref`` (default 0: free).
+    planes : (ndarray (n_p, 3), ndarray (n_p,)) or None
+        A wall of several faces (``Route.planes``): frames are kept ``clearance`` in front of the
+        face each is least in front of; None: the plane z = 0.
     """
 
     targets: np.ndarray
@@ -42,6 +46,7 @@ class IKTask:
     weights: dict = field(
         default_factory=lambda: {"contact": 10.0, "com": 1.0, "posture": 0.1, "wall": 10.0, "clearance": 0.03}
     )
+    planes: tuple[np.ndarray, np.ndarray] | None = None
 
 
 @dataclass(frozen=True)
@@ -98,10 +103,11 @@ def _residuals(body: BodyModel, data: pin.Data, q: np.ndarray, task: IKTask):
             rows.append(w["contact"] * (p - task.targets[i]))
             jacs.append(w["contact"] * Jf)
         else:
-            _clearance(rows, jacs, p[2], Jf[2], w)
+            _clearance(rows, jacs, *height_in_front(p, Jf, task.planes), w)
     for name in CLEARANCE_FRAMES:
         fid = body.frame_id(name)
-        _clearance(rows, jacs, data.oMf[fid].translation[2], pin.getFrameJacobian(model, data, fid, _LWA)[2], w)
+        Jz = pin.getFrameJacobian(model, data, fid, _LWA)[:3]
+        _clearance(rows, jacs, *height_in_front(data.oMf[fid].translation, Jz, task.planes), w)
     if task.com is not None and w["com"] > 0:
         rows.append(w["com"] * (pin.centerOfMass(model, data, q) - task.com))
         jacs.append(w["com"] * pin.jacobianCenterOfMass(model, data, q))

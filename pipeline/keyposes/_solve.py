@@ -15,7 +15,7 @@ from pipeline.body import BodyModel, body_data, com, contact_points, default_pos
 from pipeline.errors import EstimationError
 from pipeline.keyposes._config import KeyposesConfig
 from pipeline.keyposes._ik import IKTask, solve_ik
-from pipeline.route import LIMBS, Route, route_in_wall_frame
+from pipeline.route import LIMBS, Route, hold_faces, route_in_wall_frame
 
 __all__ = ["Keyposes", "com_target", "solve_keyposes"]
 
@@ -58,7 +58,9 @@ def com_target(route: Route, k: int, offsets: np.ndarray, com_offset_m: float) -
     With all four limbs on holds: the centre of the holds (§4.4.3). With some limbs free: the mean
     over the limbs in contact of (hold - that limb's offset from the CoM in the default pose), so a
     hanging or standing set puts the CoM where the default pose would have it. The set's ``com``
-    hint wins when given. z is ``com_offset_m`` out from the wall plane (z = 0).
+    hint wins when given. z is ``com_offset_m`` out from the wall plane (z = 0); on a wall of
+    several faces the CoM is moved out along the mean normal of the faces of its holds until it is
+    ``com_offset_m`` in front of every face.
     """
     cs = route.contact_sets[k]
     if cs.com is not None:
@@ -68,7 +70,22 @@ def com_target(route: Route, k: int, offsets: np.ndarray, com_offset_m: float) -
     if not on.any():
         raise EstimationError(f"{cs.label(k)}: no limb on a hold and no 'com' hint; add com: [x, y, z] to the set")
     c = P[on].mean(0) if on.all() else (P[on] - offsets[on]).mean(0)
-    return np.array([c[0], c[1], com_offset_m])
+    if not route.faces:
+        return np.array([c[0], c[1], com_offset_m])
+    return _out_in_front(c, route, [h for h in cs.holds() if h is not None], com_offset_m)
+
+
+def _out_in_front(c: np.ndarray, route: Route, hold_ids: list[str], offset_m: float) -> np.ndarray:
+    """``c`` moved along the mean outward normal of the faces of ``hold_ids`` until it is ``offset_m``
+    in front of every face it moves away from (a concave corner: all of them)."""
+    normals, offsets = route.planes()
+    index = {h.id: i for i, h in enumerate(route.holds)}
+    n = hold_faces(route)[[index[h] for h in hold_ids]].mean(axis=0)
+    n /= np.linalg.norm(n)
+    along = normals @ n
+    facing = along > 1e-6
+    t = np.max((offset_m - (normals[facing] @ c - offsets[facing])) / along[facing])
+    return c + t * n
 
 
 def solve_keyposes(route: Route, body: BodyModel, config: KeyposesConfig) -> Keyposes:
@@ -105,7 +122,7 @@ def _solve_on_vertical_wall(route: Route, body: BodyModel, config: KeyposesConfi
         ct = com_target(route, k, offsets, config.com_offset_m)
         q_init = q_prev.copy()
         q_init[:3] += ct - c_prev  # move the previous pose so its CoM is on the target
-        task = IKTask(route.set_positions(k), q_def, ct, None, weights)
+        task = IKTask(route.set_positions(k), q_def, ct, None, weights, route.planes() if route.faces else None)
         res = solve_ik(body, data, q_init, task, max_iter=config.max_iter, tol=config.reach_tol_m)
         if config.strict and not res.success:
             raise _unreachable(route, k, res.distance, config.reach_tol_m)

@@ -1,18 +1,23 @@
 """Routes: holds in the wall frame and the ordered contact sets to climb them (``route.yaml``)."""
 
 from pipeline.route._contacts import route_contact_model
+from pipeline.route._faces import height_in_front, hold_faces, lowest_plane
 from pipeline.route._frame import MAX_WALL_TILT_DEG, route_in_wall_frame, route_turned_onto, wall_rotation
 from pipeline.route._io import load_route, route_from_tables
-from pipeline.route._schema import HOLD_TYPES, LIMBS, ContactSet, Hold, Route
+from pipeline.route._schema import HOLD_TYPES, LIMBS, ContactSet, Face, Hold, Route
 
 __all__ = [
     "HOLD_TYPES",
     "LIMBS",
     "MAX_WALL_TILT_DEG",
     "ContactSet",
+    "Face",
     "Hold",
     "Route",
+    "height_in_front",
+    "hold_faces",
     "load_route",
+    "lowest_plane",
     "route_contact_model",
     "route_from_tables",
     "route_in_wall_frame",

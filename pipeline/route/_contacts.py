@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from pipeline.dynamics import DynamicsConfig, HoldContactModel, hold_contact_model
+from pipeline.route._faces import hold_faces
 from pipeline.route._schema import LIMBS, Route
 
 __all__ = ["route_contact_model"]
@@ -28,7 +29,7 @@ def route_contact_model(route: Route, config: DynamicsConfig) -> HoldContactMode
         foot_mu=config.foot_mu,
         foot_tilt_deg=config.foot_tilt_deg,
         n_facets=config.cone_facets,
-        wall_normal=np.asarray(route.wall_normal, float),
+        wall_normal=hold_faces(route) if route.faces else np.asarray(route.wall_normal, float),
         hold_normals=np.array([h.normal or nan3 for h in route.holds], float),
         hold_mu=np.array([np.nan if h.mu is None else h.mu for h in route.holds], float),
         smear=np.array([h.type == "smear" for h in route.holds]),

@@ -37,12 +37,13 @@ def route_turned_onto(route: Route, normal: np.ndarray) -> Route:
 
 def _moved(route: Route, rotation: np.ndarray, shift: np.ndarray) -> Route:
     """``route`` with every point p moved to ``rotation @ p + shift`` and every direction turned by
-    ``rotation``: holds, their normals, CoM hints, the wall's point and normal."""
+    ``rotation``: holds, their normals, CoM hints, the wall's point and normal, its other faces."""
     point = lambda p: tuple(float(c) for c in rotation @ np.asarray(p, float) + shift)  # noqa: E731
     turn = lambda v: tuple(float(c) for c in rotation @ np.asarray(v, float))  # noqa: E731
     maybe = lambda v, f: None if v is None else f(v)  # noqa: E731
     holds = [h.model_copy(update={"position": point(h.position), "normal": maybe(h.normal, turn)}) for h in route.holds]
     sets = [cs.model_copy(update={"com": maybe(cs.com, point)}) for cs in route.contact_sets]
+    faces = [f.model_copy(update={"normal": turn(f.normal), "point": point(f.point)}) for f in route.faces]
     update = {"holds": tuple(holds), "contact_sets": tuple(sets), "wall_normal": turn(route.wall_normal),
-              "wall_point": point(route.wall_point)}  # fmt: skip
+              "wall_point": point(route.wall_point), "faces": tuple(faces)}  # fmt: skip
     return route.model_copy(update=update)

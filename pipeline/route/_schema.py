@@ -15,13 +15,20 @@ from pipeline.config._base import StrictModel
 from pipeline.errors import ConfigError
 from pipeline.timing._config import TimingConfig
 
-__all__ = ["HOLD_TYPES", "LIMBS", "ContactSet", "Hold", "Route"]
+__all__ = ["HOLD_TYPES", "LIMBS", "ContactSet", "Face", "Hold", "Route"]
 
 LIMBS: tuple[str, ...] = ("RF", "LF", "RH", "LH")
 HOLD_TYPES = ("jug", "crimp", "sloper", "pinch", "pocket", "sidepull", "undercling", "foothold", "smear", "volume")
 FOOT_ONLY = ("foothold", "smear")
 
 Vec3 = tuple[float, float, float]
+
+
+def _unit(n: Vec3) -> Vec3:
+    norm = float(np.linalg.norm(n))
+    if norm < 1e-9:
+        raise ValueError("normal must be a non-zero vector")
+    return tuple(float(c) / norm for c in n)
 
 
 def _as_id(value: Any) -> Any:
@@ -44,15 +51,17 @@ class Hold(StrictModel):
 
     _coerce_id = field_validator("id", mode="before")(_as_id)
 
-    @field_validator("normal")
-    @classmethod
-    def _unit_normal(cls, n: Vec3 | None) -> Vec3 | None:
-        if n is None:
-            return None
-        norm = float(np.linalg.norm(n))
-        if norm < 1e-9:
-            raise ValueError("normal must be a non-zero vector")
-        return tuple(float(c) / norm for c in n)
+    _unit_normal = field_validator("normal")(lambda n: None if n is None else _unit(n))
+
+
+class Face(StrictModel):
+    """One more planar face of a wall that is not one plane: a dihedral's second face, a volume's side."""
+
+    normal: Vec3 = Field(description="Outward unit normal in W (normalised on load).")
+    point: Vec3 = Field(description="A point of the face's plane in W, m.")
+    name: str | None = Field(None, description="Label, e.g. 'right face'.")
+
+    _unit_normal = field_validator("normal")(lambda n: _unit(n))
 
 
 class ContactSet(StrictModel):
@@ -96,6 +105,11 @@ class Route(StrictModel):
     name: str = Field("route", description="Route name, used in reports.")
     wall_normal: Vec3 = Field((0.0, 0.0, 1.0), description="Outward wall normal in W (planar wall).")
     wall_point: Vec3 = Field((0.0, 0.0, 0.0), description="A point of the wall plane in W, m.")
+    faces: tuple[Face, ...] = Field(
+        (),
+        description="More planar faces beyond the wall plane, forming concave corners with it (a dihedral, an "
+        "open book): the climber stays in front of every face.",
+    )
     holds: tuple[Hold, ...] = Field(min_length=1)
     contact_sets: tuple[ContactSet, ...] = Field(min_length=2, description="Ordered; a move = two successive sets.")
     climber: ClimberConfig = Field(default_factory=ClimberConfig)
@@ -133,6 +147,13 @@ class Route(StrictModel):
             if hid is not None:
                 out[i] = self.hold(hid).position
         return out
+
+    def planes(self) -> tuple[np.ndarray, np.ndarray]:
+        """The wall's planes: outward unit normals (n_p, 3) and offsets (n_p,), the wall plane first;
+        a point p is ``n @ p - offset`` in front of each (W, m)."""
+        normals = np.array([self.wall_normal, *(f.normal for f in self.faces)], float)
+        points = np.array([self.wall_point, *(f.point for f in self.faces)], float)
+        return normals, np.einsum("ij,ij->i", normals, points)
 
     @property
     def n_keys(self) -> int:

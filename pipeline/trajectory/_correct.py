@@ -6,7 +6,7 @@ import numpy as np
 import pinocchio as pin
 
 from pipeline.body import BodyModel, contact_points
-from pipeline.route import Route
+from pipeline.route import Route, lowest_plane
 from pipeline.trajectory._interp import segment_of
 from pipeline.trajectory._limbfit import LIMB_JOINTS, LimbWeights, fit_limbs
 
@@ -36,8 +36,11 @@ def contact_targets(
     clearance by a smooth max whose rounding ``blend_m sin^2(pi u)`` vanishes at the holds.
     Deviations from the thesis (plain linear interpolation): the line is travelled with the
     smoothstep 3u^2 - 2u^3, so the contact point starts and stops with zero velocity, and the
-    smooth max has no corner; a corner in q(s) gives accelerations growing as 1/dt.
+    smooth max has no corner; a corner in q(s) gives accelerations growing as 1/dt. On a wall of
+    several faces (``route.faces``) "off the wall" is along the normal of the face the line's point
+    is least in front of.
     """
+    planes = route.planes() if route.faces else None
     seg, u = segment_of(s, s_keys)
     w = 3 * u**2 - 2 * u**3
     bump = np.sin(np.pi * u) ** 2
@@ -49,8 +52,14 @@ def contact_targets(
                 out[n, i] = route.hold(a[i]).position
             elif a[i] is not None and b[i] is not None:
                 p = (1 - wk) * np.asarray(route.hold(a[i]).position) + wk * np.asarray(route.hold(b[i]).position)
-                z = smooth_max(p[2] + lift_m * bump[n], spline_points[n, i, 2], blend_m * bump[n])
-                p[2] = smooth_max(z, clearance_m, blend_m * bump[n])
+                if planes is None:
+                    z = smooth_max(p[2] + lift_m * bump[n], spline_points[n, i, 2], blend_m * bump[n])
+                    p[2] = smooth_max(z, clearance_m, blend_m * bump[n])
+                else:
+                    gap, normal = lowest_plane(p, *planes)
+                    guide = gap + normal @ (spline_points[n, i] - p)  # the spline's point, along the same normal
+                    z = smooth_max(gap + lift_m * bump[n], guide, blend_m * bump[n])
+                    p = p + normal * (smooth_max(z, clearance_m, blend_m * bump[n]) - gap)
                 out[n, i] = p
             elif u[n] == 0.0 and a[i] is not None:
                 out[n, i] = route.hold(a[i]).position
@@ -70,6 +79,7 @@ def correct_limbs(
     w_key: float,
     max_iter: int,
     is_key: np.ndarray | None = None,
+    planes: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Re-solve each limb's joints over the whole path so its contact point follows its target smoothly.
 
@@ -83,12 +93,15 @@ def correct_limbs(
         From :func:`contact_targets`; NaN rows only keep that limb off the wall.
     is_key : ndarray of bool, shape (N,) or None
         Keypose samples (posture weight ``w_key`` there, so q(s) passes through the keyposes).
+    planes : (ndarray (n_p, 3), ndarray (n_p,)) or None
+        A wall of several faces (``Route.planes``); None: the plane z = 0.
 
     Returns
     -------
     (q, distance) : corrected poses (N, nq) and remaining distance to the targets (N, 4), m (NaN = none).
     """
-    weights = LimbWeights(contact=w_contact, posture=w_posture, key=w_key, smooth=w_smooth, clearance=clearance_m)
+    weights = LimbWeights(contact=w_contact, posture=w_posture, key=w_key, smooth=w_smooth, clearance=clearance_m,
+                          planes=planes)  # fmt: skip
     q_out = fit_limbs(body, data, q, targets, weights, is_key=is_key, max_iter=max_iter)
     dist = np.linalg.norm(contact_points(body, data, q_out) - targets, axis=2)
     return q_out, dist

@@ -27,6 +27,7 @@ from threadpoolctl import threadpool_limits
 
 from pipeline.body import HINGE_RANGES, BodyModel
 from pipeline.errors import InputError
+from pipeline.route import height_in_front
 
 __all__ = ["LIMB_JOINTS", "LimbWeights", "fit_limbs"]
 
@@ -54,6 +55,7 @@ class LimbWeights:
     wall: float = 1000.0
     hinge: float = 100.0
     clearance: float = 0.03
+    planes: tuple[np.ndarray, np.ndarray] | None = None  # a wall of several faces (Route.planes); None: z = 0
 
 
 @dataclass(frozen=True)
@@ -231,12 +233,15 @@ def _rows(model, data, lb: _Limb, target, qn, w: LimbWeights, r, J) -> None:
     Jc = pin.getFrameJacobian(model, data, lb.frames[0], _LWA)[:3, lb.cols]
     p = data.oMf[lb.frames[0]].translation
     if np.isnan(target[0]):
-        _one_sided(r, J, 0, p[2] - w.clearance, Jc[2], w.wall)
+        gap, Jgap = height_in_front(p, Jc, w.planes)
+        _one_sided(r, J, 0, gap - w.clearance, Jgap, w.wall)
     else:
         r[:3], J[:3] = w.contact * (p - target), w.contact * Jc
     for k, fid in enumerate(lb.frames[1:], start=3):
-        Jz = pin.getFrameJacobian(model, data, fid, _LWA)[2, lb.cols]
-        _one_sided(r, J, k, data.oMf[fid].translation[2] - w.clearance, Jz, w.wall)
+        gap, Jgap = height_in_front(
+            data.oMf[fid].translation, pin.getFrameJacobian(model, data, fid, _LWA)[:3, lb.cols], w.planes
+        )
+        _one_sided(r, J, k, gap - w.clearance, Jgap, w.wall)
     for k, (col, iq, lo, hi) in enumerate(lb.hinges, start=len(lb.frames) + 2):
         over = min(qn[iq] - lo, 0.0) + max(qn[iq] - hi, 0.0)
         r[k], J[k, col] = w.hinge * over, w.hinge * (over != 0.0)

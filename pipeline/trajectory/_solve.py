@@ -78,5 +78,6 @@ def _build_on_vertical_wall(route: Route, keyposes: Keyposes, body: BodyModel, c
         w_key=config.w_key,
         max_iter=config.ik_iter,
         is_key=np.arange(s.size) % sp == 0,
+        planes=route.planes() if route.faces else None,
     )
     return Trajectory(Path.from_samples(body, s, q, s_keys), targets, dist, flips)

@@ -1,10 +1,11 @@
-"""Exports of a motion for other tools: OpenSim ``.mot`` (coordinates) and ``.trc`` (virtual
-markers: joint centres and contact points), BVH, and the contact forces as CSV.
+"""Exports of a motion for other tools: OpenSim ``.mot`` (coordinates), the ``.osim`` model they
+animate, ``.trc`` (virtual markers: joint centres and contact points), BVH, and the contact forces
+as CSV.
 
 Coordinates in the ``.mot``: the root's translation (``root_tx/ty/tz``, m) and, for the root and
-every ball joint, body-fixed X-Y-Z angles (``<joint>_rx/ry/rz``, degrees: OpenSim's CustomJoint
-convention); hinges as one angle (``<joint>``, degrees). Euler angles appear only here, at the
-boundary with tools that need them.
+every ball joint, body-fixed X-Y-Z angles (``<joint>_rx/ry/rz``, degrees, unwrapped over time: the
+``.osim``'s CustomJoint turns X, then Y, then Z); hinges as one angle (``<joint>``, degrees). Euler
+angles appear only here, at the boundary with tools that need them.
 """
 
 from __future__ import annotations
@@ -14,28 +15,17 @@ from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
-from scipy.spatial.transform import Rotation
 
 from pipeline.body import LIMBS, BodyModel, body_data
-from pipeline.formats import MarkerTrajectories, Storage, write_bvh, write_mot, write_trc
+from pipeline.formats import MarkerTrajectories, Storage, coordinate_table, write_bvh, write_mot, write_osim, write_trc
 
 __all__ = ["coordinates_storage", "marker_trajectories", "write_forces_csv", "write_motion_exports"]
 
 
 def coordinates_storage(body: BodyModel, t: np.ndarray, q: np.ndarray, *, name: str) -> Storage:
-    """The motion ``q`` (N, nq) as OpenSim coordinates (degrees for angles)."""
-    columns, values = ["root_tx", "root_ty", "root_tz"], [q[:, :3]]
-    for joint in body.joint_names:
-        sl = body.idx_q[joint]
-        width = sl.stop - sl.start
-        if joint == "root" or width == 4:
-            quat = q[:, 3:7] if joint == "root" else q[:, sl]
-            columns += [f"{joint}_rx", f"{joint}_ry", f"{joint}_rz"]
-            values.append(Rotation.from_quat(quat).as_euler("XYZ", degrees=True))
-        elif width == 1:
-            columns.append(joint)
-            values.append(np.degrees(q[:, sl]))
-    return Storage(name, np.asarray(t, float), tuple(columns), np.column_stack(values), True)
+    """The motion ``q`` (N, nq) as the ``.osim``'s coordinates (degrees for angles)."""
+    columns, values = coordinate_table(body, q)
+    return Storage(name, np.asarray(t, float), columns, values, True)
 
 
 def marker_trajectories(body: BodyModel, t: np.ndarray, q: np.ndarray) -> MarkerTrajectories:
@@ -67,12 +57,14 @@ def write_forces_csv(path: Path, t: np.ndarray, forces: np.ndarray) -> Path:
 def write_motion_exports(
     folder: Path, body: BodyModel, name: str, t: np.ndarray, q: np.ndarray, forces: np.ndarray | None
 ) -> list[Path]:
-    """``<name>.mot``, ``<name>.trc``, ``<name>.bvh`` and, with forces, ``<name>_forces.csv``."""
+    """``<name>.mot``, ``<name>.osim`` (the body the ``.mot`` animates), ``<name>.trc``,
+    ``<name>.bvh`` and, with forces, ``<name>_forces.csv``."""
     folder.mkdir(parents=True, exist_ok=True)
     write_mot(folder / f"{name}.mot", coordinates_storage(body, t, q, name=name))
+    write_osim(folder / f"{name}.osim", body, name=name)
     write_trc(folder / f"{name}.trc", marker_trajectories(body, t, q))
     write_bvh(folder / f"{name}.bvh", body, t, q)
-    written = [folder / f"{name}.{ext}" for ext in ("mot", "trc", "bvh")]
+    written = [folder / f"{name}.{ext}" for ext in ("mot", "osim", "trc", "bvh")]
     if forces is not None:
         written.append(write_forces_csv(folder / f"{name}_forces.csv", t, forces))
     return written

@@ -3,7 +3,8 @@
 Files written: ``index.html`` (opens from disk), ``assets/`` (plots, ``overlay.mp4``),
 ``report.json`` (totals + one row per move, cautions, ``climb``: the video contact sets kept and left
 out), ``moves.csv``, ``exports/`` (``observed`` and
-``optimal`` motions as ``.mot``, ``.trc``, ``.bvh`` and ``*_forces.csv``).
+``optimal`` motions as ``.mot``, the ``.osim`` model they animate, ``.trc``, ``.bvh`` and
+``*_forces.csv``).
 """
 
 from __future__ import annotations

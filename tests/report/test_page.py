@@ -113,6 +113,8 @@ def test_report_files(report):
         "assets/holds.png",
         "assets/com.png",
         "exports/optimal.mot",
+        "exports/optimal.osim",
+        "exports/observed.osim",
         "exports/observed.trc",
         "exports/optimal.bvh",
         "exports/observed_forces.csv",

@@ -13,7 +13,8 @@ code   meaning
 4      the input cannot support an answer: no climber found, no contact set, an estimate failed
 5      the run folder or the file system: a corrupted artefact, a read-only or full disk, a path
        that is a file
-6      a stage that has not been built yet was asked for
+6      unavailable: a stage that has not been built yet, or an optional part that is not installed
+       (the message names the ``pip install`` of its extra, e.g. ``climbtime[sfm]``)
 130    interrupted (Ctrl-C)
 =====  ===========================================================================================
 """
@@ -32,6 +33,7 @@ __all__ = [
     "ClimbTimeError",
     "ConfigError",
     "EstimationError",
+    "ExtraNotInstalledError",
     "InputError",
     "StageNotAvailableError",
 ]
@@ -62,6 +64,12 @@ class ArtefactError(ClimbTimeError):
 
 class StageNotAvailableError(ClimbTimeError):
     """A pipeline stage whose capability has not been built yet was asked to run."""
+
+    exit_code = EXIT_UNAVAILABLE
+
+
+class ExtraNotInstalledError(ClimbTimeError):
+    """An optional part (a package extra such as ``climbtime[sfm]``) that the run needs is not installed."""
 
     exit_code = EXIT_UNAVAILABLE
 

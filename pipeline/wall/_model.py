@@ -13,6 +13,7 @@ from pipeline.errors import ArtefactError
 from pipeline.wall._geometry import plane_to_world, wall_normal
 from pipeline.wall._homography import apply_homography
 from pipeline.wall._sfm import Plane
+from pipeline.wall._sfm_extra import sfm_module
 from pipeline.wall._sfm_register import ClipRegistration, map_points_sfm
 
 __all__ = ["FORMAT", "MAPPING_NPZ", "WALL_JSON", "PointsOnWall", "SfmSurface", "WallModel", "load_wall", "map_points"]
@@ -142,8 +143,7 @@ def load_wall(artefact: Artefact) -> WallModel:
 
 
 def _load_sfm(artefact: Artefact, meta: dict) -> WallModel:
-    import open3d as o3d
-
+    o3d = sfm_module("open3d")
     with np.load(artefact.file(MAPPING_NPZ), allow_pickle=False) as npz:
         a = {k: npz[k] for k in npz.files}
     registration = ClipRegistration(

@@ -11,15 +11,18 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import av
 import cv2
 import numpy as np
-import open3d as o3d
-import pycolmap
 from scipy.spatial import cKDTree
 
 from pipeline.errors import EstimationError, InputError
+from pipeline.wall._sfm_extra import sfm_module
+
+if TYPE_CHECKING:
+    import pycolmap
 
 __all__ = [
     "Plane",
@@ -76,6 +79,7 @@ def reconstruct(
     EstimationError
         If no reconstruction with at least 3 registered photos is found.
     """
+    pycolmap = sfm_module("pycolmap")
     images = _image_folder(Path(source), Path(work), every_n_frames)
     database, sparse = Path(work) / "database.db", Path(work) / "sparse"
     sparse.mkdir(parents=True, exist_ok=True)
@@ -146,6 +150,7 @@ def fit_planes(
     points: np.ndarray, *, max_planes: int = 4, distance_m: float = 0.02, min_points: int = 100
 ) -> list[Plane]:
     """Dominant planes of a cloud (N, 3) by repeated open3d RANSAC, normals towards +z (the cameras)."""
+    o3d = sfm_module("open3d")
     cloud = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(np.asarray(points, float)))
     cloud, _ = cloud.remove_statistical_outlier(nb_neighbors=20, std_ratio=2.0)
     planes: list[Plane] = []

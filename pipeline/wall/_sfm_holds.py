@@ -14,9 +14,9 @@ from pathlib import Path
 
 import cv2
 import numpy as np
-import open3d as o3d
 
 from pipeline.wall._sfm import Plane, Reconstruction, image_rays, intersect_planes
+from pipeline.wall._sfm_extra import sfm_module
 
 __all__ = ["Hold", "detect_holds", "hold_blobs"]
 
@@ -72,6 +72,7 @@ def _near_cloud(points: np.ndarray, cloud: np.ndarray, max_gap_m: float) -> np.n
 
 
 def _group(hits: np.ndarray, rays: list, planes: list[Plane], *, merge_m: float, min_views: int) -> list[Hold]:
+    o3d = sfm_module("open3d")
     cloud = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(hits))
     labels = np.asarray(cloud.cluster_dbscan(eps=merge_m, min_points=min_views))
     holds = []

@@ -14,9 +14,9 @@ from pathlib import Path
 
 import cv2
 import numpy as np
-import pycolmap
 
 from pipeline.wall._sfm import Plane, Reconstruction, _pose_in_wall, intersect_planes
+from pipeline.wall._sfm_extra import sfm_module
 
 __all__ = ["ClipRegistration", "map_points_sfm", "point_bank", "register_clip"]
 
@@ -35,6 +35,7 @@ class ClipRegistration:
 
 def point_bank(rec: Reconstruction, database: Path) -> tuple[np.ndarray, np.ndarray]:
     """The model's points in W (P, 3) and one SIFT descriptor each (P, 128) float32."""
+    pycolmap = sfm_module("pycolmap")
     db = pycolmap.Database.open(str(database))
     s, R, t = rec.W_from_M
     cache: dict[int, np.ndarray] = {}
@@ -60,6 +61,7 @@ def register_clip(
     ``hfov_deg`` is the initial guess of the clip camera's horizontal field of view (the focal length
     and two radial distortion terms are refined per frame).
     """
+    pycolmap = sfm_module("pycolmap")
     xyz, desc = point_bank(rec, database)
     options = pycolmap.FeatureExtractionOptions()
     options.sift.max_num_features, options.sift.peak_threshold = max_features, 0.002
@@ -78,6 +80,7 @@ def register_clip(
 
 
 def _register(gray, xyz, desc, extractor, matcher, hfov_deg, min_inliers):
+    pycolmap = sfm_module("pycolmap")
     h, w = gray.shape
     f = (w / 2) / np.tan(np.radians(hfov_deg) / 2)
     camera = pycolmap.Camera(model="RADIAL", width=w, height=h, params=[f, w / 2, h / 2, 0.0, 0.0])
@@ -110,6 +113,7 @@ def map_points_sfm(
     pixels = np.asarray(pixels, float)
     if not reg.registered[frame]:
         return np.full((len(pixels), 3), np.nan)
+    pycolmap = sfm_module("pycolmap")
     camera = pycolmap.Camera(model="RADIAL", width=reg.size[0], height=reg.size[1], params=reg.camera_params[frame])
     normalised = camera.cam_from_img(pixels + 0.5)  # COLMAP puts pixel centres at +0.5
     d_cam = np.hstack([normalised, np.ones((len(pixels), 1))])

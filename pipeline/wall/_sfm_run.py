@@ -8,12 +8,12 @@ from pathlib import Path
 
 import cv2
 import numpy as np
-import open3d as o3d
 
 from pipeline.video import iter_frames, probe_video
 from pipeline.wall._config import SfmConfig
 from pipeline.wall._model import FORMAT, MAPPING_NPZ, WALL_JSON
 from pipeline.wall._sfm import Reconstruction, fit_planes, orient_to_wall, reconstruct
+from pipeline.wall._sfm_extra import require_sfm, sfm_module
 from pipeline.wall._sfm_holds import Hold, detect_holds
 from pipeline.wall._sfm_register import register_clip
 
@@ -30,7 +30,13 @@ def run_sfm(source: Path, out: Path, config: SfmConfig, *, clip: Path | None = N
     With ``clip``, its frames (every ``config.clip_stride``-th) are registered to the model and ``out/mapping.npz``
     holds world_T_camera (N, 4, 4) W (NaN: unregistered), camera_params (N, 5) COLMAP RADIAL
     [f, cx, cy, k1, k2], mapped (N,) bool, inliers (N,) int.
+
+    Raises
+    ------
+    ExtraNotInstalledError
+        (exit code 6) Without the SfM extra (``pip install 'climbtime[sfm]'``), before anything is written.
     """
+    require_sfm()  # before any folder or file is made
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix="climbtime-sfm-") as work:
@@ -64,6 +70,7 @@ def _reconstruct_into(source: Path, out: Path, work: Path, config: SfmConfig, cl
 
 
 def _write_cloud(path: Path, rec: Reconstruction) -> None:
+    o3d = sfm_module("open3d")
     cloud = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(rec.points_W))
     cloud.colors = o3d.utility.Vector3dVector(rec.colours / 255.0)
     o3d.io.write_point_cloud(str(path), cloud, write_ascii=False)

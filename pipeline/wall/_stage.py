@@ -73,6 +73,8 @@ def run_stage(config: WallConfig, climber: ClimberConfig, *, inputs: Mapping[str
         When no frame at all can be mapped (bad references): the message says which and why.
     ConfigError
         Fronto-parallel fallback with neither ``climber_height_px`` nor a usable pose.
+    ExtraNotInstalledError
+        ``type: sfm`` without the SfM extra (pycolmap, open3d: ``pip install 'climbtime[sfm]'``).
     """
     info = load_video(inputs["video"])
     if config.type == "sfm":

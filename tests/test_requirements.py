@@ -16,7 +16,7 @@ from pipeline.runner._execute import _LIBRARIES
 from pipeline.wall._sfm_extra import SFM_MODULES
 
 ROOT = Path(__file__).resolve().parents[1]
-# Distribution -> import name where the two differ only by more than case and "-" vs "_".
+# Distribution -> import name, where that is not the distribution's name lower-cased with "-" as "_".
 IMPORT_NAMES = {"opencv-contrib-python-headless": "cv2", "pin": "pinocchio", "PyYAML": "yaml"}
 # Scripts run in a throw-away environment that their own shell script sets up and pins.
 THROWAWAY = {"scripts/convert_pose_model.py": "scripts/convert_pose_model.sh"}

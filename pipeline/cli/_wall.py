@@ -55,7 +55,8 @@ def sfm(
     wall: Annotated[Optional[Path], typer.Option(help="wall.yaml whose `sfm` section is used.")] = None,
     clip: Annotated[Optional[Path], typer.Option(help="Climbing clip to register to the model (mapping.npz).")] = None,
 ) -> None:
-    """Reconstruct a non-planar wall (pycolmap + open3d): faces, holds with normals, PLY point cloud."""
+    """Reconstruct a non-planar wall (pycolmap + open3d, the SfM extra: pip install 'climbtime\\[sfm]'): faces,
+    holds with normals, PLY point cloud."""
     from pipeline.config import load_yaml
     from pipeline.wall import WallConfig, run_sfm
 

@@ -6,6 +6,7 @@ from collections.abc import Callable, Collection, Iterable, Iterator
 from pathlib import Path
 
 import av
+import cv2
 import numpy as np
 
 from pipeline.video._prefetch import prefetch as _prefetch
@@ -37,15 +38,22 @@ def _ahead(items: Iterator, prefetch: int) -> Iterator:
     return _prefetch(items, prefetch) if prefetch else items
 
 
+#: cv2.rotate codes of np.rot90(image, k) (counter-clockwise quarter turns) for k = 0..3.
+_TURNS = (None, cv2.ROTATE_90_COUNTERCLOCKWISE, cv2.ROTATE_180, cv2.ROTATE_90_CLOCKWISE)
+
+
 def _upright(
     info: VideoInfo, items: Iterator[tuple[int, av.VideoFrame]], copy: bool, only: frozenset[int] | None = None
 ) -> Iterator[tuple[int, float, np.ndarray]]:
-    turns = info.rotation_deg // 90
+    turn = _TURNS[info.rotation_deg // 90 % 4]
     for index, frame in items:
         if only is not None and index not in only:
             continue
-        image = np.rot90(frame.to_ndarray(format="bgr24"), turns)
-        yield index, info.timestamps_s[index], np.ascontiguousarray(image) if copy or turns else image
+        image = frame.to_ndarray(format="bgr24")
+        if turn is not None:  # the same pixels as np.rot90, ~10x faster than numpy's strided copy
+            yield index, info.timestamps_s[index], cv2.rotate(image, turn)
+        else:
+            yield index, info.timestamps_s[index], np.ascontiguousarray(image) if copy else image
 
 
 def iter_frames(

@@ -7,12 +7,16 @@ import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import cv2
 import numpy as np
+import plotly.graph_objects as go
 
 from pipeline.body import BodyModel
+from pipeline.report._cautions import Caution
 from pipeline.report._config import ReportConfig
 from pipeline.report._exports import write_motion_exports
-from pipeline.report._html import write_index
+from pipeline.report._header import ReportHeader
+from pipeline.report._html import copy_plotly_js, write_index
 from pipeline.report._moves import MoveRow, ObservedSets, move_table, totals
 from pipeline.report._overlay import ClipLayers, ReplayLayer, write_overlay
 from pipeline.report._plots import plot_com_path, plot_forces_torques, plot_hold_map, plot_timing
@@ -37,7 +41,8 @@ class Motion:
 @dataclass(frozen=True)
 class ReportData:
     """Everything the report shows. ``optimal_key_times`` (K,) s and ``energy_*`` (K − 1,); ``climb``: the
-    keyposes stage's ``climb.json`` (which video contact sets are the climb proper), copied to ``report.json``."""
+    keyposes stage's ``climb.json`` (which video contact sets are the climb proper), copied to ``report.json``;
+    ``hold_names``: hold id → name (``holds.csv``); ``cautions``: the warnings, ranked."""
 
     title: str
     observed: ObservedSets
@@ -52,8 +57,10 @@ class ReportData:
     clip_layers: ClipLayers | None = None
     replay: ReplayLayer | None = None
     wall_image: tuple[np.ndarray, tuple[float, float, float, float]] | None = None
-    notes: tuple[str, ...] = field(default_factory=tuple)
+    header: ReportHeader | None = None
+    cautions: tuple[Caution, ...] = field(default_factory=tuple)
     climb: dict | None = None
+    hold_names: dict[str, str] = field(default_factory=dict)
 
 
 def build_report(out: Path, data: ReportData, config: ReportConfig) -> list[MoveRow]:
@@ -65,48 +72,60 @@ def build_report(out: Path, data: ReportData, config: ReportConfig) -> list[Move
         energy_observed=data.energy_observed,
         latency_threshold_s=config.latency_threshold_s,
         hesitation_threshold_s=config.hesitation_threshold_s,
+        hold_names=data.hold_names,
     )
     assets = out / "assets"
     assets.mkdir(parents=True, exist_ok=True)
-    figures = _figures(assets, data, rows, config.plot_dpi)
     video = _overlay(assets, data, config)
     summary = totals(rows)
+    _write_tables(out, rows, summary, data)
+    _exports(out / "exports", data)
+    files = [out / "report.json", out / "moves.csv", *([] if video is None else [video])]
+    files += sorted(p for p in (out / "exports").rglob("*") if p.is_file())  # every export, whatever its kind
+    copy_plotly_js(out)
     write_index(
         out,
         title=data.title,
         subtitle=_subtitle(data, summary),
+        header=data.header,
+        cautions=data.cautions,
         rows=rows,
         totals=summary,
-        figures={k: f"assets/{p.name}" for k, p in figures.items()},
-        video=None if video is None else f"assets/{video.name}",
-        notes=data.notes,
+        figures=_figures(assets, data, rows),
+        paired=("Hold map", "Centre of mass"),
+        video=None if video is None else video.relative_to(out).as_posix(),
+        files=files,
+        latency_s=config.latency_threshold_s,
+        hesitation_s=config.hesitation_threshold_s,
     )
-    _write_tables(out, rows, summary, data)
-    _exports(out / "exports", data)
     return rows
 
 
-def _figures(assets: Path, data: ReportData, rows: list[MoveRow], dpi: int) -> dict[str, Path]:
-    figs = {"Optimal vs observed timing": plot_timing(rows, assets / "timing.png", dpi=dpi)}
-    for label, motion in (("optimal", data.optimal), ("observed", data.observed_motion)):
+def _figures(assets: Path, data: ReportData, rows: list[MoveRow]) -> dict[str, go.Figure]:
+    figs = {"Optimal vs observed timing": plot_timing(rows)}
+    mass = data.body.mass
+    for label, motion in (("observed", data.observed_motion), ("optimal", data.optimal)):
         if motion is not None:
             figs[f"Forces and torques ({label})"] = plot_forces_torques(
                 motion.t,
                 motion.forces,
                 motion.torques,
                 motion.in_contact,
-                assets / f"forces_{label}.png",
-                title=f"{label} motion",
-                dpi=dpi,
+                title=f"Contact forces and joint torques, {label} motion",
+                mass_kg=mass,
             )
-    image, extent = data.wall_image if data.wall_image is not None else (None, None)
+    image, extent = None, None
+    if data.wall_image is not None:
+        rgb, extent = data.wall_image
+        cv2.imwrite(str(assets / "wall.jpg"), cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR), [cv2.IMWRITE_JPEG_QUALITY, 85])
+        image = "assets/wall.jpg"
     figs["Hold map"] = plot_hold_map(
-        data.holds, list(data.observed.holds), assets / "holds.png", dpi=dpi, wall_image=image, extent=extent
+        data.holds, list(data.observed.holds), names=data.hold_names, wall_image=image, extent=extent
     )
-    paths = {"optimal": data.optimal.com}
+    paths, times = {"optimal": data.optimal.com}, {"optimal": data.optimal.t}
     if data.observed_motion is not None:
-        paths["observed"] = data.observed_motion.com
-    figs["Centre of mass"] = plot_com_path(paths, data.holds, assets / "com.png", dpi=dpi)
+        paths["observed"], times["observed"] = data.observed_motion.com, data.observed_motion.t
+    figs["Centre of mass"] = plot_com_path(paths, times, data.holds)
     return figs
 
 
@@ -119,8 +138,10 @@ def _overlay(assets: Path, data: ReportData, config: ReportConfig) -> Path | Non
 
 
 def _subtitle(data: ReportData, summary: dict[str, float]) -> str:
+    n_seen = data.climb["n_sets"] if data.climb else len(data.observed.names)
+    seen = f" of the {n_seen} seen in the video (see the warnings)" if n_seen != len(data.observed.names) else ""
     return (
-        f"{len(data.observed.names)} contact sets, {len(data.observed.names) - 1} moves; "
+        f"{len(data.observed.names)} contact sets{seen}, {len(data.observed.names) - 1} moves; "
         f"optimal {summary['optimal_s']:.2f} s, observed {summary['observed_s']:.2f} s"
     )
 
@@ -128,9 +149,11 @@ def _subtitle(data: ReportData, summary: dict[str, float]) -> str:
 def _write_tables(out: Path, rows: list[MoveRow], summary: dict[str, float], data: ReportData) -> None:
     payload = {
         "title": data.title,
+        "header": None if data.header is None else data.header.to_json(),
+        "warnings": [c.to_json() for c in data.cautions],
         "totals": summary,
         "moves": [r.to_json() for r in rows],
-        "notes": list(data.notes),
+        "notes": [c.text for c in data.cautions],
         "climb": data.climb,
     }
     (out / "report.json").write_text(json.dumps(payload, indent=1, allow_nan=True) + "\n")

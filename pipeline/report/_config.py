@@ -20,4 +20,3 @@ class ReportConfig(StrictModel):
     )
     overlay_video: bool = Field(True, description="Render the overlay video (the slowest part of the report).")
     overlay_max_width: int = Field(960, ge=160, description="Width of each half of the overlay video, px.")
-    plot_dpi: int = Field(110, ge=50, le=300, description="Resolution of the PNG plots.")

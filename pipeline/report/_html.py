@@ -1,35 +1,62 @@
 """The report page: one ``index.html`` that opens from disk, with its ``assets/`` folder.
 
-No external resource and no framework: plain HTML and CSS, plots as PNG, the overlay as MP4
-(H.264). A few lines of inline script only mark, for automated checks, that the video and every
-image loaded (``data-video-ready``, ``data-images-ok`` on ``<body>``).
+No resource is fetched when the page is viewed: plain HTML and CSS, the plots drawn by the
+plotly.js copied into ``assets/`` (:func:`copy_plotly_js`), the overlay as MP4 (H.264). The inline
+script draws the plots and marks, for automated checks, that they were drawn, that the video and
+every image loaded (``data-plots-ok``, ``data-video-ready``, ``data-images-ok`` on ``<body>``).
 """
 
 from __future__ import annotations
 
 import html
-from collections.abc import Sequence
+import shutil
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 
-from pipeline.report._moves import MoveRow
+import plotly
+import plotly.graph_objects as go
 
-__all__ = ["write_index"]
+from pipeline.report._cautions import Caution
+from pipeline.report._header import ReportHeader
+from pipeline.report._moves import MoveRow
+from pipeline.report._sections import files_html, header_html, table_html, totals_html, warnings_html
+
+__all__ = ["PLOTLY_JS", "copy_plotly_js", "write_index"]
+
+#: Where the page finds plotly.js, relative to it.
+PLOTLY_JS = "assets/plotly.min.js"
 
 _STYLE = """
-body{font-family:system-ui,sans-serif;margin:2rem auto;max-width:1100px;color:#222;padding:0 1rem}
+body{font-family:system-ui,sans-serif;margin:2rem auto;max-width:1200px;color:#222;padding:0 1rem;font-size:16px}
 h1{margin-bottom:.2rem}
-.sub{color:#666;margin-top:0}
-table{border-collapse:collapse;width:100%;font-size:.85rem}
-th,td{padding:.25rem .5rem;border-bottom:1px solid #ddd;text-align:right}
-th{background:#f3f3f3;position:sticky;top:0}
+.sub{color:#555;margin-top:.2rem}
+table{border-collapse:collapse;width:100%;font-size:.9rem}
+th,td{padding:.3rem .5rem;border-bottom:1px solid #ddd;text-align:right;vertical-align:top}
+#moves th{background:#f3f3f3;position:sticky;top:0}
 td.l,th.l{text-align:left}
 tr.flag td{background:#fff4e0}
-.tot{display:flex;gap:2rem;flex-wrap:wrap}
-.tot div{background:#f7f7f7;padding:.6rem 1rem;border-radius:6px}
-.tot b{display:block;font-size:1.4rem}
-img,video{max-width:100%}
+#header{width:auto;font-size:1rem;margin:.8rem 0}
+#header th{text-align:left;background:none;padding-right:1.5rem}
+#header td{text-align:left}
+#header td.warn{color:#a33;font-weight:600}
+#warnings{border:2px solid #c0392b;border-radius:8px;padding:.2rem 1.2rem;margin:1rem 0;background:#fdf3f2}
+#warnings li{margin:.6rem 0}
+#warnings li.caution{color:#6b4a00}
+#warnings li.note{color:#444}
+.lvl{font-size:.75rem;text-transform:uppercase;border:1px solid currentColor;border-radius:4px;padding:0 .3rem}
+.tot{display:flex;gap:1.5rem;flex-wrap:wrap}
+.tot div{background:#f7f7f7;padding:.6rem 1rem;border-radius:6px;max-width:20rem}
+.tot b{display:block;font-size:1.5rem}
+.tot small{color:#555}
+#legend{margin:.8rem 0;font-size:.9rem}
+#legend dl{display:grid;grid-template-columns:max-content 1fr;gap:.2rem 1rem}
+#legend dt{font-weight:600}
+#legend dd{margin:0}
+video{max-width:100%}
+.plot{width:100%;min-height:300px}
 .grid{display:grid;grid-template-columns:1fr 1fr;gap:1rem}
-.note{color:#a33}
+@media (max-width:900px){.grid{grid-template-columns:1fr}}
+#files small{color:#555}
 """
 
 _SCRIPT = """
@@ -46,22 +73,20 @@ if (v) {
   v.addEventListener('loadeddata', () => { document.body.dataset.videoReady = 'yes'; });
   if (v.readyState >= 2) document.body.dataset.videoReady = 'yes';
 }
+const specs = JSON.parse(document.getElementById('plot-specs').textContent);
+Promise.all(Object.entries(specs).map(([id, f]) =>
+  Plotly.newPlot(id, f.data, f.layout, {responsive: true, displaylogo: false})))
+  .then(() => { document.body.dataset.plotsOk = 'yes'; });
 """
 
-_COLUMNS = (
-    "#",
-    "move",
-    "limbs",
-    "video t (s)",
-    "observed (s)",
-    "optimal (s)",
-    "Δ (s)",
-    "dwell (s)",
-    "contacts",
-    "∫τ² optimal",
-    "∫τ² observed",
-    "flags",
-)
+
+def copy_plotly_js(folder: Path) -> Path:
+    """Copy the installed plotly's plotly.js next to the page (``PLOTLY_JS``)."""
+    source = Path(plotly.__file__).parent / "package_data" / "plotly.min.js"
+    target = folder / PLOTLY_JS
+    target.parent.mkdir(parents=True, exist_ok=True)
+    shutil.copyfile(source, target)
+    return target
 
 
 def write_index(
@@ -69,78 +94,70 @@ def write_index(
     *,
     title: str,
     subtitle: str,
+    header: ReportHeader | None,
+    cautions: Sequence[Caution],
     rows: Sequence[MoveRow],
     totals: dict[str, float],
-    figures: dict[str, str],
+    figures: Mapping[str, go.Figure],
+    paired: Sequence[str] = (),
     video: str | None,
-    notes: Sequence[str] = (),
+    files: Sequence[Path],
+    latency_s: float,
+    hesitation_s: float,
 ) -> Path:
-    """Write ``folder/index.html``; ``figures`` and ``video`` are paths relative to ``folder``."""
+    """Write ``folder/index.html``; ``video`` is a path relative to ``folder``; ``files`` (inside
+    ``folder``) are linked; the ``paired`` figures are drawn side by side, the others full width."""
+    ids = {name: f"plot-{k}" for k, name in enumerate(figures)}
+    wide = [name for name in figures if name not in paired]
+    specs = "{" + ",".join(f'"{ids[n]}":{figures[n].to_json()}' for n in figures) + "}"
+    specs = specs.replace("</", "<\\/")  # no "</script>" inside the JSON block
     parts = [
         "<!doctype html><html lang='en'><head><meta charset='utf-8'>",
-        f"<title>{html.escape(title)}</title><style>{_STYLE}</style></head><body>",
-        f"<h1>{html.escape(title)}</h1><p class='sub'>{html.escape(subtitle)}</p>",
-        *(f"<p class='note'>{html.escape(n)}</p>" for n in notes),
-        _totals_html(totals),
+        "<meta name='viewport' content='width=device-width, initial-scale=1'>",
+        f"<title>{html.escape(title)}</title><style>{_STYLE}</style>",
+        f"<script src='{PLOTLY_JS}'></script></head><body>",
+        f"<h1>{html.escape(title)}</h1>",
+        _nav(bool(cautions), video is not None),
+        header_html(header),
+        f"<p class='sub'>{html.escape(subtitle)}</p>",
+        warnings_html(cautions),
+        totals_html(totals),
         _video_html(video),
         "<h2>Moves</h2>",
-        _table_html(rows),
-        "<h2>Plots</h2><div class='grid'>",
-        *(_figure_html(caption, src) for caption, src in figures.items()),
+        table_html(rows, latency_s, hesitation_s),
+        "<h2 id='plots'>Plots</h2><p class='sub'>Hover for values; drag to zoom, double-click to reset.</p>",
+        *(f"<div class='plot' id='{ids[n]}'></div>" for n in wide),
+        "<div class='grid'>",
+        *(f"<div class='plot' id='{ids[n]}'></div>" for n in paired if n in figures),
         "</div>",
+        files_html(folder, files),
+        f"<script type='application/json' id='plot-specs'>{specs}</script>",
         f"<script>{_SCRIPT}</script></body></html>",
     ]
     target = folder / "index.html"
-    target.write_text("\n".join(parts) + "\n")
+    target.write_text("\n".join(p for p in parts if p) + "\n")
     return target
 
 
-def _figure_html(caption: str, src: str) -> str:
-    c, s = html.escape(caption), html.escape(src)
-    return f"<figure><img src='{s}' alt='{c}'><figcaption>{c}</figcaption></figure>"
-
-
-def _totals_html(totals: dict[str, float]) -> str:
-    items = (
-        ("optimal", totals["optimal_s"]),
-        ("observed", totals["observed_s"]),
-        ("observed / 3", totals["observed_over_3_s"]),
+def _nav(warnings: bool, video: bool) -> str:
+    sections = (
+        ("warnings", "Warnings", warnings),
+        ("totals", "Total time", True),
+        ("overlay", "Overlay", video),
+        ("moves", "Moves", True),
+        ("plots", "Plots", True),
+        ("files", "Files (exports, JSON)", True),
     )
-    cells = "".join(f"<div>{label}<b>{value:.2f} s</b></div>" for label, value in items)
-    return f"<h2>Total time</h2><div class='tot' id='totals'>{cells}</div>"
+    return "<nav>" + " · ".join(f"<a href='#{i}'>{t}</a>" for i, t, shown in sections if shown) + "</nav>"
 
 
 def _video_html(video: str | None) -> str:
     if video is None:
         return "<p>(overlay video not rendered: see report config <code>overlay_video</code>)</p>"
     return (
-        f"<h2>Overlay</h2><video id='overlay' controls muted preload='auto' width='100%'>"
+        "<h2>Overlay</h2><p class='sub'>Left: the clip with the pose skeleton, the fitted body, the holds, "
+        "the contact forces (arrows) and the current move; right: the optimal timing of the same moves replayed "
+        "(the body model seen from behind).</p>"
+        f"<video id='overlay' controls muted preload='auto' width='100%'>"
         f"<source src='{html.escape(video)}' type='video/mp4'></video>"
     )
-
-
-def _table_html(rows: Sequence[MoveRow]) -> str:
-    left = ("move", "limbs", "flags")
-    head = "".join(f"<th class='l'>{c}</th>" if c in left else f"<th>{c}</th>" for c in _COLUMNS)
-    body = [f"<table id='moves'><thead><tr>{head}</tr></thead><tbody>"]
-    for r in rows:
-        cells = (
-            r.index + 1,
-            r.move,
-            r.limbs,
-            f"{r.video_time_s:.2f}",
-            f"{r.observed_s:.2f}",
-            f"{r.optimal_s:.2f}",
-            f"{r.difference_s:+.2f}",
-            f"{r.dwell_s:.2f}",
-            f"{r.supports}/{r.available_supports}",
-            f"{r.energy_optimal:.3g}",
-            f"{r.energy_observed:.3g}",
-            ", ".join(r.flags),
-        )
-        tds = "".join(
-            f"<td class='l'>{html.escape(str(c))}</td>" if i in (1, 2, 11) else f"<td>{c}</td>"
-            for i, c in enumerate(cells)
-        )
-        body.append(f"<tr class='{'flag' if r.flags else ''}'>{tds}</tr>")
-    return "".join(body) + "</tbody></table>"

@@ -9,11 +9,12 @@ contact adjustment, observation, rest — what the physics does not model (§4.4
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import asdict, dataclass
 
 import numpy as np
 
-__all__ = ["MoveRow", "ObservedSets", "move_table", "totals"]
+__all__ = ["MoveRow", "ObservedSets", "hold_label", "move_table", "totals"]
 
 LIMBS = ("RF", "LF", "RH", "LH")
 
@@ -31,11 +32,13 @@ class ObservedSets:
 
 @dataclass(frozen=True)
 class MoveRow:
-    """One row of the coach's table; times in s, energy ∫τ² dt in N²·m²·s."""
+    """One row of the coach's table; times in s, energy ∫‖τ‖² dt in N²·m²·s. ``holds``: where each
+    moving limb goes, e.g. ``"RH → F12, LF off"`` (hold names from ``holds.csv``, else ``#<id>``)."""
 
     index: int
     move: str
     limbs: str
+    holds: str
     video_time_s: float
     observed_s: float
     optimal_s: float
@@ -59,8 +62,10 @@ def move_table(
     energy_observed: np.ndarray | None = None,
     latency_threshold_s: float = 0.5,
     hesitation_threshold_s: float = 0.5,
+    hold_names: Mapping[str, str] | None = None,
 ) -> list[MoveRow]:
-    """One :class:`MoveRow` per move; ``optimal_key_times`` (K,) s, ``energy_*`` (K−1,)."""
+    """One :class:`MoveRow` per move; ``optimal_key_times`` (K,) s, ``energy_*`` (K−1,);
+    ``hold_names``: hold id → name (``holds.csv``'s ``name``; an id without one shows as ``#<id>``)."""
     k = len(observed.names)
     if optimal_key_times.shape != (k,) or energy_optimal.shape != (k - 1,):
         raise ValueError(
@@ -78,12 +83,22 @@ def move_table(
                 energy_observed,
                 latency_threshold_s,
                 hesitation_threshold_s,
+                hold_names or {},
             )
         )
     return rows
 
 
-def _row(obs, opt_times, i, e_opt, e_obs, latency_s, hesitation_s) -> MoveRow:
+def hold_label(hold: str, names: Mapping[str, str]) -> str:
+    """A hold as the coach reads it: its name, or ``#<id>`` when it has none."""
+    return names.get(hold) or f"#{hold}"
+
+
+def _placement(limb: str, hold: str | None, names: Mapping[str, str]) -> str:
+    return f"{limb} off" if hold is None else f"{limb} → {hold_label(hold, names)}"
+
+
+def _row(obs, opt_times, i, e_opt, e_obs, latency_s, hesitation_s, names) -> MoveRow:
     observed_s = float(obs.t_start[i + 1] - obs.t_start[i])
     optimal_s = float(opt_times[i + 1] - opt_times[i])
     # Only a set with every limb on a hold is a still phase; a set with a limb in the air is
@@ -97,6 +112,7 @@ def _row(obs, opt_times, i, e_opt, e_obs, latency_s, hesitation_s) -> MoveRow:
         index=i,
         move=f"{obs.names[i]}→{obs.names[i + 1]}",
         limbs="+".join(changed) or "-",
+        holds=", ".join(_placement(limb, obs.holds[i + 1][LIMBS.index(limb)], names) for limb in changed) or "-",
         video_time_s=float(obs.t_start[i]),
         observed_s=observed_s,
         optimal_s=optimal_s,

@@ -1,13 +1,14 @@
 """The ``report`` stage kernel: the upstream artefacts turned into the coach's report.
 
-Files written: ``index.html`` (opens from disk), ``assets/`` (plots, ``overlay.mp4``),
-``report.json`` (totals + one row per move, cautions, ``climb``: the video contact sets kept and left
-out), ``moves.csv``, ``exports/`` (``observed`` and
-``optimal`` motions as ``.mot``, ``.trc``, ``.bvh`` and ``*_forces.csv``).
+Files written: ``index.html`` (opens from disk), ``assets/`` (``plotly.min.js``, ``wall.jpg``,
+``overlay.mp4``), ``report.json`` (header, ranked warnings, totals, one row per move, ``climb``: the
+video contact sets kept and left out), ``moves.csv``, ``exports/`` (``observed`` and ``optimal``
+motions as ``.mot``, ``.trc``, ``.bvh`` and ``*_forces.csv``).
 """
 
 from __future__ import annotations
 
+import csv
 import json
 from collections.abc import Mapping
 from dataclasses import replace
@@ -17,16 +18,17 @@ import numpy as np
 
 from pipeline.body import BodyModel, ClimberConfig, body_data, build_body_model, com
 from pipeline.bodyfit import load_bodyfit
-from pipeline.cache import Artefact
+from pipeline.cache import Artefact, read_manifest
 from pipeline.contacts import climber_frames, load_contacts
 from pipeline.dynamics import DynamicsConfig, load_dynamics, torque_bounds
 from pipeline.keyposes import load_climb
 from pipeline.pose2d import load_pose2d
+from pipeline.report import _cautions as cautions
 from pipeline.report._build import Motion, ReportData, build_report
 from pipeline.report._config import ReportConfig
+from pipeline.report._header import ReportHeader, report_header
 from pipeline.report._layers import body_bones, clip_layers, fitted_body_px, replay_layer, wall_image
 from pipeline.report._moves import ObservedSets
-from pipeline.report._notes import climb_notes, observed_physics_notes, plausibility_notes, unseen_notes
 from pipeline.report._optimal import move_energy, optimal_motion
 from pipeline.route import Route
 from pipeline.timing import load_timing
@@ -61,8 +63,9 @@ def run_stage(
     optimal = optimal_motion(body, timing["t"], timing["q"], holds, dynamics, route.wall_normal)
     seen = _observed_motion(body, inputs["dynamics"])
     climb = load_climb(inputs["keyposes"]) if "keyposes" in inputs else None
+    header = _header(inputs, climber)
     data = ReportData(
-        title=f"ClimbTime report: {route.name}",
+        title=f"ClimbTime report: {header.clip}",
         observed=observed,
         holds={h.id: np.asarray(h.position) for h in route.holds},
         optimal_key_times=key_times,
@@ -71,12 +74,36 @@ def run_stage(
         optimal=optimal,
         observed_motion=seen,
         energy_observed=move_energy(seen.t, seen.torques, observed.t_start),
-        notes=climb_notes(climb)
-        + _notes(inputs, body, dynamics, float(key_times[-1]), float(observed.t_start[-1] - observed.t_start[0])),
+        header=header,
+        cautions=_cautions(
+            inputs,
+            header,
+            body,
+            dynamics,
+            seen,
+            climb,
+            len(observed.names),
+            float(key_times[-1]),
+            float(observed.t_start[-1] - observed.t_start[0]),
+        ),
         climb=climb,
+        hold_names=_hold_names(inputs["contacts"]),
         **_video_parts(inputs, observed, holds, seen, optimal, body, config),
     )
     build_report(out, data, config)
+
+
+def _header(inputs: Mapping[str, Artefact], climber: ClimberConfig) -> ReportHeader:
+    wall = inputs["wall"]
+    wall_config = read_manifest(wall.path).config.get("wall", {})
+    clip = Path(load_video(inputs["video"]).source_path).name
+    return report_header(clip, climber, json.loads(wall.file("wall.json").read_text()), wall_config)
+
+
+def _hold_names(contacts: Artefact) -> dict[str, str]:
+    """Hold id → name from ``holds.csv`` (holds without a name are left out)."""
+    with open(contacts.file("holds.csv"), newline="") as handle:
+        return {row["id"]: row["name"] for row in csv.DictReader(handle) if row.get("name")}
 
 
 def _observed_motion(body: BodyModel, artefact: Artefact) -> Motion:
@@ -111,19 +138,34 @@ def _video_parts(inputs, observed, holds, seen, optimal, body, config: ReportCon
     }
 
 
-def _notes(inputs, body: BodyModel, dynamics: DynamicsConfig, optimal_s: float, observed_s: float) -> tuple[str, ...]:
-    notes = []
-    if load_contacts(inputs["contacts"]).approximate:
-        notes.append(
-            "The wall mapping is approximate (no references: fronto-parallel plane scaled by the "
-            "climber's height): positions and forces carry its scale error."
-        )
+def _cautions(
+    inputs,
+    header: ReportHeader,
+    body: BodyModel,
+    dynamics: DynamicsConfig,
+    seen: Motion,
+    climb: dict | None,
+    route_sets: int,
+    optimal_s: float,
+    observed_s: float,
+) -> tuple:
+    """The warnings of this run, ranked (``pipeline.report._cautions``)."""
     pose = load_pose2d(inputs["pose2d"])
-    notes += unseen_notes(pose.t, climber_frames(pose.landmarks_raw))
+    found = [
+        cautions.wall_caution(header.wall_approximate or load_contacts(inputs["contacts"]).approximate),
+        cautions.detection_caution(pose.detected),
+        cautions.force_caution(seen.t, seen.forces, seen.com, body.mass),
+        cautions.unseen_caution(pose.t, climber_frames(pose.landmarks_raw)),
+    ]
     if "bodyfit" in inputs:
         fitted = load_bodyfit(inputs["bodyfit"]).motion_observed  # on the dynamics' frames
         dyn = load_dynamics(inputs["dynamics"])
         over = (np.abs(np.nan_to_num(dyn.tau)) > torque_bounds(body, dynamics.torque_limits)).any(axis=1)
-        notes += observed_physics_notes(dyn.status == 2, fitted, over)
+        found += cautions.observed_cautions(dyn.status == 2, fitted, over)
     reach = json.loads(inputs["trajectory"].file("trajectory.json").read_text())["max_contact_distance_m"]
-    return tuple(notes) + plausibility_notes(float(reach), optimal_s, observed_s)
+    found += cautions.optimum_cautions(float(reach), optimal_s, observed_s)
+    found += [
+        cautions.climber_caution(header.climber_defaulted, header.mass_kg, header.height_m),
+        cautions.trimmed_caution(climb, route_sets),
+    ]
+    return cautions.ranked(found)

@@ -74,14 +74,14 @@ def test_second_run_recomputes_nothing_and_status_says_so(demo_run):
 def test_one_changed_setting_recomputes_that_stage_and_later_only(demo_run, tmp_path):
     out, _ = demo_run
     config = tmp_path / "run.yaml"
-    config.write_text((DEMO / "run.yaml").read_text() + "report:\n  plot_dpi: 72\n")
+    config.write_text((DEMO / "run.yaml").read_text() + "report:\n  latency_threshold_s: 0.7\n")
     inputs = _demo_inputs()
     inputs[inputs.index("--config") + 1] = str(config)
     changed = _climbtime("run", *inputs, "--out", str(out))
     assert changed.returncode == 0, changed.stderr
     assert "computed  report" in changed.stderr and changed.stderr.count("computed") == 1
     manifest = json.loads((out / "report" / "manifest.json").read_text())
-    assert manifest["config"]["report"]["plot_dpi"] == 72
+    assert manifest["config"]["report"]["latency_threshold_s"] == 0.7
 
 
 def test_demo_observed_motion_is_the_fitted_body_and_the_physics_holds(demo_run):
@@ -146,7 +146,7 @@ def test_demo_report_loads_in_headless_chromium(demo_run, tmp_path):
     dom, console, shot = load_page(out / "report" / "index.html", tmp_path)
     assert console == [], console
     assert 'data-images-ok="yes"' in dom and 'data-video-ready="yes"' in dom
-    assert '<table id="moves">' in dom and "assets/timing.png" in dom and "assets/overlay.mp4" in dom
+    assert '<table id="moves">' in dom and "assets/plotly.min.js" in dom and "assets/overlay.mp4" in dom
     assert shot.is_file() and shot.stat().st_size > 10_000
 
 

@@ -54,3 +54,13 @@ def test_flags():
 def test_shapes_are_checked():
     with pytest.raises(ValueError, match="expected 5 optimal key times"):
         move_table(_observed(), np.zeros(4), energy_optimal=np.ones(4))
+
+
+def test_moves_name_the_holds_each_limb_goes_to():
+    opt = np.array([0.0, 0.4, 0.9, 1.3, 1.8])
+    names = {"h3": "F12", "f3": "B4"}
+    rows = move_table(_observed(), opt, energy_optimal=np.ones(4), hold_names=names)
+    assert [r.holds for r in rows] == ["RH off", "RH → F12", "RF off, LH off", "RF → B4"]
+    unnamed = move_table(_observed(), opt, energy_optimal=np.ones(4))
+    assert unnamed[1].holds == "RH → #h3" and unnamed[3].holds == "RF → #f3"  # the hold id when unnamed
+    assert rows[1].to_json()["holds"] == "RH → F12"

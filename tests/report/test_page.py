@@ -8,11 +8,14 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
-from browser import chromium, load_page
+from browser import broken_links, chromium, load_page
 
 from pipeline.body import ClimberConfig, body_data, build_body_model, com, contact_points, default_pose
 from pipeline.formats import read_mot, read_trc
 from pipeline.report import ClipLayers, Motion, ObservedSets, ReplayLayer, ReportConfig, ReportData, build_report
+from pipeline.report._cautions import trimmed_caution, wall_caution
+from pipeline.report._exports import write_motion_exports
+from pipeline.report._header import report_header
 from pipeline.video import probe_video
 
 DEMO_CLIP = Path(__file__).parents[2] / "fixtures" / "demo" / "clip.mp4"
@@ -90,10 +93,13 @@ def report(tmp_path_factory) -> tuple[Path, ReportData]:
         video=info,
         clip_layers=clip,
         replay=replay,
-        notes=("synthetic test data",),
+        header=report_header("synthetic.mp4", ClimberConfig(), {"type": "fronto_parallel", "approximate": True}, {}),
+        cautions=(wall_caution(True), trimmed_caution(CLIMB, 3)),
         climb=CLIMB,
+        hold_names={"h3": "F12"},
+        wall_image=(np.full((60, 40, 3), 200, np.uint8), (-0.5, 0.9, 0.0, 2.5)),
     )
-    build_report(out, rd, ReportConfig(overlay_max_width=320, plot_dpi=60))
+    build_report(out, rd, ReportConfig(overlay_max_width=320))
     return out, rd
 
 
@@ -108,10 +114,9 @@ def test_report_files(report):
         "index.html",
         "report.json",
         "moves.csv",
-        "assets/timing.png",
+        "assets/plotly.min.js",
         "assets/overlay.mp4",
-        "assets/holds.png",
-        "assets/com.png",
+        "assets/wall.jpg",
         "exports/optimal.mot",
         "exports/observed.trc",
         "exports/optimal.bvh",
@@ -122,6 +127,9 @@ def test_report_files(report):
     assert len(payload["moves"]) == 2 and payload["totals"]["observed_s"] == pytest.approx(2.0)
     assert payload["totals"]["optimal_s"] == pytest.approx(1.2)
     assert payload["climb"] == CLIMB  # which video contact sets the moves are, and which were left out
+    assert payload["header"]["clip"] == "synthetic.mp4" and payload["header"]["climber_defaulted"]
+    assert [w["title"] for w in payload["warnings"]] == ["Approximate wall", "3 of 6 contact sets analysed"]
+    assert payload["moves"][1]["holds"] == "RH → F12"
     info = probe_video(out / "assets" / "overlay.mp4")
     assert info.frames == probe_video(DEMO_CLIP).frames and info.width == 640  # two 320 px halves
 
@@ -147,11 +155,51 @@ def test_page_loads_in_headless_chromium(report, tmp_path):
     out, _ = report
     dom, console, shot = load_page(out / "index.html", tmp_path)
     assert console == [], console
-    assert 'data-images-ok="yes"' in dom, "an image of the report did not load"
+    assert 'data-plots-ok="yes"' in dom, "a plot of the report was not drawn"
     assert 'data-video-ready="yes"' in dom, "the overlay video did not load"
-    assert '<table id="moves">' in dom and dom.count("<tr") == 3
-    assert "timing.png" in dom
+    assert broken_links(dom, out / "index.html") == []
+    assert '<table id="moves">' in dom and dom.count("<tr") == 3 + 4  # the moves, and the header table
+    assert "RH → F12" in dom and "synthetic.mp4" in dom and "DEFAULT values" in dom
+    assert dom.index("Approximate wall") < dom.index("3 of 6 contact sets analysed")  # most serious first
+    assert 'xlink:href="assets/wall.jpg"' in dom  # the hold map's picture of the wall
     assert shot.is_file() and shot.stat().st_size > 10_000
+
+
+def test_every_file_of_the_report_is_linked_even_a_new_kind_of_export(tmp_path, monkeypatch):
+    """The page links what exports/ holds, whatever its kind: a new export needs no change to the page."""
+    import pipeline.report._build as build
+
+    def exports_and_a_model(folder, *args):
+        written = write_motion_exports(folder, *args)
+        (folder / "climber.osim").write_text("<OpenSimDocument/>\n")
+        return written
+
+    monkeypatch.setattr(build, "write_motion_exports", exports_and_a_model)
+    rd = _small_report_data()
+    build_report(tmp_path, rd, ReportConfig(overlay_video=False))
+    page = (tmp_path / "index.html").read_text()
+    written = sorted(p.relative_to(tmp_path).as_posix() for p in (tmp_path / "exports").iterdir())
+    assert "exports/climber.osim" in written and "exports/optimal.mot" in written
+    for name in [*written, "report.json", "moves.csv"]:
+        assert f"href='{name}'" in page, name
+    assert "id='warnings'" not in page and "Warnings" not in page  # no warning, no box
+
+
+def _small_report_data() -> ReportData:
+    body = build_body_model(ClimberConfig())
+    holds = {"a": np.array([0.0, 0.5, 0]), "b": np.array([0.3, 0.5, 0]), "c": np.array([0.0, 1.8, 0])}
+    observed = ObservedSets(
+        ("1", "2"), (("a", "b", "c", None), ("a", "b", "c", "c")), np.array([0.0, 1.0]), np.array([0.5, 1.5])
+    )
+    return ReportData(
+        title="small",
+        observed=observed,
+        holds=holds,
+        optimal_key_times=np.array([0.0, 0.6]),
+        energy_optimal=np.array([5.0]),
+        body=body,
+        optimal=_motion(body, 20, 2),
+    )
 
 
 def test_plausibility_notes_flag_reach_and_slow_optimum():

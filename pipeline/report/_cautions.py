@@ -71,10 +71,20 @@ def ranked(cautions: list[Caution | None]) -> tuple[Caution, ...]:
     return tuple(sorted(present, key=lambda c: LEVELS.index(c.level)))
 
 
-def wall_caution(approximate: bool) -> Caution | None:
-    """The wall is the fronto-parallel fallback (no references)."""
+def wall_caution(approximate: bool, kind: str = "fronto_parallel") -> Caution | None:
+    """The wall is the fronto-parallel fallback (no references), or an SfM wall (``kind`` ``"sfm"``)
+    of unknown scale."""
     if not approximate:
         return None
+    if kind == "sfm":
+        return Caution(
+            "serious",
+            "Approximate wall (scale unknown)",
+            "The wall was reconstructed by structure from motion without a known distance, so its unit is "
+            "arbitrary: positions, distances, speeds and forces are off by one unknown factor; the timing of "
+            "moves is not affected.",
+            "Give wall.sfm.known_distance (two points of the wall and the distance between them).",
+        )
     return Caution(
         "serious",
         "Approximate wall",

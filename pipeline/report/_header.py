@@ -14,7 +14,7 @@ __all__ = ["ReportHeader", "climber_defaulted", "describe_wall", "report_header"
 class ReportHeader:
     """``clip``: the clip's file name; ``made_utc``: when the report was made (ISO 8601, UTC);
     ``wall``: how the wall was found, one sentence; ``wall_approximate``: the fronto-parallel fallback
-    (or an SfM wall of unknown scale)."""
+    (or an SfM wall of unknown scale); ``wall_type``: ``wall.json``'s ``type``."""
 
     clip: str
     made_utc: str
@@ -23,6 +23,7 @@ class ReportHeader:
     climber_defaulted: bool
     wall: str
     wall_approximate: bool
+    wall_type: str = "fronto_parallel"
 
     def to_json(self) -> dict:
         return asdict(self)
@@ -82,4 +83,5 @@ def report_header(clip: str, climber: ClimberConfig, wall_json: dict, wall_confi
         climber_defaulted=climber_defaulted(climber),
         wall=describe_wall(wall_json, wall_config),
         wall_approximate=bool(wall_json.get("approximate")),
+        wall_type=str(wall_json.get("type", "fronto_parallel")),
     )

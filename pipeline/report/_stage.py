@@ -152,7 +152,9 @@ def _cautions(
     """The warnings of this run, ranked (``pipeline.report._cautions``)."""
     pose = load_pose2d(inputs["pose2d"])
     found = [
-        cautions.wall_caution(header.wall_approximate or load_contacts(inputs["contacts"]).approximate),
+        cautions.wall_caution(
+            header.wall_approximate or load_contacts(inputs["contacts"]).approximate, header.wall_type
+        ),
         cautions.detection_caution(pose.detected),
         cautions.force_caution(seen.t, seen.forces, seen.com, body.mass),
         cautions.unseen_caution(pose.t, climber_frames(pose.landmarks_raw)),

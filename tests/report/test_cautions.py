@@ -40,6 +40,8 @@ def test_approximate_wall_is_a_serious_warning_with_a_fix():
     assert caution.level == "serious" and "Approximate wall" in caution.title
     assert "scale error" in caution.means and "--wall" in caution.fix
     assert wall_caution(False) is None
+    sfm = wall_caution(True, "sfm")
+    assert "unknown" in sfm.title and "known_distance" in sfm.fix
 
 
 def test_low_pose_detection_rate():

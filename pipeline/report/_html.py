@@ -36,7 +36,7 @@ th,td{padding:.3rem .5rem;border-bottom:1px solid #ddd;text-align:right;vertical
 td.l,th.l{text-align:left}
 tr.flag td{background:#fff4e0}
 #header{width:auto;font-size:1rem;margin:.8rem 0}
-#header th{text-align:left;background:none;padding-right:1.5rem}
+#header th{text-align:left;background:none;padding-right:1.5rem;white-space:nowrap}
 #header td{text-align:left}
 #header td.warn{color:#a33;font-weight:600}
 #warnings{border:2px solid #c0392b;border-radius:8px;padding:.2rem 1.2rem;margin:1rem 0;background:#fdf3f2}

@@ -22,6 +22,7 @@ __getattr__, __dir__, __all__ = lazy_loader.attach(
             "rotated_body",
         ],
         "_landmarks": ["POSE_LANDMARK_NAMES", "pose_landmark_markers"],
+        "_manifold_lm": ["DAMPING", "Damping", "LMProblem", "LMResult", "levenberg_marquardt", "solve_dense"],
         "_limits": ["LIMIT_CONES", "LimitCone", "LimitReport", "check_limits", "cone_margins"],
         "_marker_ik": ["MarkerIKResult", "MarkerSet", "calibrate_markers", "fit_markers", "marker_positions"],
         "_model": ["BodyModel", "HINGE_RANGES", "LIMBS", "build_body_model", "with_contact_points"],

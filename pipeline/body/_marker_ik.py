@@ -2,8 +2,8 @@
 
 A marker is a point fixed in one body frame. :func:`calibrate_markers` places markers from one
 observed pose (a static trial), :func:`fit_markers` finds per frame the configuration whose markers
-best match observed positions (Levenberg-Marquardt on pinocchio frame Jacobians, steps on the
-configuration manifold, warm-started from the previous frame), plus a weak pull of the joints
+best match observed positions (the body's manifold Levenberg–Marquardt, :func:`solve_dense`, on
+pinocchio frame Jacobians, warm-started from the previous frame), plus a weak pull of the joints
 towards a reference posture so that joints no marker sees stay defined.
 """
 
@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from pipeline.body._manifold_lm import solve_dense
 from pipeline.body._model import BodyModel, with_contact_points
 from pipeline.errors import InputError
 
@@ -188,23 +189,17 @@ def _residuals(carrier: BodyModel, data, q, x, w, q_ref, c):
 
 
 def _solve_frame(carrier, data, q, x, w, q_ref, c, max_iter) -> np.ndarray:
-    r, J = _residuals(carrier, data, q, x, w, q_ref, c)
-    cost, lam = r @ r, 1e-4
-    for _ in range(max_iter):
-        A = J.T @ J
-        step = -np.linalg.solve(A + lam * (np.diag(np.diag(A)) + 1e-9 * np.eye(A.shape[0])), J.T @ r)
-        q_new = pin.integrate(carrier.model, q, step)
-        r_new, J_new = _residuals(carrier, data, q_new, x, w, q_ref, c)
-        if r_new @ r_new <= cost:
-            done = cost - r_new @ r_new <= 1e-10 * cost or np.linalg.norm(step) < 1e-8
-            q, r, J, cost, lam = q_new, r_new, J_new, r_new @ r_new, max(lam / 3.0, 1e-9)
-            if done:
-                break
-        else:
-            lam *= 5.0
-            if lam > 1e6:
-                break
-    return q
+    # stops on a relative cost decrease below 1e-10 or a step below 1e-8; a frame that does not
+    # converge keeps its last q and is reported through its RMS (fit_markers' tol_m)
+    fit = solve_dense(
+        carrier.model,
+        q,
+        lambda qk: _residuals(carrier, data, qk, x, w, q_ref, c),
+        max_iter=max_iter,
+        rtol=1e-10,
+        step_tol=1e-8,
+    )
+    return fit.q
 
 
 def _rms(carrier: BodyModel, data, q, x, w) -> float:

@@ -1,4 +1,4 @@
-"""Damped least-squares inverse kinematics on the body model (pinocchio Jacobians, Lie-group steps)."""
+"""Keypose inverse kinematics: weighted residuals solved by the body's manifold Levenberg–Marquardt."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
-from pipeline.body import HINGE_RANGES, BodyModel
+from pipeline.body import HINGE_RANGES, BodyModel, solve_dense
 
 __all__ = ["IKResult", "IKTask", "solve_ik"]
 
@@ -58,32 +58,26 @@ class IKResult:
 def solve_ik(
     body: BodyModel, data: pin.Data, q_init: np.ndarray, task: IKTask, *, max_iter: int = 200, tol: float = 1e-3
 ) -> IKResult:
-    """Levenberg-Marquardt on the weighted residuals of ``task`` from ``q_init``.
+    """Levenberg–Marquardt (:func:`pipeline.body.solve_dense`) on the weighted residuals of ``task``.
 
     Steps are taken on the configuration manifold (``pinocchio.integrate``) and hinges are clamped
-    to ``HINGE_RANGES``. Success = every constrained limb within ``tol`` of its target.
+    to ``HINGE_RANGES`` after each; the solve stops when a step lowers the cost by less than 1e-12
+    of it or is shorter than 1e-9. Success = every constrained limb within ``tol`` of its target.
     """
-    q, lam = _clamp_hinges(body, q_init.copy()), 1e-3
-    r, J = _residuals(body, data, q, task)
-    cost = r @ r
-    it = 0
-    for it in range(1, max_iter + 1):  # noqa: B007
-        A = J.T @ J
-        step = -np.linalg.solve(A + lam * (np.diag(np.diag(A)) + 1e-6 * np.eye(body.nv)), J.T @ r)
-        q_new = _clamp_hinges(body, pin.integrate(body.model, q, step))
-        r_new, J_new = _residuals(body, data, q_new, task)
-        if r_new @ r_new < cost:
-            q, r, J, done = q_new, r_new, J_new, cost - r_new @ r_new < 1e-12 * max(cost, 1e-12)
-            cost, lam = r @ r, max(lam / 3.0, 1e-9)
-            if done or np.linalg.norm(step) < 1e-9:
-                break
-        else:
-            lam *= 5.0
-            if lam > 1e8:
-                break
+    fit = solve_dense(
+        body.model,
+        _clamp_hinges(body, np.array(q_init, dtype=float)),
+        lambda q: _residuals(body, data, q, task),
+        max_iter=max_iter,
+        rtol=1e-12,
+        step_tol=1e-9,
+        project=lambda q: _clamp_hinges(body, q),
+    )
+    q, it = fit.q, fit.iterations
     dist = _distances(body, data, q, task.targets)
     ok = bool(np.all(np.nan_to_num(dist, nan=0.0) <= tol))
-    return IKResult(q, dist, it, ok, "converged" if ok else f"limb(s) off target by up to {np.nanmax(dist):.3f} m")
+    reason = "converged" if ok else f"limb(s) off target by up to {np.nanmax(dist):.3f} m (solver: {fit.reason})"
+    return IKResult(q, dist, it, ok, reason)
 
 
 def _residuals(body: BodyModel, data: pin.Data, q: np.ndarray, task: IKTask):

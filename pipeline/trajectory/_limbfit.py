@@ -1,8 +1,9 @@
 """Limb IK over the whole path at once: one smooth least-squares fit per limb (step 3 of fig. 4.37).
 
 Per limb, the unknowns are the limb's joint corrections ``d_n = q_spline[n] ⊖ q[n]`` (pinocchio
-``difference``) at every sample n; the trunk and root keep their spline values. Levenberg-Marquardt
-minimises, over all samples together,
+``difference``) at every sample n; the trunk and root keep their spline values. The body's manifold
+Levenberg–Marquardt (:func:`pipeline.body.levenberg_marquardt`, the four limbs as independent
+blocks side by side) minimises, over all samples together,
 
     sum_n |w_c (p_n - t_n)|^2 + |w_wall min(z_n - c, 0)|^2 + |w_h (hinge overshoot)|^2 + |w_p d_n|^2
     + sum_n |w_s (d_{n-1} - 2 d_n + d_{n+1})|^2,
@@ -25,7 +26,7 @@ from scipy.interpolate import CubicSpline
 from scipy.linalg import solveh_banded
 from threadpoolctl import threadpool_limits
 
-from pipeline.body import HINGE_RANGES, BodyModel
+from pipeline.body import HINGE_RANGES, BodyModel, Damping, levenberg_marquardt
 from pipeline.errors import InputError
 
 __all__ = ["LIMB_JOINTS", "LimbWeights", "fit_limbs"]
@@ -146,36 +147,37 @@ def _upsample(body: BodyModel, q_spline: np.ndarray, q_coarse: np.ndarray, coars
 def _lm(
     body, data, q, q_spline, targets, weights: LimbWeights, w_post: np.ndarray, max_iter: int, rtol: float
 ) -> np.ndarray:
-    """Levenberg-Marquardt from ``q`` (modified), one damping per limb, limbs solved side by side."""
-    limbs = _limbs(body)
-    state = [_LimbState(limb) for limb in limbs]
-    lin = _linearise(body, data, q, q_spline, limbs, targets, weights)
-    for st, ln in zip(state, lin, strict=True):
-        st.cost = _cost(ln, weights, w_post)
-    for _ in range(max_iter):
-        active = [st for st in state if not st.done]
-        if not active:
-            break
-        trial = q.copy()
-        for st in active:
-            _apply(body, trial, st.limb, _clip(_step(lin[st.limb.index], weights, w_post, st.lam)))
-        new = _linearise(body, data, trial, q_spline, limbs, targets, weights)
-        for st in active:
-            i = st.limb.index
-            c = _cost(new[i], weights, w_post)
-            if c < st.cost:
-                st.done = st.cost - c < rtol * st.cost
-                q[:, _qcols(body, st.limb)] = trial[:, _qcols(body, st.limb)]
-                lin[i], st.cost, st.lam = new[i], c, max(st.lam / 3.0, 1e-9)
-            else:
-                st.lam *= 5.0
-                st.done = st.lam > 1e6
-    return q
+    """The shared manifold Levenberg-Marquardt from ``q``, the four limbs as independent blocks."""
+    problem = _PathProblem(body, data, _limbs(body), q_spline, targets, weights, w_post)
+    return levenberg_marquardt(problem, q, max_iter=max_iter, rtol=rtol).q
 
 
-class _LimbState:
-    def __init__(self, limb: _Limb):
-        self.limb, self.lam, self.cost, self.done = limb, 1e-3, np.inf, False
+@dataclass(frozen=True)
+class _PathProblem:
+    """All samples of the path; block k = limb k's joints at every sample (see the module docstring)."""
+
+    body: BodyModel
+    data: pin.Data
+    limbs: list[_Limb]
+    q_spline: np.ndarray
+    targets: np.ndarray
+    weights: LimbWeights
+    w_post: np.ndarray
+
+    def linearise(self, q: np.ndarray) -> list[_Lin]:
+        return _linearise(self.body, self.data, q, self.q_spline, self.limbs, self.targets, self.weights)
+
+    def cost(self, lin: _Lin) -> float:
+        return _cost(lin, self.weights, self.w_post)
+
+    def step(self, lin: _Lin, lam: float, damping: Damping) -> np.ndarray:
+        return _clip(_step(lin, self.weights, self.w_post, lam, damping))
+
+    def retract(self, q: np.ndarray, k: int, step: np.ndarray) -> None:
+        _apply(self.body, q, self.limbs[k], step)
+
+    def block(self, k: int) -> tuple[slice, np.ndarray]:
+        return (slice(None), _qcols(self.body, self.limbs[k]))
 
 
 def _qcols(body: BodyModel, limb: _Limb) -> np.ndarray:
@@ -252,7 +254,7 @@ def _cost(ln: _Lin, w: LimbWeights, w_post: np.ndarray) -> float:
     return float(np.sum(ln.r**2) + np.sum(w_post[:, None] ** 2 * ln.d**2) + w.smooth**2 * np.sum(dd**2))
 
 
-def _step(ln: _Lin, w: LimbWeights, w_post: np.ndarray, lam: float) -> np.ndarray:
+def _step(ln: _Lin, w: LimbWeights, w_post: np.ndarray, lam: float, damping: Damping) -> np.ndarray:
     """LM step (N, nv_l) of one limb: block-diagonal pointwise terms + banded second-difference term."""
     n_s, m = ln.d.shape
     wp2 = w_post[:, None, None] ** 2
@@ -264,7 +266,7 @@ def _step(ln: _Lin, w: LimbWeights, w_post: np.ndarray, lam: float) -> np.ndarra
     DB = D @ B
     H = (blocks.tocsr() + w.smooth**2 * (DB.T @ DB)).tocsc()
     g = g.ravel() + w.smooth**2 * (DB.T @ (D @ ln.d.ravel()))
-    H = (H + lam * sp.diags(H.diagonal() + 1e-6)).tocoo()
+    H = damping.augment(H, lam).tocoo()
     H.sum_duplicates()
     up = 3 * m - 1  # block n couples with n + 2 through the second difference
     ab = np.zeros((up + 1, n_s * m))

@@ -34,8 +34,8 @@ from test_synth_scenes import SCENES, _overhang_config, _truth, _visible_grid  #
 from wall_helpers import MARKERS, SIZE, exact_pixels, render_clip, run_wall, wall_errors_m  # noqa: E402
 
 from pipeline.config import load_yaml  # noqa: E402
+from pipeline.synth import look_at_wall, tilted_plane  # noqa: E402
 from pipeline.wall import WallConfig, apply_homography, map_points  # noqa: E402
-from pipeline.wall._synthetic import look_at_wall  # noqa: E402
 
 
 def _cm(errors_m: np.ndarray) -> dict:
@@ -50,7 +50,7 @@ def synthetic_static(tmp: Path) -> dict:
     _, model = run_wall(config, clip.path, tmp / "s")
     w, h = SIZE
     grid = np.stack(np.meshgrid(np.linspace(0, w - 1, 40), np.linspace(0, h - 1, 30)), -1).reshape(-1, 2)
-    truth = apply_homography(np.linalg.inv(camera.image_H_plane(0.0)), grid)
+    truth = apply_homography(np.linalg.inv(camera.image_H_plane(tilted_plane(0.0))), grid)
     inside = np.all((truth > 0) & (truth < [4.0, 3.2]), axis=1)
     return _cm(np.linalg.norm(apply_homography(model.wall_H_image[0], grid) - truth, axis=1)[inside])
 

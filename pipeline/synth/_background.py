@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
+from pipeline.synth._camera import plane_homography
 from pipeline.synth._raycast import Canvas, Primitive, draw_primitives
 from pipeline.synth._surface import WallSurface
 from pipeline.synth._texture import texture_H_plane
@@ -71,8 +72,7 @@ def _shade(look: WallLook, normals_W: np.ndarray) -> np.ndarray:
 
 
 def _planar(look: WallLook, canvas: Canvas, R: np.ndarray, t: np.ndarray) -> None:
-    B = look.surface.plane_basis()
-    H = canvas.K @ np.column_stack([R @ B[:, 0], R @ B[:, 1], R @ B[:, 2] + t])
+    H = plane_homography(canvas.K, R, t, look.surface.plane_basis())
     canvas_H_tex = H @ np.linalg.inv(texture_H_plane(look.surface.spec))
     h, w = canvas.depth.shape
     centre = np.linalg.inv(canvas_H_tex) @ np.array([(w - 1) / 2, (h - 1) / 2, 1.0])

@@ -14,7 +14,7 @@ import numpy as np
 
 from pipeline.synth._scene import CameraSpec
 
-__all__ = ["Camera", "camera_path", "intrinsics", "look_at", "project"]
+__all__ = ["Camera", "camera_path", "intrinsics", "look_at", "pinhole", "plane_homography", "project"]
 
 
 @dataclass(frozen=True)
@@ -33,16 +33,24 @@ class Camera:
         return -self.R.T @ self.t
 
     def image_H_plane(self, plane_basis: np.ndarray) -> np.ndarray:  # noqa: N802
-        """Homography (3, 3) wall-plane (u, v) -> undistorted pixels, for ``X = B (u, v, 1)``."""
-        H = self.K @ np.column_stack([self.R @ plane_basis[:, 0], self.R @ plane_basis[:, 1],
-                                      self.R @ plane_basis[:, 2] + self.t])  # fmt: skip
+        """Homography (3, 3) wall-plane (u, v) -> undistorted pixels, for ``X = B (u, v, 1)``, H[2, 2] = 1."""
+        H = plane_homography(self.K, self.R, self.t, plane_basis)
         return H / H[2, 2]
+
+
+def plane_homography(K: np.ndarray, R: np.ndarray, t: np.ndarray, plane_basis: np.ndarray) -> np.ndarray:
+    """Homography (3, 3), unnormalised, plane (u, v) -> undistorted pixels: ``K [R b_u, R b_v, R o + t]``."""
+    return K @ np.column_stack([R @ plane_basis[:, 0], R @ plane_basis[:, 1], R @ plane_basis[:, 2] + t])
+
+
+def pinhole(f_px: float, size: tuple[int, int]) -> np.ndarray:
+    """K (3, 3) of a centred pinhole, focal length ``f_px``, image ``size`` (w, h); pixel centres are integers."""
+    return np.array([[f_px, 0.0, (size[0] - 1) / 2], [0.0, f_px, (size[1] - 1) / 2], [0.0, 0.0, 1.0]])
 
 
 def intrinsics(width: int, height: int, hfov_deg: float) -> np.ndarray:
     """K (3, 3) of a centred pinhole with horizontal field of view ``hfov_deg``; pixel centres are integers."""
-    f = width / 2 / np.tan(np.radians(hfov_deg) / 2)
-    return np.array([[f, 0.0, (width - 1) / 2], [0.0, f, (height - 1) / 2], [0.0, 0.0, 1.0]])
+    return pinhole(width / 2 / np.tan(np.radians(hfov_deg) / 2), (width, height))
 
 
 def look_at(position_W: np.ndarray, target_W: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -9,7 +9,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-from pipeline.errors import ConfigError
+from pipeline.synth._paint import fbm, paint_aruco
 from pipeline.synth._scene_wall import PANEL_SIZE_M, MarkerItem, SceneWall
 
 __all__ = ["make_texture", "panel_corners_uv", "texture_H_plane"]
@@ -52,7 +52,7 @@ def make_texture(spec: SceneWall, seed: int) -> np.ndarray:
 
 def _plywood(rng: np.random.Generator, h: int, w: int, spec: SceneWall) -> np.ndarray:
     """Per-panel tone and vertical grain over multi-scale noise."""
-    noise = _fbm(rng, h, w)
+    noise = fbm(rng, h, w, cells=(3, 12, 48, 192, 768), decay=0.6)
     warp = cv2.resize(rng.random((max(2, h // 60), max(2, w // 60))).astype(np.float32), (w, h),
                       interpolation=cv2.INTER_CUBIC)  # fmt: skip
     x = np.arange(w, dtype=np.float32)[None, :] / spec.ppm
@@ -72,14 +72,6 @@ def _panel_index(h: int, w: int, spec: SceneWall) -> np.ndarray:
     iv = np.floor((v - spec.panel_origin[1]) / PANEL_SIZE_M[1]).astype(int)
     iu, iv = iu - iu.min(), iv - iv.min()
     return iv[:, None] * (iu.max() + 1) + iu[None, :]
-
-
-def _fbm(rng: np.random.Generator, h: int, w: int) -> np.ndarray:
-    out = np.zeros((h, w), np.float32)
-    for octave, cells in enumerate((3, 12, 48, 192, 768)):
-        small = rng.random((max(2, cells * h // max(h, w)), max(2, cells * w // max(h, w)))).astype(np.float32)
-        out += cv2.resize(small, (w, h), interpolation=cv2.INTER_CUBIC) * 0.6**octave
-    return (out - out.min()) / max(float(out.max() - out.min()), 1e-6)
 
 
 def _to_texel(spec: SceneWall, uv: np.ndarray) -> np.ndarray:
@@ -112,22 +104,9 @@ def _tnuts(image: np.ndarray, spec: SceneWall, rng: np.random.Generator) -> None
 
 def _marker(image: np.ndarray, spec: SceneWall, marker: MarkerItem) -> None:
     """An upright ArUco marker with a white quiet zone, drawn exactly at its wall position."""
-    name = spec.markers.dictionary if spec.markers else "DICT_4X4_50"
-    if not hasattr(cv2.aruco, name):
-        raise ConfigError(f"scene wall.markers.dictionary: unknown ArUco dictionary {name!r}")
-    side = max(8, round(marker.size_m * spec.ppm))
-    tile = cv2.aruco.generateImageMarker(cv2.aruco.getPredefinedDictionary(getattr(cv2.aruco, name)), marker.id, side)
-    border = side // 4
-    tile = cv2.cvtColor(cv2.copyMakeBorder(tile, border, border, border, border, cv2.BORDER_CONSTANT, value=255),
-                        cv2.COLOR_GRAY2BGR)  # fmt: skip
-    cu, cv_ = marker.centre_uv_m
-    half = marker.size_m / 2 * (1 + 2 * border / side)
+    cu, cv_, half = *marker.centre_uv_m, marker.size_m / 2
     corners_uv = np.array([[cu - half, cv_ + half], [cu + half, cv_ + half], [cu + half, cv_ - half],
                            [cu - half, cv_ - half]])  # fmt: skip
-    n = tile.shape[0]
-    src = np.array([[-0.5, -0.5], [n - 0.5, -0.5], [n - 0.5, n - 0.5], [-0.5, n - 0.5]], np.float32)
-    M = cv2.getPerspectiveTransform(src, _to_texel(spec, corners_uv).astype(np.float32))
-    h, w = image.shape[:2]
-    warped = cv2.warpPerspective(tile, M, (w, h), flags=cv2.INTER_AREA)
-    mask = cv2.warpPerspective(np.full(tile.shape[:2], 255, np.uint8), M, (w, h), flags=cv2.INTER_NEAREST) > 0
-    image[mask] = warped[mask]
+    name = spec.markers.dictionary if spec.markers else "DICT_4X4_50"
+    paint_aruco(image, texture_H_plane(spec), marker.id, corners_uv, size_m=marker.size_m, ppm=spec.ppm,
+                dictionary=name)  # fmt: skip

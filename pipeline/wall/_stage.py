@@ -49,7 +49,7 @@ def _single_threaded() -> Iterator[None]:
     # mapping cannot depend on how parallel reductions or keypoint lists are split between threads.
     # On the synthetic clips 1 or 2 threads gave bit-identical mappings (2-core machine): the
     # run-to-run spread seen before (pan 1.1-3.1 cm) came from the test clips themselves, which x264
-    # encoded differently from run to run (see ``_synthetic.write_clip``).
+    # encoded differently from run to run (see :func:`pipeline.synth.write_mp4`).
     previous = cv2.getNumThreads()
     cv2.setNumThreads(1)
     try:

@@ -7,7 +7,7 @@ import numpy as np
 from limb_frames import frame_reader
 
 from pipeline.contacts._hold_image import PATCH_M, PATCH_PPM, blob_offset, free_frames, holds_from_image
-from pipeline.wall._synthetic import WallTexture, look_at_wall, render_view
+from pipeline.synth import WallTexture, look_at_wall, render_view, tilted_plane
 
 SIZE = (640, 360)
 HOLD_UV = np.array([0.5, 1.8])
@@ -29,7 +29,7 @@ def _clip(n: int = 10, covered: tuple[int, ...] = (0, 1, 2, 3, 4, 5)):
     """Frames of a static camera, wall_H_image (n, 3, 3), and landmarks (n, 33, 3): the body over the
     hold (a grey arm drawn on it) in ``covered``, far from it otherwise."""
     cam = look_at_wall(np.array([0.25, 0.9, 4.0]), yaw_deg=3.0, pitch_deg=7.0, f_px=474.0, size=SIZE)
-    image_H_wall = cam.image_H_plane(0.0)  # plane (u, v) -> pixels
+    image_H_wall = cam.image_H_plane(tilted_plane(0.0))  # plane (u, v) -> pixels
     base = render_view(_texture(), cam, supersample=1)
     hold_px = image_H_wall @ [*HOLD_UV, 1.0]
     hold_px = hold_px[:2] / hold_px[2]

@@ -7,8 +7,8 @@ import pytest
 
 from pipeline.contacts import ContactsConfig, map_limbs
 from pipeline.contacts._parallax import camera_centres, focal_length_px, off_wall
+from pipeline.synth import look_at_wall, tilted_plane
 from pipeline.wall import WallModel, wall_normal
-from pipeline.wall._synthetic import look_at_wall
 
 SIZE = (640, 360)
 F_PX = 474.0
@@ -18,7 +18,7 @@ def _cameras(tilt_deg: float = 0.0):
     """A static camera (slight pitch and yaw) and a panning one, 4 m from the wall, their wall_H_image (N, 3, 3)."""
     cams = [look_at_wall(np.array([0.25, 0.9, 4.0]), yaw_deg=y, pitch_deg=p, f_px=F_PX, size=SIZE)
             for y, p in [(3.0, 7.0), (-5.0, 15.0), (8.0, 25.0)]]  # fmt: skip
-    H = np.stack([np.linalg.inv(c.image_H_plane(tilt_deg)) for c in cams])
+    H = np.stack([np.linalg.inv(c.image_H_plane(tilted_plane(tilt_deg))) for c in cams])
     return cams, H / H[:, 2:3, 2:3]
 
 
@@ -39,7 +39,7 @@ def test_focal_length_and_camera_centre_from_homographies():
 
 def test_square_on_camera_or_no_mapping_falls_back_to_the_prior_field_of_view():
     cam = look_at_wall(np.array([0.0, 1.0, 4.0]), yaw_deg=0.0, pitch_deg=0.0, f_px=F_PX, size=SIZE)
-    H = np.linalg.inv(cam.image_H_plane(0.0))[None]
+    H = np.linalg.inv(cam.image_H_plane(tilted_plane(0.0)))[None]
     prior = (SIZE[0] / 2) / np.tan(np.radians(60.0) / 2)
     assert focal_length_px(H, np.ones(1, bool), SIZE, prior_hfov_deg=60.0) == pytest.approx(prior)
     assert focal_length_px(H, np.zeros(1, bool), SIZE, prior_hfov_deg=60.0) == pytest.approx(prior)

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from wall_helpers import MARKERS, SIZE, SyntheticClip, render_clip
 
-from pipeline.wall._synthetic import look_at_wall
+from pipeline.synth import look_at_wall
 
 
 @pytest.fixture(scope="session")

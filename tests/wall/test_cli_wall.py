@@ -5,9 +5,9 @@ from __future__ import annotations
 import cv2
 import numpy as np
 from typer.testing import CliRunner
+from wall_helpers import write_clip
 
 from pipeline.cli import app
-from pipeline.wall._synthetic import write_clip
 
 runner = CliRunner()
 

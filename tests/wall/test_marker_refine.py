@@ -5,11 +5,11 @@ from __future__ import annotations
 import cv2
 import numpy as np
 import pytest
-from wall_helpers import MARKERS, SIZE, exact_pixels
+from wall_helpers import MARKERS, SIZE, exact_pixels, write_clip
 
+from pipeline.synth import look_at_wall, make_wall_texture, render_view
 from pipeline.wall._marker_refine import MarkerTemplate
 from pipeline.wall._references import marker_corners_uv
-from pipeline.wall._synthetic import look_at_wall, make_wall_texture, render_view, write_clip
 
 DICTIONARY = cv2.aruco.getPredefinedDictionary(cv2.aruco.DICT_4X4_50)
 

@@ -7,10 +7,10 @@ import pytest
 from wall_helpers import MARKERS
 
 from pipeline.errors import ConfigError
+from pipeline.synth import look_at_wall, make_wall_texture, render_view, tilted_plane
 from pipeline.wall import MarkerDetector, WallConfig, apply_homography, marker_corners_uv
 from pipeline.wall._config import CharucoConfig, MarkerConfig, MarkersConfig
 from pipeline.wall._references import CharucoDetector, charuco_corners_uv, point_references, resolve_frame
-from pipeline.wall._synthetic import look_at_wall, make_wall_texture, render_view
 
 TIMES = [k / 25 for k in range(100)]
 
@@ -49,7 +49,7 @@ def test_markers_detected_at_their_true_pixels():
     camera = look_at_wall([2.0, 1.6, 3.5], yaw_deg=5, pitch_deg=0, f_px=420, size=(480, 360))
     px, uv = MarkerDetector(MarkersConfig(items=MARKERS))(render_view(texture, camera))
     assert px.shape == uv.shape and len(px) >= 16  # at least 4 of the 5 markers, 4 corners each
-    assert np.abs(px - apply_homography(camera.image_H_plane(0.0), uv)).max() < 0.5
+    assert np.abs(px - apply_homography(camera.image_H_plane(tilted_plane(0.0)), uv)).max() < 0.5
 
 
 def test_no_markers_found_is_empty():
@@ -71,7 +71,7 @@ def test_charuco_detected_at_true_pixels():
     camera = look_at_wall([2.0, 1.6, 3.5], yaw_deg=10, pitch_deg=5, f_px=420, size=(480, 360))
     px, uv = CharucoDetector(CHARUCO)(render_view(texture, camera))
     assert len(px) == 12
-    assert np.abs(px - apply_homography(camera.image_H_plane(0.0), uv)).max() < 0.5
+    assert np.abs(px - apply_homography(camera.image_H_plane(tilted_plane(0.0)), uv)).max() < 0.5
     assert CharucoDetector(CHARUCO)(np.full((100, 100), 128, np.uint8))[0].shape == (0, 2)
 
 

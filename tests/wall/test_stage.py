@@ -6,15 +6,15 @@ import json
 
 import numpy as np
 import pytest
-from wall_helpers import SIZE, exact_pixels, run_wall, wall_errors_m
+from wall_helpers import SIZE, exact_pixels, run_wall, wall_errors_m, write_clip
 
 from pipeline.body._config import ClimberConfig
 from pipeline.errors import ConfigError, EstimationError
+from pipeline.synth import look_at_wall, make_wall_texture, render_view
 from pipeline.wall import WallConfig, WallModel, fit_homography, map_points, plane_to_world
 from pipeline.wall._chain import Track
 from pipeline.wall._config import CharucoConfig
 from pipeline.wall._solve import solve_moving
-from pipeline.wall._synthetic import look_at_wall, make_wall_texture, render_view, write_clip
 
 FAST_TRACKING = {"camera": "moving", "max_features": 800}
 

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 from wall_helpers import climber_blob
 
+from pipeline.synth import look_at_wall, make_wall_texture, render_view, tilted_plane
 from pipeline.wall import apply_homography
 from pipeline.wall._config import TrackingConfig
-from pipeline.wall._synthetic import look_at_wall, make_wall_texture, render_view
 from pipeline.wall._tracking import FeatureTracker, boxes_mask
 
 GRID = np.stack(np.meshgrid(np.linspace(40, 440, 6), np.linspace(40, 320, 5)), -1).reshape(-1, 2)
@@ -21,7 +21,7 @@ def pair():
         look_at_wall([3.0, 1.8, 4.0], yaw_deg=y, pitch_deg=p, f_px=420, size=(480, 360)) for y, p in ((0, 0), (6, 2))
     ]
     images = [render_view(texture, c) for c in cams]
-    a_H_b = cams[0].image_H_plane(0.0) @ np.linalg.inv(cams[1].image_H_plane(0.0))
+    a_H_b = cams[0].image_H_plane(tilted_plane(0.0)) @ np.linalg.inv(cams[1].image_H_plane(tilted_plane(0.0)))
     return images, a_H_b
 
 
@@ -65,7 +65,7 @@ def test_ecc_refinement_of_a_wide_keyframe_link_with_the_climber_in_view():
         image = render_view(texture, camera)
         climber_blob(image, 40 * k)
         images.append(np.clip(image + rng.normal(0, 2.0, image.shape), 0, 255).astype(np.uint8))
-    a_H_b = cams[0].image_H_plane(0.0) @ np.linalg.inv(cams[1].image_H_plane(0.0))
+    a_H_b = cams[0].image_H_plane(tilted_plane(0.0)) @ np.linalg.inv(cams[1].image_H_plane(tilted_plane(0.0)))
     tracker = FeatureTracker(TrackingConfig(max_features=800))
     fa, fb = tracker.detect(images[0]), tracker.detect(images[1])
     fit = tracker.match(fa, fb)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 
 import cv2
@@ -11,12 +12,14 @@ import numpy as np
 
 from pipeline.body._config import ClimberConfig
 from pipeline.cache import Artefact
+from pipeline.synth import Camera, make_wall_texture, render_view, tilted_plane, write_mp4
 from pipeline.video import probe_video
 from pipeline.wall import WallConfig, WallModel, apply_homography, load_wall, run_stage
 from pipeline.wall._config import MarkerConfig
-from pipeline.wall._synthetic import Camera, make_wall_texture, render_view, write_clip
 
 SIZE = (480, 360)
+#: The wall tests' encoder: the synthetic world's bit-exact H.264 writer, 25 fps, crf 16.
+write_clip = partial(write_mp4, fps=25, crf=16, preset="medium")
 
 
 @dataclass(frozen=True)
@@ -73,7 +76,7 @@ def wall_errors_m(model: WallModel, clip: SyntheticClip, *, tilt_deg: float = 0.
     grid = np.stack(np.meshgrid(np.linspace(0, w - 1, 12), np.linspace(0, h - 1, 9)), -1).reshape(-1, 2)
     errors = np.full(len(clip.cameras), np.nan)
     for k, camera in enumerate(clip.cameras):
-        truth = apply_homography(np.linalg.inv(camera.image_H_plane(tilt_deg)), grid)
+        truth = apply_homography(np.linalg.inv(camera.image_H_plane(tilted_plane(tilt_deg))), grid)
         inside = np.all((truth > 0) & (truth < np.array(clip.wall_size_m)), axis=1)
         if model.mapped[k] and inside.any():
             est = apply_homography(model.wall_H_image[k], grid)
@@ -83,7 +86,7 @@ def wall_errors_m(model: WallModel, clip: SyntheticClip, *, tilt_deg: float = 0.
 
 def exact_pixels(camera: Camera, uv: np.ndarray, tilt_deg: float = 0.0) -> np.ndarray:
     """Truth pixel positions (N, 2) of wall-plane points (N, 2) m in ``camera``."""
-    return apply_homography(camera.image_H_plane(tilt_deg), uv)
+    return apply_homography(camera.image_H_plane(tilted_plane(tilt_deg)), uv)
 
 
 MARKERS = [

@@ -125,7 +125,11 @@ def levenberg_marquardt(
     """
     damping = DAMPING if damping is None else damping  # looked up here: the one schedule
     q = np.array(q0, dtype=float)
+    if not np.isfinite(q).all():
+        raise InputError(f"levenberg_marquardt: q0 has {int((~np.isfinite(q)).sum())} non-finite entries")
     lin = list(problem.linearise(q))
+    if not lin:
+        raise InputError("levenberg_marquardt: the problem has no blocks (linearise returned none)")
     cost = [problem.cost(x) for x in lin]
     lam, state = [damping.initial] * len(lin), [""] * len(lin)
     it = 0

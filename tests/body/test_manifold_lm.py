@@ -103,18 +103,22 @@ class _TwoPoints:
         return slice(2 * k, 2 * k + 2)
 
 
-def test_blocks_side_by_side_equal_blocks_alone():
-    both = levenberg_marquardt(_TwoPoints(np.array([[8.0, 1.0], [27.0, 0.125]])), np.ones(4), max_iter=50, rtol=1e-14)
+def test_blocks_are_solved_independently_side_by_side():
+    targets = np.array([[8.0, 1.0], [27.0, 0.125]])
+    both = levenberg_marquardt(_TwoPoints(targets), np.ones(4), max_iter=50, rtol=1e-14)
     assert both.converged and np.allclose(both.q, [2.0, 1.0, 3.0, 0.5], atol=1e-6)
-    for k, target in enumerate(([8.0, 1.0], [27.0, 0.125])):
-        same = np.array([target, target])  # the other block sees the same target: it runs like block k
-        alone = levenberg_marquardt(_TwoPoints(same), np.ones(4), max_iter=50, rtol=1e-14)
-        assert np.array_equal(alone.q[:2], both.q[2 * k : 2 * k + 2])
+    other = levenberg_marquardt(_TwoPoints(np.array([[8.0, 1.0], [0.001, 64.0]])), np.ones(4), max_iter=50, rtol=1e-14)
+    assert np.array_equal(other.q[:2], both.q[:2])  # block 0 never sees how block 1 fares
+    assert other.iterations > both.iterations  # the harder block 1 runs longer, alone
 
 
 def test_shapes_are_checked(body):
     data = body_data(body)
     residuals = _reach(body, data, np.zeros(3))
+    q_nan = default_pose(body)
+    q_nan[10] = np.nan
+    with pytest.raises(InputError, match="1 non-finite entries"):
+        solve_dense(body.model, q_nan, residuals, max_iter=5, rtol=1e-9)
     with pytest.raises(InputError, match=r"q0 has shape \(7,\); expected \(63,\)"):
         solve_dense(body.model, np.zeros(7), residuals, max_iter=5, rtol=1e-9)
 

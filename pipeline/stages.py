@@ -66,7 +66,7 @@ STAGES: tuple[StageSpec, ...] = (
         "report",
         inputs=("video", "wall", "pose2d", "contacts", "keyposes", "trajectory", "bodyfit", "dynamics", "timing"),
         sections=("report", "dynamics", "climber"),
-        version="9",
+        version="10",
         run=_kernel("report"),
     ),
 )

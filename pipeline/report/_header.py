@@ -52,7 +52,8 @@ def describe_wall(wall_json: dict, wall_config: dict) -> str:
         how = source.get(scale.get("scale_source"), "the climber's height")
         return (
             f"APPROXIMATE: no references; the wall is the image plane (fronto-parallel), scaled by {how} "
-            f"({scale.get('px_per_m', float('nan')):.0f} px/m)."
+            f"({scale.get('px_per_m', float('nan')):.0f} px/m), and assumed vertical: its tilt could not be "
+            "measured from the video (give plane.tilt_deg in wall.yaml for an overhang)."
         )
     refs = wall_config.get("references") or {}
     found = []
@@ -68,8 +69,8 @@ def describe_wall(wall_json: dict, wall_config: dict) -> str:
     error = (wall_json.get("quality") or {}).get("reprojection_error_px_median")
     quality = "" if error is None else f", reprojection error {error:.2f} px (median)"
     return (
-        f"Planar wall, tilt {tilt:g}°, from {' and '.join(found) or 'references'}{quality}; "
-        f"{wall_json.get('camera', 'static')} camera."
+        f"Planar wall, tilt {tilt:g}° as the wall config gives it (plane.tilt_deg; not measured from the video), "
+        f"mapped from {' and '.join(found) or 'references'}{quality}; {wall_json.get('camera', 'static')} camera."
     )
 
 

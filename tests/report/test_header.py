@@ -26,6 +26,7 @@ PLANAR = {
 def test_the_approximate_wall_says_so_and_where_its_scale_came_from():
     text = describe_wall(FRONTO, {"type": "fronto_parallel"})
     assert text.startswith("APPROXIMATE") and "2D pose" in text and "177 px/m" in text
+    assert "assumed vertical" in text and "could not be measured" in text  # issue 17: the tilt is not estimated
     given = {**FRONTO, "scale": {"scale_source": "climber_height_px", "px_per_m": 150.0}}
     assert "climber's height in pixels" in describe_wall(given, {})
 
@@ -38,6 +39,7 @@ def test_a_measured_wall_names_its_references():
     text = describe_wall(PLANAR, config)
     assert "4 measured reference points" in text and "2 ArUco markers" in text and "moonboard grid" in text
     assert "tilt 40°" in text and "0.43 px" in text and "moving camera" in text
+    assert "not measured from the video" in text  # given by the wall config
     assert "ChArUco" in describe_wall(PLANAR, {"references": {"charuco": {"squares": [5, 7]}}})
     assert "structure from motion" in describe_wall({"type": "sfm", "approximate": True}, {})
 

@@ -29,6 +29,9 @@ class Track:
     depth : (N,) int, keyframe hops from the root.
     inliers : (N,) int, RANSAC inliers of the frame's link (0 for a root).
     rmse_px : (N,) float, RMS residual of that link, px (0 for a root).
+    key_frame : (N,) int, the frame the link was matched against (-1 for a root or untracked); the
+        link itself is ``inv(root_H_image[key]) @ root_H_image[t]`` (image t -> image key). None
+        for a track read back from ``mapping.npz`` (which keeps only root_H_image and segment).
     """
 
     root_H_image: np.ndarray  # noqa: N815
@@ -36,6 +39,7 @@ class Track:
     depth: np.ndarray
     inliers: np.ndarray
     rmse_px: np.ndarray
+    key_frame: np.ndarray | None = None
 
 
 @dataclass
@@ -56,6 +60,7 @@ class ChainBuilder:
         self._depth = np.zeros(n_frames, int)
         self._inliers = np.zeros(n_frames, int)
         self._rmse = np.zeros(n_frames)
+        self._key_frame = np.full(n_frames, -1)
         self._key: _Key | None = None
         self._prev: _Key | None = None
         self._segments = -1
@@ -72,13 +77,14 @@ class ChainBuilder:
             fit = self._tracker.refine(key.features, features, fit)
         root_H = key.root_H @ fit.H
         self._record(index, key.depth + 1, root_H, fit)
+        self._key_frame[index] = key.index
         self._prev = _Key(index, features, root_H, key.depth + 1)
         if new_key:
             self._key = self._prev
         return fit
 
     def result(self) -> Track:
-        return Track(self._root_H, self._segment, self._depth, self._inliers, self._rmse)
+        return Track(self._root_H, self._segment, self._depth, self._inliers, self._rmse, self._key_frame)
 
     def _link(self, features: Features) -> tuple[HomographyFit | None, _Key | None]:
         for key in (self._key, self._prev):

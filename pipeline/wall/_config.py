@@ -229,6 +229,11 @@ class TrackingConfig(StrictModel):
     ecc_max_shift_px: float = Field(3.0, gt=0.0, description="An ECC refinement moving the frame more is rejected.")
     max_side_px: int = Field(960, ge=160, description="Frames are downscaled to this longest side for tracking.")
     max_reprojection_px: float = Field(5.0, gt=0.0, description="A reference fit worse than this is rejected.")
+    smoothing: Literal["pose_graph", "none"] = Field(
+        "pose_graph",
+        description="Moving camera: 'pose_graph' solves all frames' homographies jointly from the tracking links "
+        "and every frame's references (robust loss); 'none' maps each frame through its nearest reference frame.",
+    )
 
 
 class FrontoParallelConfig(StrictModel):

@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from pipeline.wall._chain import Track, anchor_chain
-from pipeline.wall._homography import HomographyFit, fit_homography
+from pipeline.wall._homography import HomographyFit, apply_homography, fit_homography
+from pipeline.wall._pose_graph import GraphOptions, smooth_homographies
 from pipeline.wall._references import Correspondences
 
 __all__ = [
@@ -31,6 +32,7 @@ class FrameMapping:
     anchor_frame: np.ndarray
     tracking_rmse_px: np.ndarray
     reason: list[str]
+    smoothing: dict = field(default_factory=dict)  # moving camera: how the frames were tied together
 
 
 def fit_anchors(refs: Correspondences, *, ransac_px: float, max_rmse_px: float) -> dict[int, HomographyFit]:
@@ -73,15 +75,49 @@ def fronto_parallel_homography(width: int, height: int, metres_per_px: float) ->
     return np.array([[s, 0.0, -s * width / 2.0], [0.0, -s, s * height], [0.0, 0.0, 1.0]])
 
 
-def solve_moving(track: Track, anchors: dict[int, HomographyFit]) -> FrameMapping:
-    """Moving camera: chain through keyframes, re-anchor on the nearest good reference frame."""
+def solve_moving(
+    track: Track,
+    anchors: dict[int, HomographyFit],
+    refs: Correspondences | None = None,
+    *,
+    size: tuple[int, int] | None = None,
+    smoothing: str = "pose_graph",
+    options: GraphOptions | None = None,
+) -> FrameMapping:
+    """Moving camera: chain through keyframes to the nearest good reference frame, then (``smoothing:
+    pose_graph``, with ``refs`` and the frame ``size``) solve all frames jointly (``_pose_graph``).
+
+    The chain's mapping is the pose graph's start and what is kept, whole, when the graph cannot be
+    solved (``smoothing`` of the result says why). ``anchor_frame`` stays the chain's anchor and
+    ``reprojection_error_px`` is the RMS of that anchor's reference inliers under the final mapping.
+    """
     good = {t: f.H for t, f in anchors.items() if f}
     wall_H, used = anchor_chain(track, good)
     mapped = used >= 0
-    err = np.array([anchors[a].rmse_px if a >= 0 else np.nan for a in used])
+    info: dict = {"method": "nearest_anchor"}
+    if smoothing == "pose_graph" and refs and size is not None and mapped.any():
+        smoothed = smooth_homographies(track, refs, anchors, wall_H, mapped, size, options)
+        if smoothed.success:
+            wall_H, info = smoothed.wall_H_image, smoothed.info
+        else:
+            info["pose_graph_failed"] = smoothed.info["reason"]
+    err = np.array([_anchor_rmse(wall_H, a, refs, anchors) if a >= 0 else np.nan for a in used])
     inliers = np.array([anchors[t].n_inliers if t in good else track.inliers[t] for t in range(len(used))])
     reason = [_moving_reason(track, t, mapped[t], good) for t in range(len(used))]
-    return FrameMapping(wall_H, mapped, err, inliers.astype(int), used, track.rmse_px.copy(), reason)
+    return FrameMapping(wall_H, mapped, err, inliers.astype(int), used, track.rmse_px.copy(), reason, info)
+
+
+def _anchor_rmse(wall_H: np.ndarray, a: int, refs: Correspondences | None, anchors: dict[int, HomographyFit]) -> float:
+    """RMS (px) of anchor a's reference inliers under ``wall_H[a]`` (the fit's own without ``refs``)."""
+    fit = anchors[a]
+    if not refs or a not in refs or len(fit.inliers) != len(refs[a][0]):
+        return fit.rmse_px
+    px, uv = refs[a][0][fit.inliers], refs[a][1][fit.inliers]
+    try:
+        err = apply_homography(np.linalg.inv(wall_H[a]), uv) - px
+    except np.linalg.LinAlgError:
+        return float("nan")
+    return float(np.sqrt(np.mean(np.sum(err**2, axis=1))))
 
 
 def _moving_reason(track: Track, t: int, mapped: bool, good: dict[int, np.ndarray]) -> str:

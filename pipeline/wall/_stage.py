@@ -134,7 +134,8 @@ def _solve(
         )
     if track is None:
         return solve_static(info.frames, refs, **opts)
-    return solve_moving(track, fit_anchors(refs, **opts))
+    size = (info.width, info.height)
+    return solve_moving(track, fit_anchors(refs, **opts), refs, size=size, smoothing=config.tracking.smoothing)
 
 
 def _fronto_scale(config: WallConfig, climber: ClimberConfig, inputs: Mapping[str, Artefact]) -> dict:

@@ -86,11 +86,14 @@ def _summary(config, info, mapping, refs, approximate, tilt) -> dict:
 def _quality(mapping: FrameMapping) -> dict:
     err = mapping.reprojection_error_px[mapping.mapped]
     finite = err[np.isfinite(err)]
-    return {
+    quality = {
         "reprojection_error_px_median": float(np.median(finite)) if finite.size else None,
         "reprojection_error_px_max": float(finite.max()) if finite.size else None,
         "anchors": sorted({int(a) for a in mapping.anchor_frame if a >= 0}),
     }
+    if mapping.smoothing:  # moving camera: how its frames were tied together (see _pose_graph)
+        quality["smoothing"] = mapping.smoothing
+    return quality
 
 
 def _holds(config: WallConfig, tilt: float) -> list[dict]:

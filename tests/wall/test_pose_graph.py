@@ -99,9 +99,9 @@ def test_jacobian_matches_finite_differences(truth):
     J = problem.jacobian(x).toarray()
     eps = 1e-7
     numeric = np.stack(
-        [(problem.residuals(x + eps * e) - problem.residuals(x - eps * e)) / (2 * eps) for e in np.eye(len(x))[:48]], 1
+        [(problem.residuals(x + eps * e) - problem.residuals(x - eps * e)) / (2 * eps) for e in np.eye(len(x))], 1
     )
-    assert np.abs(J[:, :48] - numeric).max() < 1e-4 * np.abs(numeric).max()
+    assert np.abs(J - numeric).max() < 1e-4 * np.abs(numeric).max()
     assert (factors.b >= 0).sum() > 0 and (factors.b < 0).sum() > 0  # both kinds of factor are there
 
 

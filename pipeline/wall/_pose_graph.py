@@ -32,6 +32,10 @@ half the longest side: δ is dimensionless and small). Not a 6-dof camera pose: 
 know the intrinsics (``_camera.py`` estimates the focal length from these very homographies, later),
 a zoom or a lens's distortion change them, and the links the tracker measures are homographies.
 
+Limit: each frame has one link, so the links form a tree. Between references far apart a bad link
+cannot be told from the good ones around it (no loop to outvote it); the graph then spreads the
+disagreement over the links between the reference frames or puts it on one (see the README).
+
 The Jacobian is analytic and sparse (each residual depends on one or two frames): the solve takes
 ~0.1 s for 150 frames of a marker pan, ~0.25 s for ``pan_tall``'s 342 (see the README).
 """

@@ -28,15 +28,16 @@ def _cameras():
 def _track(image_H_wall: np.ndarray, bad: dict[int, np.ndarray] | None = None) -> Track:
     """One segment rooted at frame 0, every frame linked to the last keyframe (every 5th frame).
 
-    ``bad`` replaces the links of some frames (not keyframes: nothing else hangs off them) by a wrong one.
+    The links are exact, except those of the frames in ``bad``: link @ error (image t -> image of
+    its key). As in the tracker, a keyframe's error carries on into the frames tracked from it.
     """
-    wall_H = np.linalg.inv(image_H_wall)
-    root_H = np.stack([image_H_wall[0] @ h for h in wall_H])
-    for t, error in (bad or {}).items():
-        assert t % KEY_EVERY
-        root_H[t] = root_H[t] @ error
-    root_H /= root_H[:, 2:3, 2:3]
     key = np.array([-1] + [KEY_EVERY * ((t - 1) // KEY_EVERY) for t in range(1, N_FRAMES)])
+    root_H = np.zeros((N_FRAMES, 3, 3))
+    root_H[0] = np.eye(3)
+    for t in range(1, N_FRAMES):
+        link = image_H_wall[key[t]] @ np.linalg.inv(image_H_wall[t]) @ (bad or {}).get(t, np.eye(3))
+        root_H[t] = root_H[key[t]] @ link
+    root_H /= root_H[:, 2:3, 2:3]
     n = N_FRAMES
     return Track(root_H, np.zeros(n, int), np.arange(n), np.full(n, 400), np.full(n, 0.4), key)
 

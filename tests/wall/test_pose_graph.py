@@ -7,7 +7,8 @@ import pytest
 
 from pipeline.wall import apply_homography
 from pipeline.wall._chain import Track
-from pipeline.wall._pose_graph import GraphOptions, _factors, _Problem, smooth_homographies
+from pipeline.wall._pose_graph import GraphOptions, smooth_homographies
+from pipeline.wall._pose_graph_factors import GraphProblem, build_factors
 from pipeline.wall._solve import fit_anchors, solve_moving
 from pipeline.wall._synthetic import look_at_wall
 
@@ -94,8 +95,10 @@ def test_jacobian_matches_finite_differences(truth):
     scale, centre = max(w, h) / 2.0, np.array([(w - 1) / 2.0, (h - 1) / 2.0])
     N = np.array([[1 / scale, 0, -centre[0] / scale], [0, 1 / scale, -centre[1] / scale], [0, 0, 1.0]])
     Q0 = N @ np.linalg.inv(chain.wall_H_image[frames])
-    factors = _factors(track, refs, anchors, frames, chain.wall_H_image, Q0, SIZE, GraphOptions())
-    problem = _Problem(factors, N_FRAMES, scale, centre)
+    factors = build_factors(
+        track, refs, anchors, frames, chain.wall_H_image, Q0, SIZE, reference_sigma_px=0.5, link_floor_px=0.15
+    )
+    problem = GraphProblem(factors, N_FRAMES, scale, centre)
     x = rng.normal(0, 1e-3, 8 * N_FRAMES)
     J = problem.jacobian(x).toarray()
     eps = 1e-7

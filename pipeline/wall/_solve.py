@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Literal
 
 import numpy as np
 
@@ -81,27 +82,29 @@ def solve_moving(
     refs: Correspondences | None = None,
     *,
     size: tuple[int, int] | None = None,
-    smoothing: str = "pose_graph",
+    smoothing: Literal["pose_graph", "none"] = "pose_graph",
     options: GraphOptions | None = None,
 ) -> FrameMapping:
     """Moving camera: chain through keyframes to the nearest good reference frame, then (``smoothing:
     pose_graph``, with ``refs`` and the frame ``size``) solve all frames jointly (``_pose_graph``).
 
     The chain's mapping is the pose graph's start and what is kept, whole, when the graph cannot be
-    solved (``smoothing`` of the result says why). ``anchor_frame`` stays the chain's anchor and
-    ``reprojection_error_px`` is the RMS of that anchor's reference inliers under the final mapping.
+    solved (``smoothing`` of the result says why): then, or with ``smoothing: none``, the result is
+    the chain's exactly. ``anchor_frame`` stays the chain's anchor and ``reprojection_error_px`` is
+    the RMS of that anchor's reference inliers under the final mapping (its own fit's for the chain).
     """
     good = {t: f.H for t, f in anchors.items() if f}
     wall_H, used = anchor_chain(track, good)
     mapped = used >= 0
     info: dict = {"method": "nearest_anchor"}
+    smoothed_refs = None  # the references to re-measure the anchors' error with, once the graph moved them
     if smoothing == "pose_graph" and refs and size is not None and mapped.any():
         smoothed = smooth_homographies(track, refs, anchors, wall_H, mapped, size, options)
         if smoothed.success:
-            wall_H, info = smoothed.wall_H_image, smoothed.info
+            wall_H, info, smoothed_refs = smoothed.wall_H_image, smoothed.info, refs
         else:
             info["pose_graph_failed"] = smoothed.info["reason"]
-    err = np.array([_anchor_rmse(wall_H, a, refs, anchors) if a >= 0 else np.nan for a in used])
+    err = np.array([_anchor_rmse(wall_H, a, smoothed_refs, anchors) if a >= 0 else np.nan for a in used])
     inliers = np.array([anchors[t].n_inliers if t in good else track.inliers[t] for t in range(len(used))])
     reason = [_moving_reason(track, t, mapped[t], good) for t in range(len(used))]
     return FrameMapping(wall_H, mapped, err, inliers.astype(int), used, track.rmse_px.copy(), reason, info)

@@ -157,6 +157,8 @@ def test_fallbacks_keep_the_chain_whole(truth):
     kept = solve_moving(unlinked, anchors, refs, size=SIZE)
     assert np.array_equal(kept.wall_H_image, chain.wall_H_image) and "pose_graph_failed" in kept.smoothing
     assert chain.smoothing == {"method": "nearest_anchor"}
+    assert np.array_equal(chain.reprojection_error_px, [anchors[t].rmse_px for t in range(N_FRAMES)])
+    assert np.array_equal(kept.reprojection_error_px, chain.reprojection_error_px)
     result = smooth_homographies(track, {}, anchors, chain.wall_H_image, chain.mapped, SIZE)
     assert not result.success and result.wall_H_image is chain.wall_H_image
 

@@ -18,7 +18,8 @@ next to no weight, so it cannot throw its frame off. Cauchy, not soft_l1 or Hube
 only bounds a factor's pull, at ``f_scale / sigma``, which for a link as sure of itself as a
 tracked one (0.15 px) is still the pull of dozens of marker corners: three links 5-8 px wrong put
 their frames 5-10 cm off with soft_l1, under 1 cm with Cauchy (``tests/wall/test_pose_graph.py``).
-The start (the chain) is good, so the loss's non-convexity costs nothing here.
+Cauchy is not convex: the solve starts from the chain, and with references in the frames it
+ends at the right minimum (for the limit where they are far apart, see below).
 
 Solver: iteratively reweighted Levenberg-Marquardt on the sparse normal equations, each step a
 direct sparse solve (SuperLU). ``scipy.optimize.least_squares`` with the same sparse Jacobian

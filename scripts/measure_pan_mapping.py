@@ -39,10 +39,10 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "scripts"))
 
 from pipeline.config import load_yaml  # noqa: E402
+from pipeline.synth import look_at_wall, make_wall_texture, render_view, tilted_plane, write_mp4  # noqa: E402
 from pipeline.video import probe_video  # noqa: E402
 from pipeline.wall import WallConfig, apply_homography  # noqa: E402
 from pipeline.wall._config import MarkerConfig  # noqa: E402
-from pipeline.wall._synthetic import look_at_wall, make_wall_texture, render_view, write_clip  # noqa: E402
 
 #: The marker pan: 8 x 4 m wall, 12 markers of 25 cm on a 4 x 3 grid, 480 x 360 px at 25 fps.
 PAN_WALL_M = (8.0, 4.0)
@@ -92,9 +92,9 @@ def render_marker_pan(out: Path, *, frames: int = 150, seed: int = 5, subframes:
             _climber(image, k)
             yield np.clip(image + rng.normal(0, 2.0, image.shape), 0, 255).astype(np.uint8)
 
-    write_clip(out / "clip.mp4", images())
+    write_mp4(out / "clip.mp4", images(), fps=25, crf=16, preset="medium")
     truth = pan_cameras(frames)  # mid-exposure: the blurred image's centre of mass
-    image_H_wall = np.stack([v[0].image_H_plane(0.0) for v in truth])
+    image_H_wall = np.stack([v[0].image_H_plane(tilted_plane(0.0)) for v in truth])
     wall_H_image = np.stack([h / h[2, 2] for h in np.linalg.inv(image_H_wall)])
     np.savez(out / "truth.npz", image_H_wall=image_H_wall, wall_H_image=wall_H_image)
     w, h = PAN_SIZE

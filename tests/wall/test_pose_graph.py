@@ -5,12 +5,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from pipeline.synth import look_at_wall, tilted_plane
 from pipeline.wall import apply_homography
 from pipeline.wall._chain import Track
 from pipeline.wall._pose_graph import GraphOptions, smooth_homographies
 from pipeline.wall._pose_graph_factors import GraphProblem, build_factors
 from pipeline.wall._solve import fit_anchors, solve_moving
-from pipeline.wall._synthetic import look_at_wall
 
 SIZE = (480, 360)
 N_FRAMES, KEY_EVERY = 40, 5
@@ -74,7 +74,7 @@ def _max_errors_cm(wall_H: np.ndarray, image_H_wall: np.ndarray) -> np.ndarray:
 
 @pytest.fixture(scope="module")
 def truth() -> np.ndarray:
-    return np.stack([c.image_H_plane(0.0) for c in _cameras()])
+    return np.stack([c.image_H_plane(tilted_plane(0.0)) for c in _cameras()])
 
 
 def _solve(track, refs, **options):

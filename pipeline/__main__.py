@@ -1,3 +1,4 @@
 from pipeline.cli import main
 
-main()
+if __name__ == "__main__":  # a spawned process (a Dask worker) imports this module without running the CLI
+    main()

@@ -6,10 +6,11 @@ so it is loaded lazily (PEP 562) to keep the import graph acyclic.
 
 from typing import Any
 
-from pipeline.config._base import StrictModel
+from pipeline.config._base import RESOURCE_SETTING, StrictModel
 from pipeline.config._load import load_yaml, read_yaml_mapping, validate_section
 
 __all__ = [
+    "RESOURCE_SETTING",
     "PipelineConfig",
     "StrictModel",
     "load_climber_file",

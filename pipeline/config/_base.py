@@ -4,7 +4,12 @@ from __future__ import annotations
 
 from pydantic import BaseModel, ConfigDict
 
-__all__ = ["StrictModel"]
+__all__ = ["RESOURCE_SETTING", "StrictModel"]
+
+#: ``json_schema_extra`` of a field that sets how a stage runs (thread counts), never what it
+#: computes: such fields stay out of cache keys (``pipeline.runner._plan``), so a worker with
+#: other cores reuses the same artefacts.
+RESOURCE_SETTING = {"resource": True}
 
 
 class StrictModel(BaseModel):

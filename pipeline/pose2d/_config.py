@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pydantic import Field, field_validator
 
-from pipeline.config._base import StrictModel
+from pipeline.config._base import RESOURCE_SETTING, StrictModel
 
 __all__ = ["Pose2dConfig"]
 
@@ -21,7 +21,9 @@ class Pose2dConfig(StrictModel):
         ge=1,
         le=64,
         description="CPU threads of the stage: with 2 or more, one decodes frames ahead while the "
-        "models run on the others (onnxruntime intra-op threads = threads - 1); 1: in turn.",
+        "models run on the others (onnxruntime intra-op threads = threads - 1); 1: in turn. "
+        "The same landmarks for any value: not part of the cache key.",
+        json_schema_extra=RESOURCE_SETTING,
     )
     detect_min_score: float = Field(
         0.5, gt=0.0, lt=1.0, description="Minimum detector score (sigmoid) for a person candidate."

@@ -1,7 +1,9 @@
 """Planning a run: every stage's cache key, computed up front from its inputs' keys and config.
 
 Keys depend only on (stage, code version, input keys, config sections), never on output bytes, so
-the whole chain of keys is known before anything runs.
+the whole chain of keys is known before anything runs. Resource settings (fields marked
+``RESOURCE_SETTING``: thread counts) are left out of the hashed sections: they change how fast a
+stage runs, not what it writes, so runs with other thread budgets share artefacts.
 """
 
 from __future__ import annotations
@@ -13,8 +15,9 @@ from typing import Literal
 from pydantic import BaseModel
 
 from pipeline.cache import ArtefactStore, StageSpec, stage_key
+from pipeline.config import RESOURCE_SETTING
 
-__all__ = ["SOURCE_PREFIX", "StagePlan", "StageState", "plan_stages", "stage_state"]
+__all__ = ["SOURCE_PREFIX", "StagePlan", "StageState", "keyed_settings", "plan_stages", "stage_state"]
 
 SOURCE_PREFIX = "source:"
 StageState = Literal["cached", "stale", "corrupted", "missing", "unavailable"]
@@ -40,12 +43,29 @@ def plan_stages(
     plans = []
     for spec in stages:
         inputs = {_input_name(i): keys[i] for i in spec.inputs}
-        config = {s: sections[s].model_dump(mode="json") for s in spec.sections}
+        config = {s: keyed_settings(sections[s]) for s in spec.sections}
         key = stage_key(spec.name, spec.version, inputs, config)
         ok = spec.available and all(runnable[i] for i in spec.inputs)
         keys[spec.name], runnable[spec.name] = key, ok
         plans.append(StagePlan(spec=spec, key=key, input_keys=inputs, config=config, runnable=ok))
     return plans
+
+
+def keyed_settings(section: BaseModel) -> dict:
+    """The settings of a config section that enter cache keys: all but its resource settings."""
+    return section.model_dump(mode="json", exclude=_resource_fields(section) or None)
+
+
+def _resource_fields(model: BaseModel) -> dict:
+    """``model_dump``'s ``exclude`` for the resource settings of ``model`` and its nested models."""
+    found: dict = {}
+    for name, field in type(model).model_fields.items():
+        value = getattr(model, name)
+        if field.json_schema_extra == RESOURCE_SETTING:
+            found[name] = True
+        elif isinstance(value, BaseModel) and (nested := _resource_fields(value)):
+            found[name] = nested
+    return found
 
 
 def stage_state(store: ArtefactStore, plan: StagePlan) -> StageState:

@@ -1,0 +1,64 @@
+"""``run_batch``: every clip of a batch in its own run folder, as tasks on Dask distributed."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+from pipeline.batch._clips import ClipJob
+from pipeline.batch._cluster import TaskOutcome, open_client, run_tasks, thread_budgets
+from pipeline.batch._summary import write_summary
+from pipeline.batch._task import ClipResult, run_clip_job
+
+__all__ = ["BatchResult", "run_batch"]
+
+
+@dataclass(frozen=True)
+class BatchResult:
+    """The clips' results (in the order given) and the summary files."""
+
+    results: list[ClipResult]
+    summary_csv: Path
+    index_html: Path
+
+    @property
+    def failed(self) -> list[ClipResult]:
+        return [r for r in self.results if r.status != "ok"]
+
+
+def run_batch(
+    jobs: Sequence[ClipJob],
+    out: Path,
+    *,
+    scheduler: str | None = None,
+    workers: int | None = None,
+    threads: int | None = None,
+    retries: int = 2,
+    on_result: Callable[[ClipResult], None] | None = None,
+) -> BatchResult:
+    """Run every clip into ``out/<name>/`` on a Dask cluster (``scheduler``, else a LocalCluster of
+    ``workers`` processes), then write ``out/summary.csv`` and ``out/index.html``.
+
+    A clip that fails is a result with its error and exit code; the others go on. ``threads``:
+    each run's thread budget (default: the host's cores over its worker threads). ``retries``: how
+    often a task that raised unexpectedly is run again (a worker that dies is replaced anyway).
+    """
+    from pipeline.runner import output_folder
+
+    out = output_folder(Path(out)).resolve()
+
+    def result_of(outcome: TaskOutcome) -> ClipResult:
+        if outcome.value is not None:
+            return outcome.value
+        job = jobs[outcome.index]
+        return ClipResult(job, out / job.name, "failed", outcome.exit_code, outcome.error)
+
+    with open_client(scheduler, workers=workers, tasks=len(jobs)) as client:
+        budgets = thread_budgets(client, threads)
+        report = (lambda o: on_result(result_of(o))) if on_result is not None else None
+        outcomes = run_tasks(client, run_clip_job, list(jobs), retries=retries, name="clip", on_outcome=report,
+                             out=out, budgets=budgets)  # fmt: skip
+    results = [result_of(o) for o in outcomes]
+    summary_csv, index_html = write_summary(results, out)
+    return BatchResult(results, summary_csv, index_html)

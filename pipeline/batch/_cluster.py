@@ -1,0 +1,139 @@
+"""Tasks on Dask distributed: a LocalCluster sized to the machine, or an existing scheduler.
+
+Workers are processes with one thread each (the stages hold the GIL for much of their work), and
+each task is given a thread budget (``thread_budgets``) so that the workers of one host share its
+cores instead of each taking all of them. A worker that dies takes its task with it: the scheduler
+runs the task again on another worker (up to ``distributed.scheduler.allowed-failures`` deaths);
+a task that raises is retried ``retries`` times.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import uuid
+from collections import Counter
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
+from dataclasses import dataclass
+from typing import Any
+
+import dask
+
+from pipeline.errors import EXIT_INTERNAL, InputError
+
+__all__ = ["TaskOutcome", "machine_cores", "open_client", "run_tasks", "thread_budgets"]
+
+_POOL_VARIABLES = ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS")
+
+
+@dataclass(frozen=True)
+class TaskOutcome:
+    """What came back for one task: its value, or the error that ended it (with its exit code)."""
+
+    index: int
+    value: Any = None
+    error: str = ""
+    exit_code: int = 0
+
+
+def machine_cores() -> int:
+    """The cores this process may use (its CPU affinity, which a container or taskset narrows)."""
+    return len(os.sched_getaffinity(0))
+
+
+@contextmanager
+def open_client(scheduler: str | None = None, *, workers: int | None = None, tasks: int | None = None) -> Iterator:
+    """A ``distributed.Client``: on the cluster at ``scheduler`` (``tcp://HOST:PORT``), else on a
+    new LocalCluster of ``workers`` processes (default: one per core, no more than ``tasks``),
+    one thread each. The LocalCluster is closed on exit; an existing cluster is left running."""
+    from distributed import Client, LocalCluster
+
+    # distributed logs every worker start and stop at INFO on its own: as loud as the command asked
+    logging.getLogger("distributed").setLevel(logging.getLogger().getEffectiveLevel())
+    if scheduler is not None:
+        try:
+            client = Client(scheduler, timeout="20s")
+        except (OSError, TimeoutError) as exc:
+            raise InputError(f"--scheduler {scheduler}: no Dask scheduler answers there ({exc}); start one with "
+                             "`dask scheduler` (and `dask worker ADDRESS` on each machine), or leave "
+                             "--scheduler out for a local cluster") from None  # fmt: skip
+        with client:
+            yield client
+        return
+    n = workers or min(machine_cores(), max(1, tasks or machine_cores()))
+    with dask.config.set(_worker_environ(max(1, machine_cores() // n))):
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
+                               silence_logs=logging.ERROR)  # fmt: skip
+    with cluster, Client(cluster) as client:
+        yield client
+
+
+def _worker_environ(threads: int) -> dict[str, object]:
+    """The environment of the LocalCluster's worker processes: BLAS/OpenMP pools of the thread
+    budget, and glibc's own malloc tuning: Dask's default MALLOC_TRIM_THRESHOLD_=65536 (it returns
+    freed memory to the system at once) also fixes the mmap threshold, and the stages' large numpy
+    temporaries then cost 60 % more CPU time (the timing stage: 2.2 s against 1.4 s)."""
+    environ = {"MALLOC_TRIM_THRESHOLD_": None, **dict.fromkeys(_POOL_VARIABLES, threads)}
+    return {f"distributed.nanny.pre-spawn-environ.{name}": value for name, value in environ.items()}
+
+
+def thread_budgets(client, threads: int | None = None) -> dict[str, int]:
+    """Each worker's thread budget per task: its host's cores over the worker threads on that host
+    (at least 1), or ``threads`` for every worker."""
+    workers = client.scheduler_info(n_workers=-1)["workers"]
+    if threads is not None:
+        return {address: threads for address in workers}
+    cores = client.run(machine_cores)
+    on_host = Counter()
+    for info in workers.values():
+        on_host[info["host"]] += info["nthreads"]
+    return {a: max(1, cores.get(a, 1) // max(1, on_host[info["host"]])) for a, info in workers.items()}
+
+
+def run_tasks(
+    client,
+    function: Callable,
+    items: Sequence[Any],
+    *,
+    retries: int,
+    name: str,
+    on_outcome: Callable[[TaskOutcome], None] | None = None,
+    **kwargs: Any,
+) -> list[TaskOutcome]:
+    """``function(item, **kwargs)`` for every item on the cluster, in any order; the outcomes in
+    the order of ``items``. A task that raised (after its retries) or was lost is an outcome with
+    its error, never an exception here: the other tasks go on."""
+    from distributed import as_completed
+
+    token = uuid.uuid4().hex[:8]
+    futures = {
+        client.submit(function, item, **kwargs, key=f"climbtime-{name}-{k}-{token}", retries=retries, pure=False): k
+        for k, item in enumerate(items)
+    }
+    outcomes: dict[int, TaskOutcome] = {}
+    for future in as_completed(futures):
+        outcome = _outcome(futures[future], future)
+        outcomes[outcome.index] = outcome
+        future.release()
+        if on_outcome is not None:
+            on_outcome(outcome)
+    return [outcomes[k] for k in range(len(items))]
+
+
+def _outcome(index: int, future) -> TaskOutcome:
+    from distributed.scheduler import KilledWorker
+
+    from pipeline.cli._errors import describe_failure
+
+    if future.status == "finished":
+        return TaskOutcome(index, value=future.result())
+    if future.status == "cancelled":
+        return TaskOutcome(index, error="cancelled: the scheduler dropped the task (it restarted or was shut down); "
+                                        "run the batch again", exit_code=EXIT_INTERNAL)  # fmt: skip
+    exc = future.exception()
+    if isinstance(exc, KilledWorker):
+        return TaskOutcome(index, error="every worker that ran it died (killed, or out of memory: give the workers "
+                                        "more memory or run fewer per machine)", exit_code=EXIT_INTERNAL)  # fmt: skip
+    message, code = describe_failure(exc)
+    return TaskOutcome(index, error=message, exit_code=code)

@@ -55,7 +55,8 @@ def read_clip_list(path: Path) -> list[dict[str, Path | str | None]]:
         raise InputError(f"{path}: not a CSV text file ({exc}); save it as UTF-8 CSV") from None
     unknown = [c for c in columns if c not in LIST_COLUMNS]
     if "clip" not in columns or unknown:
-        problem = f"unknown column(s) {unknown}" if unknown else "no 'clip' column"
+        problem = "; ".join(([] if "clip" in columns else ["no 'clip' column"])
+                            + ([f"unknown column(s) {unknown}"] if unknown else []))  # fmt: skip
         raise InputError(f"{path}: {problem}; a clip list has the columns {', '.join(LIST_COLUMNS)} (clip required)")
     found = []
     for line, row in enumerate(rows, start=2):

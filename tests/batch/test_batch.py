@@ -19,7 +19,7 @@ import yaml
 from dask_cluster import dask_cluster
 
 from pipeline.api import run_clip
-from pipeline.batch import ClipJob, run_batch, run_data, run_sweep
+from pipeline.batch import ClipJob, machine_cores, run_batch, run_data, run_sweep
 
 ROOT = Path(__file__).resolve().parents[2]
 DEMO = ROOT / "pipeline" / "demo"
@@ -74,6 +74,8 @@ def test_a_batch_from_a_clip_list_through_an_existing_scheduler(tmp_path, cluste
     assert rows["broken"]["exit_code"] == "3" and "not a readable video" in rows["broken"]["error"]
     assert rows["heavy"]["climber"] == str(clips / "heavy.yaml") and rows["broken"]["climber"] == ""
     assert {rows[n]["worker"] for n in rows} <= set(cluster.workers)
+    # two one-thread workers on this host share its cores: each run's thread budget is its half
+    assert {rows[n]["threads"] for n in rows} == {str(max(1, machine_cores() // 2))}
     assert run_data(out / "first") == reference  # the same numbers as a single-process run
     heavy = yaml.safe_load((out / "heavy" / "config.yaml").read_text())
     assert heavy["climber"]["mass_kg"] == 80 and run_data(out / "heavy") != reference

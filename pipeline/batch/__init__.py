@@ -12,6 +12,7 @@ __getattr__, __dir__, __all__ = lazy_loader.attach(
         "_clips": ["LIST_COLUMNS", "ClipJob", "clip_jobs", "read_clip_list"],
         "_cluster": ["TaskOutcome", "machine_cores", "open_client", "run_tasks", "thread_budgets"],
         "_compare": ["run_data"],
+        "_errors": ["UsageError"],
         "_grid": ["ALIASES", "GridError", "GridPoint", "grid_points", "parse_grid", "sweep_keys"],
         "_plot": ["plot_sweep"],
         "_summary": ["SUMMARY_COLUMNS", "write_summary"],

@@ -13,6 +13,7 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
+from pipeline.batch._errors import UsageError
 from pipeline.errors import InputError
 
 __all__ = ["LIST_COLUMNS", "ClipJob", "clip_jobs", "read_clip_list"]
@@ -86,13 +87,15 @@ def clip_jobs(
 
     Raises
     ------
+    UsageError
+        No clip at all (exit 2).
     InputError
-        No clip at all, an unsafe or duplicate run folder name, or a bad clip list.
+        An unsafe or duplicate run folder name, or a bad clip list.
     """
     rows = [{"clip": Path(c).resolve(), "name": None} for c in clips]
     rows += read_clip_list(clip_list) if clip_list is not None else []
     if not rows:
-        raise InputError("no clips: give CLIP files or --list clips.csv")
+        raise UsageError("no clips: give CLIP files or --list clips.csv")
     defaults = {"wall": wall, "climber": climber, "config": config}
     names = _names(rows)
     return [

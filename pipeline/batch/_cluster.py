@@ -59,6 +59,7 @@ def open_client(scheduler: str | None = None, *, workers: int | None = None, tas
                              "`dask scheduler` (and `dask worker ADDRESS` on each machine), or leave "
                              "--scheduler out for a local cluster") from None  # fmt: skip
         with client:
+            _wait_for_a_worker(client, scheduler)
             yield client
         return
     n = workers or min(machine_cores(), max(1, tasks or machine_cores()))
@@ -67,6 +68,15 @@ def open_client(scheduler: str | None = None, *, workers: int | None = None, tas
                                silence_logs=logging.ERROR)  # fmt: skip
     with cluster, Client(cluster) as client:
         yield client
+
+
+def _wait_for_a_worker(client, scheduler: str, timeout_s: float = 60.0) -> None:
+    """Tasks on a scheduler without workers would wait forever: give workers a minute to join."""
+    try:
+        client.wait_for_workers(1, timeout=timeout_s)
+    except TimeoutError:
+        raise InputError(f"--scheduler {scheduler}: the scheduler has no workers ({timeout_s:.0f} s); start "
+                         f"`dask worker {scheduler}` on each machine") from None  # fmt: skip
 
 
 def _worker_environ(threads: int) -> dict[str, object]:

@@ -19,8 +19,9 @@ from typing import Any
 import yaml
 from pydantic import BaseModel
 
+from pipeline.batch._errors import UsageError
 from pipeline.config import validate_section
-from pipeline.errors import EXIT_USAGE, ConfigError
+from pipeline.errors import ConfigError
 
 __all__ = ["ALIASES", "GridError", "GridPoint", "grid_points", "parse_grid", "sweep_keys"]
 
@@ -29,10 +30,8 @@ ALIASES = {"timing.n_x": "timing.subkeys_per_interval", "timing.n_id": "timing.i
 _SECTIONS = ("timing", "climber")
 
 
-class GridError(ConfigError):
+class GridError(UsageError):
     """A ``--grid`` that cannot be read: a usage error (exit 2), naming the valid keys."""
-
-    exit_code = EXIT_USAGE
 
 
 @dataclass(frozen=True)

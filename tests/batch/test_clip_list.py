@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from pipeline.batch import clip_jobs, read_clip_list
+from pipeline.batch import UsageError, clip_jobs, read_clip_list
 from pipeline.errors import InputError
 
 
@@ -50,7 +50,8 @@ def test_a_bad_list_is_a_clear_input_error(tmp_path, text, message):
 
 
 def test_no_clips_at_all_and_a_missing_list_are_errors(tmp_path):
-    with pytest.raises(InputError, match="no clips"):
+    with pytest.raises(UsageError, match="no clips") as caught:
         clip_jobs([])
+    assert caught.value.exit_code == 2
     with pytest.raises(InputError, match="clip list not found"):
         read_clip_list(tmp_path / "nope.csv")

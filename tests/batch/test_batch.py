@@ -20,6 +20,7 @@ from dask_cluster import dask_cluster
 
 from pipeline.api import run_clip
 from pipeline.batch import ClipJob, machine_cores, run_batch, run_data, run_sweep
+from pipeline.stages import STAGES
 
 ROOT = Path(__file__).resolve().parents[2]
 DEMO = ROOT / "pipeline" / "demo"
@@ -83,6 +84,10 @@ def test_a_batch_from_a_clip_list_through_an_existing_scheduler(tmp_path, cluste
     for name in ("first", "heavy"):
         assert f'href="{name}/report/index.html"' in index and (out / name / "report" / "index.html").is_file()
     assert "exit 3: " in index and "not a readable video" in index
+    again = _climbtime("batch", "--list", str(listing), "--out", str(out), "--scheduler", cluster.address)
+    rows = _rows(out / "summary.csv")  # the same batch again: every artefact of the runs is reused
+    assert again.returncode == 3 and [rows[n]["stages_computed"] for n in ("first", "heavy")] == ["0", "0"]
+    assert rows["first"]["stages_cached"] == str(len(STAGES)) and run_data(out / "first") == reference
 
 
 def test_a_worker_killed_mid_batch_and_the_batch_still_finishes(tmp_path, reference):

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import shutil
 import time
 from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
@@ -64,6 +65,7 @@ def run_clip_job(job: ClipJob, out: Path, budgets: Mapping[str, int]) -> ClipRes
     worker = worker_address()
     threads = min(budgets.get(worker, 1), _MAX_POSE_THREADS)
     run = Path(out) / job.name
+    new = not run.exists()
     start = time.perf_counter()
     try:
         config = load_pipeline_config(job.config, wall=job.wall, climber=job.climber)
@@ -72,6 +74,8 @@ def run_clip_job(job: ClipJob, out: Path, budgets: Mapping[str, int]) -> ClipRes
         with thread_budget(threads):
             outcomes, _ = run_clip_into(run, config, job.clip)
     except ClimbTimeError as exc:
+        if new and not any(run.glob(".cache/*/*/manifest.json")):  # as climbtime run: a failed start leaves nothing
+            shutil.rmtree(run, ignore_errors=True)
         return ClipResult(job, run, "failed", exc.exit_code, str(exc), time.perf_counter() - start, threads=threads,
                           worker=worker)  # fmt: skip
     computed = sum(o.action == "computed" for o in outcomes)

@@ -73,6 +73,7 @@ def test_a_batch_from_a_clip_list_through_an_existing_scheduler(tmp_path, cluste
     rows = _rows(out / "summary.csv")
     assert [rows[n]["status"] for n in ("first", "heavy", "broken")] == ["ok", "ok", "failed"]
     assert rows["broken"]["exit_code"] == "3" and "not a readable video" in rows["broken"]["error"]
+    assert not (out / "broken").exists()  # a clip that failed before any artefact leaves no run folder
     assert rows["heavy"]["climber"] == str(clips / "heavy.yaml") and rows["broken"]["climber"] == ""
     assert {rows[n]["worker"] for n in rows} <= set(cluster.workers)
     # two one-thread workers on this host share its cores: each run's thread budget is its half

@@ -40,7 +40,8 @@ def _timed_batch(jobs, out: Path, workers: int) -> dict:
     if failed:
         raise SystemExit(f"bench_batch: clips failed with {workers} worker(s): {failed}")
     return {"wall_s": finished - started, "with_start_s": finished - start,
-            "clip_s": [round(r.wall_s, 2) for r in done.results], "runs": [r.run for r in done.results]}  # fmt: skip
+            "clip_s": [round(r.wall_s, 2) for r in done.results], "cpu_s": [round(r.cpu_s, 2) for r in done.results],
+            "runs": [r.run for r in done.results]}  # fmt: skip
 
 
 def main() -> None:
@@ -81,6 +82,8 @@ def main() -> None:
         "with_start_s_2": round(two["with_start_s"], 2),
         "clip_s_1": one["clip_s"],
         "clip_s_2": two["clip_s"],
+        "cpu_s_1": one["cpu_s"],
+        "cpu_s_2": two["cpu_s"],
         "clips": args.clips,
         "cores": machine_cores(),
     }))  # fmt: skip

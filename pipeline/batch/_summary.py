@@ -14,8 +14,8 @@ from pipeline.batch._task import ClipResult
 
 __all__ = ["SUMMARY_COLUMNS", "write_summary"]
 
-SUMMARY_COLUMNS = ("name", "status", "exit_code", "error", "wall_s", "stages_computed", "stages_cached", "clip",
-                   "wall", "climber", "config", "run", "report", "threads", "worker")  # fmt: skip
+SUMMARY_COLUMNS = ("name", "status", "exit_code", "error", "wall_s", "cpu_s", "stages_computed", "stages_cached",
+                   "clip", "wall", "climber", "config", "run", "report", "threads", "worker")  # fmt: skip
 
 
 def write_summary(results: Sequence[ClipResult], out: Path) -> tuple[Path, Path]:
@@ -40,6 +40,7 @@ def _row(r: ClipResult) -> dict[str, object]:
         "exit_code": r.exit_code,
         "error": r.error,
         "wall_s": "" if math.isnan(r.wall_s) else f"{r.wall_s:.3f}",
+        "cpu_s": "" if math.isnan(r.cpu_s) else f"{r.cpu_s:.3f}",
         "stages_computed": r.computed,
         "stages_cached": r.cached,
         "clip": path(r.job.clip),

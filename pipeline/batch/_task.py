@@ -29,6 +29,7 @@ class ClipResult:
     exit_code: int = 0
     error: str = ""
     wall_s: float = math.nan
+    cpu_s: float = math.nan  # CPU time of the worker process meanwhile: far below wall_s on busy cores
     computed: int = 0
     cached: int = 0
     threads: int = 0
@@ -66,7 +67,7 @@ def run_clip_job(job: ClipJob, out: Path, budgets: Mapping[str, int]) -> ClipRes
     threads = min(budgets.get(worker, 1), _MAX_POSE_THREADS)
     run = Path(out) / job.name
     new = not run.exists()
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     try:
         config = load_pipeline_config(job.config, wall=job.wall, climber=job.climber)
         # pose2d.threads is a resource setting: not in the cache key, the same landmarks
@@ -79,8 +80,8 @@ def run_clip_job(job: ClipJob, out: Path, budgets: Mapping[str, int]) -> ClipRes
         return ClipResult(job, run, "failed", exc.exit_code, str(exc), time.perf_counter() - start, threads=threads,
                           worker=worker)  # fmt: skip
     computed = sum(o.action == "computed" for o in outcomes)
-    return ClipResult(job, run, "ok", wall_s=time.perf_counter() - start, computed=computed,
-                      cached=len(outcomes) - computed, threads=threads, worker=worker)  # fmt: skip
+    return ClipResult(job, run, "ok", wall_s=time.perf_counter() - start, cpu_s=time.process_time() - cpu,
+                      computed=computed, cached=len(outcomes) - computed, threads=threads, worker=worker)  # fmt: skip
 
 
 def worker_address() -> str:

@@ -43,14 +43,16 @@ class ClipResult:
 
 @contextmanager
 def thread_budget(threads: int) -> Iterator[None]:
-    """At most ``threads`` threads in BLAS/OpenMP pools and OpenCV while the block runs."""
+    """At most ``threads`` threads in BLAS/OpenMP pools, OpenCV and FFmpeg's decoders while the block runs."""
     import cv2
     from threadpoolctl import threadpool_limits
+
+    from pipeline.video import codec_threads
 
     previous = cv2.getNumThreads()
     cv2.setNumThreads(threads)
     try:
-        with threadpool_limits(threads):
+        with threadpool_limits(threads), codec_threads(threads):
             yield
     finally:
         cv2.setNumThreads(previous)

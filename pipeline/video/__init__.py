@@ -8,7 +8,7 @@ __getattr__, __dir__, __all__ = lazy_loader.attach(
     __name__,
     submod_attrs={
         "_config": ["VideoConfig"],
-        "_frames": ["FrameReader", "frame_reader", "iter_frames", "read_frame"],
+        "_frames": ["FrameReader", "codec_threads", "frame_reader", "iter_frames", "read_frame"],
         "_prefetch": ["prefetch"],
         "_probe": ["VideoInfo", "probe_video"],
         "_stage": ["load_video", "run_stage"],

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable, Collection, Iterable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import av
@@ -12,19 +13,36 @@ import numpy as np
 from pipeline.video._prefetch import prefetch as _prefetch
 from pipeline.video._probe import VideoInfo
 
-__all__ = ["FrameReader", "frame_reader", "iter_frames", "read_frame"]
+__all__ = ["FrameReader", "codec_threads", "frame_reader", "iter_frames", "read_frame"]
 
 #: A clip's frames ``(index, t_s, image)`` in order, at least the indices asked for.
 FrameReader = Callable[[Collection[int]], Iterable[tuple[int, float, np.ndarray]]]
 
 
+#: Codec threads of a decode that asks for none in particular (0: FFmpeg's choice, about one per
+#: core); a process given a share of the cores (a batch worker) lowers it with :func:`codec_threads`.
+_DEFAULT_CODEC_THREADS = [0]
+
+
+@contextmanager
+def codec_threads(threads: int) -> Iterator[None]:
+    """Decode with at most ``threads`` FFmpeg codec threads (in this process) where a caller asks for
+    FFmpeg's choice; the frames are the same whatever the count."""
+    previous, _DEFAULT_CODEC_THREADS[0] = _DEFAULT_CODEC_THREADS[0], max(1, int(threads))
+    try:
+        yield
+    finally:
+        _DEFAULT_CODEC_THREADS[0] = previous
+
+
 def _decoded(info: VideoInfo, start: int, stop: int | None, threads: int) -> Iterator[tuple[int, av.VideoFrame]]:
-    """``(index, frame)`` for ``start <= index < stop``, decoded with ``threads`` codec threads (0: FFmpeg's choice)."""
+    """``(index, frame)`` for ``start <= index < stop``, decoded with ``threads`` codec threads (0: FFmpeg's
+    choice, or the :func:`codec_threads` budget)."""
     stop = info.frames if stop is None else min(stop, info.frames)
     with av.open(info.source_path) as container:
         stream = container.streams.video[0]
         stream.thread_type = "AUTO"
-        stream.codec_context.thread_count = threads
+        stream.codec_context.thread_count = threads or _DEFAULT_CODEC_THREADS[0]
         for index, frame in enumerate(container.decode(stream)):
             if index >= stop:
                 break

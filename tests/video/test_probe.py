@@ -65,3 +65,14 @@ def test_real_phone_clip_rotation():
     assert (info.coded_width, info.coded_height) == (960, 720)
     assert (info.width, info.height) == (720, 960)
     assert info.frames == 345  # 346 packets, the last one flagged discard: 345 frames decode
+
+
+def test_a_codec_thread_budget_decodes_the_same_frames(clip_factory):
+    """``codec_threads`` (a batch worker's share of the cores) caps FFmpeg's threads, not the pixels."""
+    from pipeline.video import codec_threads
+
+    info = probe_video(clip_factory("budget.mp4", [k / 10 for k in range(6)], rotation=90))
+    free = [image for _, _, image in iter_frames(info)]
+    with codec_threads(1):
+        capped = [image for _, _, image in iter_frames(info)]
+    assert len(free) == len(capped) == 6 and all(np.array_equal(a, b) for a, b in zip(free, capped, strict=True))

@@ -11,7 +11,7 @@ import typer
 import yaml
 from rich.markup import escape
 
-from pipeline.cli import _batch, _dynamics, _optimize, _pipeline_cmds, _render, _wall
+from pipeline.cli import _batch, _beta, _dynamics, _optimize, _pipeline_cmds, _render, _wall
 from pipeline.cli._console import console
 from pipeline.cli._errors import describe_failure
 
@@ -60,6 +60,7 @@ for _command in (_pipeline_cmds.run, _pipeline_cmds.stage, _pipeline_cmds.status
     app.command()(_command)
 app.command()(_dynamics.dynamics)
 app.command()(_optimize.optimize)
+app.command()(_beta.beta)
 app.command()(_batch.batch)
 app.command()(_batch.sweep)
 app.command("render")(_render.render)

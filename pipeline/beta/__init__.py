@@ -1,0 +1,18 @@
+"""Beta search: the cheapest sequence of contact sets from a route's start holds to its top (issue 22)."""
+
+from pipeline.beta._config import BetaConfig
+from pipeline.beta._moves import BetaState, goal_reached, neighbours, start_state, top_holds
+from pipeline.beta._physics import MoveEvaluator
+from pipeline.beta._search import BetaResult, search_beta
+
+__all__ = [
+    "BetaConfig",
+    "BetaResult",
+    "BetaState",
+    "MoveEvaluator",
+    "goal_reached",
+    "neighbours",
+    "search_beta",
+    "start_state",
+    "top_holds",
+]

@@ -1,0 +1,74 @@
+"""The beta found against a given sequence (the route's own, or a run's observed beta): per move,
+what changes, its optimal cost and time; where the two part; each optimised whole in one go."""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+
+from pipeline.beta._moves import BetaState
+from pipeline.beta._physics import MoveCost, MoveEvaluator
+from pipeline.route import LIMBS
+
+__all__ = ["Comparison", "SequenceCost", "compare", "move_label", "sequence_cost"]
+
+
+@dataclass(frozen=True)
+class SequenceCost:
+    """A sequence of sets with the optimal cost of each move (None: out of reach) and of the whole."""
+
+    states: tuple[BetaState, ...]
+    moves: tuple[MoveCost | None, ...]
+    whole: MoveCost | None
+
+    @property
+    def total_cost(self) -> float:
+        """Sum of the two-set move costs (inf if one is out of reach): the search's objective."""
+        return float("inf") if None in self.moves else float(sum(m.cost for m in self.moves))
+
+
+@dataclass(frozen=True)
+class Comparison:
+    found: SequenceCost
+    given: SequenceCost
+    part_at: int | None  # first move (0-based) where the two sequences differ; None: identical
+
+    def rows(self) -> list[dict]:
+        """One row per move index: each sequence's move label, cost and time (None past its end)."""
+        out = []
+        for k in range(max(len(self.found.moves), len(self.given.moves))):
+            row = {"move": k + 1}
+            for key, seq in (("found", self.found), ("given", self.given)):
+                have = k < len(seq.moves)
+                m = seq.moves[k] if have else None
+                row[f"{key}_move"] = move_label(seq.states[k], seq.states[k + 1]) if have else None
+                row[f"{key}_cost"] = m.cost if m else None
+                row[f"{key}_T_s"] = m.T if m else None
+            out.append(row)
+        return out
+
+
+def move_label(a: BetaState, b: BetaState) -> str:
+    """What changes between two sets, e.g. ``RH h1->h4`` or ``RF f1->air``."""
+    parts = []
+    for limb, x, y in zip(LIMBS, a.holds, b.holds, strict=True):
+        if x != y:
+            hook = " (hook)" if limb in b.hooks and limb not in a.hooks else ""
+            parts.append(f"{limb} {x or 'air'}->{y or 'air'}{hook}")
+    return ", ".join(parts) or "hooks only"
+
+
+def sequence_cost(states: tuple[BetaState, ...], ev: MoveEvaluator, *, whole: bool = True) -> SequenceCost:
+    """Each move's optimal cost (cached in ``ev``) and, if ``whole``, the whole sequence optimised at once
+    with the route's own timing settings (as ``climbtime optimize`` does)."""
+    moves = tuple(ev.move(a, b) for a, b in itertools.pairwise(states))
+    total = ev.optimise(list(states), ev.route.timing) if whole else None
+    return SequenceCost(tuple(states), moves, total)
+
+
+def compare(found: tuple[BetaState, ...], given: tuple[BetaState, ...], ev: MoveEvaluator) -> Comparison:
+    """Both sequences priced with the same evaluator (the same cost function)."""
+    part = next((k for k, (a, b) in enumerate(zip(found[1:], given[1:], strict=False)) if a != b), None)
+    if part is None and len(found) != len(given):
+        part = min(len(found), len(given)) - 1
+    return Comparison(sequence_cost(found, ev), sequence_cost(given, ev), part)

@@ -1,0 +1,60 @@
+"""The beta as files: ``beta.yaml`` (a route of the chosen sets, loadable by ``climbtime optimize``)
+and ``beta.json`` (the search, per-move costs and the comparison)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import yaml
+
+from pipeline.beta._compare import Comparison, SequenceCost
+from pipeline.beta._physics import route_of
+from pipeline.beta._search import BetaResult
+from pipeline.route import Route
+
+__all__ = ["write_beta"]
+
+
+def write_beta(route: Route, result: BetaResult, comparison: Comparison, out: Path) -> dict:
+    """Write ``beta.yaml`` and ``beta.json`` into ``out``; return the summary written to ``beta.json``."""
+    out.mkdir(parents=True, exist_ok=True)
+    beta = route_of(route, result.states).model_copy(update={"name": f"{route.name} (cheapest beta found)"})
+    data = beta.model_dump(mode="json", exclude_defaults=True)
+    data["contact_sets"] = [_set(cs) for cs in data["contact_sets"]]
+    (out / "beta.yaml").write_text(yaml.safe_dump(data, sort_keys=False))
+    summary = {
+        "format": "climbtime.beta/1",
+        "route": route.name,
+        "search": {
+            "wall_s": result.wall_s,
+            "moves_priced": result.n_moves_priced,
+            "sets_checked": result.n_states_checked,
+            "sets_expanded": result.n_expanded,
+            "complete": result.complete,
+        },
+        "found": _seq(comparison.found),
+        "given": _seq(comparison.given),
+        "part_at_move": None if comparison.part_at is None else comparison.part_at + 1,
+        "moves": comparison.rows(),
+    }
+    (out / "beta.json").write_text(json.dumps(summary, indent=1) + "\n")
+    return summary
+
+
+def _set(cs: dict) -> dict:
+    """A contact set as route.yaml writes it: all four limbs (null = free), hooks only when any."""
+    return {limb: cs.get(limb) for limb in ("RF", "LF", "RH", "LH")} | (
+        {"hooks": cs["hooks"]} if cs.get("hooks") else {}
+    )
+
+
+def _seq(seq: SequenceCost) -> dict:
+    whole = seq.whole
+    return {
+        "sets": [s.describe() for s in seq.states],
+        "sum_of_move_costs": seq.total_cost if seq.total_cost < float("inf") else None,  # None: a move out of reach
+        "whole_route_cost": whole.cost if whole else None,
+        "whole_route_T_s": whole.T if whole else None,
+        "whole_route_move_durations_s": list(whole.durations) if whole else None,
+    }

@@ -1,0 +1,71 @@
+"""The move generator and the cheap reach filter of the beta search."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pipeline.beta import BetaConfig, BetaState, goal_reached, neighbours, start_state, top_holds
+from pipeline.beta._moves import reach_ok
+from pipeline.errors import ConfigError
+from pipeline.route import load_route
+
+ROUTES = Path(__file__).parents[2] / "fixtures" / "routes"
+
+
+@pytest.fixture(scope="module")
+def deadpoint():
+    return load_route(ROUTES / "boulder_deadpoint.yaml")
+
+
+def _changed(a: BetaState, b: BetaState) -> list[int]:
+    return [i for i in range(4) if a.holds[i] != b.holds[i]]
+
+
+def test_each_move_changes_one_limb_and_keeps_the_rules(deadpoint):
+    start = start_state(deadpoint)
+    moves = list(neighbours(start, deadpoint, BetaConfig()))
+    types = {h.id: h.type for h in deadpoint.holds}
+    assert moves and len(set(moves)) == len(moves)
+    for m in moves:
+        assert len(_changed(start, m)) == 1
+        assert all(types[h] != "foothold" for h in m.holds[2:] if h is not None)  # hands never on footholds
+        feet = {h for h in m.holds[:2] if h is not None}
+        hands = {h for h in m.holds[2:] if h is not None}
+        assert not feet & hands  # a hand and a foot never share a hold
+        assert m.n_contacts >= 3
+    assert BetaState(("f1", "f2", "h2", "h2")) in moves  # the right hand matches onto the left's hold
+    assert BetaState(("f1", "f2", None, "h2")) in moves  # letting go is a move
+    assert BetaState(("f1", "f2", "h4", "h2")) in moves  # a direct hand move
+
+
+def test_a_foot_on_a_hand_hold_may_hook_it_and_min_contacts_holds():
+    heel_hook = load_route(ROUTES / "boulder_heel_hook.yaml")
+    three = BetaState((None, "f2", "h1", "h2"))
+    moves = list(neighbours(three, heel_hook, BetaConfig()))
+    assert BetaState(("hk", "f2", "h1", "h2"), ("RF",)) in moves  # the fixture's heel hook
+    assert BetaState(("hk", "f2", "h1", "h2")) in moves  # or standing on the jug
+    assert BetaState(("f3", "f2", "h1", "h2"), ("RF",)) not in moves  # a foothold is never hooked
+    assert BetaState(("f3", "f2", "h1", "h2")) in moves
+    assert all(m.n_contacts >= 3 for m in moves)  # from three contacts no other limb lets go
+    assert not any(m.holds[1] is None or m.holds[2] is None for m in moves)
+
+
+def test_reach_filter_drops_a_hold_far_away(deadpoint):
+    positions = {h.id: np.asarray(h.position, float) for h in deadpoint.holds}
+    cfg = BetaConfig()
+    assert reach_ok(start_state(deadpoint), positions, 1.75, cfg)
+    positions["h3"] = np.array([3.0, 2.15, 0.05])
+    assert not reach_ok(BetaState(("f1", "f2", "h3", "h2")), positions, 1.75, cfg)
+
+
+def test_goal_and_top(deadpoint):
+    top = top_holds(deadpoint)
+    assert top == ("h3", "h4")
+    assert goal_reached(BetaState(("f1", "f2", "h4", "h3")), top)  # either hand on either top hold
+    assert not goal_reached(BetaState(("f1", "f2", None, "h3")), top)
+    assert top_holds(deadpoint, "h4") == ("h4", "h4")
+    with pytest.raises(ConfigError, match="nope"):
+        top_holds(deadpoint, "nope")

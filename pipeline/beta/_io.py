@@ -28,6 +28,8 @@ def write_beta(route: Route, result: BetaResult, comparison: Comparison, out: Pa
         "route": route.name,
         "search": {
             "wall_s": result.wall_s,
+            "first_goal_s": result.first_goal_s,
+            "best_goal_s": result.best_goal_s,
             "moves_priced": result.n_moves_priced,
             "sets_checked": result.n_states_checked,
             "sets_expanded": result.n_expanded,

@@ -2,8 +2,9 @@
 
 A queued entry is a move whose cost is not known yet; it is priced (static check of its new set,
 then the optimal timing of the two-set move) only when it comes off the queue, so most generated
-moves are never optimised. Priority = g + h, h = w * (height the hands still have to rise) * (the
-lowest cost per metre of hand rise among the moves priced so far). h is not admissible in general
+moves are never optimised. Priority = g + h for a priced move, g + c_min + h for one not priced yet,
+with c_min the cheapest move priced so far and h = w * (height the hands still have to rise) *
+(the lowest cost per metre of hand rise among the moves priced so far). h is not admissible in general
 (a later move may be cheaper per metre), so the sequence found is the cheapest the search saw, not
 a proven optimum; the search goes on after the first goal until the queue's best priority is no
 better than the best goal or the time budget is spent (anytime).
@@ -35,6 +36,8 @@ class BetaResult:
     n_moves_priced: int
     n_states_checked: int
     n_expanded: int
+    first_goal_s: float  # when the search first reached the top, s
+    best_goal_s: float  # when it reached the top by the sequence returned, s
     complete: bool  # the queue was exhausted or its best priority reached the best goal within the budget
 
     @property
@@ -67,6 +70,7 @@ def search_beta(route: Route, start: BetaState, top: tuple[str, str], config: Be
     heights = {h.id: h.position[1] for h in route.holds}
     top_y = min(heights[t] for t in top)
     per_metre = [float("inf")]  # lowest cost per metre of hand rise seen
+    cheapest = [0.0]  # lowest cost of a move priced so far: the estimate of a move not priced yet
 
     def h(state: BetaState) -> float:
         rate = per_metre[0]
@@ -78,6 +82,7 @@ def search_beta(route: Route, start: BetaState, top: tuple[str, str], config: Be
     parent: dict[BetaState, tuple[BetaState | None, MoveCost | None]] = {}
     best_g: dict[BetaState, float] = {start: 0.0}
     goal, goal_g, n_expanded, complete = None, float("inf"), 0, False
+    found_at: list[float] = []
     while queue:
         if time.perf_counter() - t0 > config.budget_s:
             break
@@ -94,6 +99,7 @@ def search_beta(route: Route, start: BetaState, top: tuple[str, str], config: Be
             rise = _togo(prev, heights, top_y) - _togo(state, heights, top_y)
             if rise > 1e-6:
                 per_metre[0] = min(per_metre[0], cost.cost / rise)
+            cheapest[0] = cost.cost if cheapest[0] == 0.0 else min(cheapest[0], cost.cost)
             g = g + cost.cost
             if g < best_g.get(state, float("inf")):
                 best_g[state] = g
@@ -105,11 +111,12 @@ def search_beta(route: Route, start: BetaState, top: tuple[str, str], config: Be
         if goal_reached(state, top):
             if g < goal_g:
                 goal, goal_g = state, g
+                found_at.append(time.perf_counter() - t0)
             continue
         n_expanded += 1
         for nxt in neighbours(state, route, config):
             if g < best_g.get(nxt, float("inf")):
-                heapq.heappush(queue, (g + h(nxt), next(tie), g, nxt, state, False))
+                heapq.heappush(queue, (g + cheapest[0] + h(nxt), next(tie), g, nxt, state, False))
     else:
         complete = True
     if goal is None:
@@ -125,4 +132,4 @@ def search_beta(route: Route, start: BetaState, top: tuple[str, str], config: Be
     states.reverse()
     moves.reverse()
     return BetaResult(tuple(states), tuple(moves), time.perf_counter() - t0, ev.n_moves, ev.n_static, n_expanded,
-                      complete)  # fmt: skip
+                      found_at[0], found_at[-1], complete)  # fmt: skip

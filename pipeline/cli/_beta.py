@@ -65,5 +65,6 @@ def _print(summary: dict) -> None:
         console.print(f"{label}: {len(seq['sets']) - 1} moves, sum of move costs {total}; "
                       f"whole route optimised: cost {fmt(seq['whole_route_cost'], '.4g')}, "
                       f"T {fmt(seq['whole_route_T_s'], '.2f')} s")  # fmt: skip
-    console.print(f"search: {s['wall_s']:.1f} s, {s['moves_priced']} moves priced, {s['sets_checked']} sets checked"
+    console.print(f"search: {s['wall_s']:.1f} s (the top first reached at {s['first_goal_s']:.1f} s, this beta "
+                  f"at {s['best_goal_s']:.1f} s), {s['moves_priced']} moves priced, {s['sets_checked']} sets checked"
                   f"{'' if s['complete'] else ' (budget spent before the search finished)'}")  # fmt: skip

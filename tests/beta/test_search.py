@@ -23,7 +23,8 @@ def test_cli_finds_a_beta_no_dearer_than_the_fixtures_within_60_s(tmp_path):
     result = CliRunner().invoke(app, ["beta", str(ROUTES / "boulder_deadpoint.yaml"), "--out", str(tmp_path)])
     assert result.exit_code == 0, result.output
     summary = json.loads((tmp_path / "beta.json").read_text())
-    assert summary["search"]["wall_s"] <= 60.0
+    search = summary["search"]
+    assert search["first_goal_s"] <= search["best_goal_s"] <= search["wall_s"] <= 60.0
     found, given = summary["found"], summary["given"]
     assert found["sum_of_move_costs"] <= given["sum_of_move_costs"]
     assert found["whole_route_cost"] is not None and given["whole_route_cost"] is not None

@@ -9,6 +9,7 @@ from dataclasses import dataclass
 from pipeline.beta._moves import BetaState
 from pipeline.beta._physics import MoveCost, MoveEvaluator
 from pipeline.route import LIMBS
+from pipeline.trajectory import TrajectoryConfig
 
 __all__ = ["Comparison", "SequenceCost", "compare", "move_label", "sequence_cost"]
 
@@ -60,9 +61,9 @@ def move_label(a: BetaState, b: BetaState) -> str:
 
 def sequence_cost(states: tuple[BetaState, ...], ev: MoveEvaluator, *, whole: bool = True) -> SequenceCost:
     """Each move's optimal cost (cached in ``ev``) and, if ``whole``, the whole sequence optimised at once
-    with the route's own timing settings (as ``climbtime optimize`` does)."""
+    with the route's own timing settings and the default path (as ``climbtime optimize`` does)."""
     moves = tuple(ev.move(a, b) for a, b in itertools.pairwise(states))
-    total = ev.optimise(list(states), ev.route.timing) if whole else None
+    total = ev.optimise(list(states), ev.route.timing, TrajectoryConfig()) if whole else None
     return SequenceCost(tuple(states), moves, total)
 
 

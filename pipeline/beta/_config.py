@@ -6,6 +6,7 @@ from pydantic import Field
 
 from pipeline.config._base import StrictModel
 from pipeline.timing import TimingConfig
+from pipeline.trajectory import TrajectoryConfig
 
 __all__ = ["BetaConfig"]
 
@@ -14,6 +15,12 @@ def _cheap_timing() -> TimingConfig:
     # One initial interval instead of three: on boulder_deadpoint the six two-set moves get the same
     # optimal costs (to 4 digits) at half the time of the default's three starts.
     return TimingConfig(x0_s=(0.1,))
+
+
+def _cheap_path() -> TrajectoryConfig:
+    # 8 path samples per move instead of 16: the fixture moves of boulder_deadpoint and boulder_dyno
+    # then cost within 0.9 % of the default's (most within 0.5 %) at ~0.7x the time.
+    return TrajectoryConfig(samples_per_interval=8)
 
 
 class BetaConfig(StrictModel):
@@ -41,3 +48,4 @@ class BetaConfig(StrictModel):
         description="Weight of the height-to-go heuristic (0: uniform-cost search, optimal but slow).",
     )
     timing: TimingConfig = Field(default_factory=_cheap_timing, description="Timing solver of each move's cost.")
+    trajectory: TrajectoryConfig = Field(default_factory=_cheap_path, description="Path of each move priced.")

@@ -19,7 +19,7 @@ from pipeline.dynamics import DynamicsConfig, inverse_dynamics, torque_weights
 from pipeline.errors import EstimationError
 from pipeline.keyposes import KeyposesConfig, solve_keyposes
 from pipeline.route import Route, route_contact_model
-from pipeline.timing import PathPhysics, optimize_timing
+from pipeline.timing import PathPhysics, TimingConfig, optimize_timing
 from pipeline.trajectory import TrajectoryConfig, build_trajectory
 
 __all__ = ["MoveCost", "MoveEvaluator", "route_of"]
@@ -51,7 +51,6 @@ class MoveEvaluator:
     config: BetaConfig
     dynamics: DynamicsConfig = field(default_factory=DynamicsConfig)
     keyposes: KeyposesConfig = field(default_factory=KeyposesConfig)
-    trajectory: TrajectoryConfig = field(default_factory=TrajectoryConfig)
     n_static: int = 0
     n_moves: int = 0
     static_s: float = 0.0
@@ -100,14 +99,16 @@ class MoveEvaluator:
             self.moves_s += time.perf_counter() - t0
         return self._moves[(a, b)]
 
-    def optimise(self, states: list[BetaState], timing=None) -> MoveCost | None:
-        """Keyposes, path and optimal timing of the route through ``states`` (None: out of reach)."""
+    def optimise(self, states: list[BetaState], timing: TimingConfig | None = None,
+                 trajectory: TrajectoryConfig | None = None) -> MoveCost | None:  # fmt: skip
+        """Keyposes, path and optimal timing of the route through ``states`` (None: out of reach), with
+        the search's cheap settings unless ``timing`` and ``trajectory`` are given."""
         sub = route_of(self.route, states)
         try:
             kp = solve_keyposes(sub, self.body, self.keyposes)
         except EstimationError:
             return None
-        path = build_trajectory(sub, kp, self.body, self.trajectory).path
+        path = build_trajectory(sub, kp, self.body, trajectory or self.config.trajectory).path
         model = route_contact_model(sub, self.dynamics)
         physics = PathPhysics(self.body, path, sub.hold_positions(), self.dynamics, contact_model=model)
         res = optimize_timing(physics, sub.n_keys, timing or self.config.timing)

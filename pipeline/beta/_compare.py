@@ -6,7 +6,7 @@ from __future__ import annotations
 import itertools
 from dataclasses import dataclass
 
-from pipeline.beta._moves import BetaState
+from pipeline.beta._moves import BetaState, goal_reached
 from pipeline.beta._physics import MoveCost, MoveEvaluator
 from pipeline.route import LIMBS
 from pipeline.trajectory import TrajectoryConfig
@@ -25,7 +25,17 @@ class SequenceCost:
     @property
     def total_cost(self) -> float:
         """Sum of the two-set move costs (inf if one is out of reach): the search's objective."""
-        return float("inf") if None in self.moves else float(sum(m.cost for m in self.moves))
+        return self.cost_of(len(self.moves))
+
+    def cost_of(self, n_moves: int) -> float:
+        """Sum of the costs of the first ``n_moves`` moves (inf if one is out of reach)."""
+        head = self.moves[:n_moves]
+        return float("inf") if None in head else float(sum(m.cost for m in head))
+
+    def moves_to(self, top: tuple[str, str]) -> int | None:
+        """Moves until both hands are first on ``top`` (None: never): a route's own beta may go on
+        after it (feet back on), where the search stops."""
+        return next((k for k, s in enumerate(self.states) if goal_reached(s, top)), None)
 
 
 @dataclass(frozen=True)

@@ -13,10 +13,28 @@ from pipeline.beta._physics import route_of
 from pipeline.beta._search import BetaResult
 from pipeline.route import Route
 
-__all__ = ["write_beta"]
+__all__ = ["load_beta_route", "write_beta"]
 
 
-def write_beta(route: Route, result: BetaResult, comparison: Comparison, out: Path) -> dict:
+def load_beta_route(path: Path) -> tuple[Route, bool]:
+    """The route to search: a ``route.yaml``, or a run folder's climb (``RUN/keyposes/route.json``:
+    the holds and contact sets found in its video). Also returns whether it came from video."""
+    from pipeline.errors import InputError
+    from pipeline.route import load_route
+
+    path = Path(path)
+    if not path.is_dir():
+        return load_route(path), False
+    found = path / "keyposes" / "route.json"
+    if not found.is_file():
+        raise InputError(
+            f"{path}: a folder but no keyposes/route.json in it; give a route.yaml or a run folder "
+            "whose keyposes stage has run (climbtime run ... or climbtime stage keyposes --run RUN)"
+        )
+    return Route.model_validate_json(found.read_text()), True
+
+
+def write_beta(route: Route, result: BetaResult, comparison: Comparison, top: tuple[str, str], out: Path) -> dict:
     """Write ``beta.yaml`` and ``beta.json`` into ``out``; return the summary written to ``beta.json``."""
     out.mkdir(parents=True, exist_ok=True)
     beta = route_of(route, result.states).model_copy(update={"name": f"{route.name} (cheapest beta found)"})
@@ -35,8 +53,9 @@ def write_beta(route: Route, result: BetaResult, comparison: Comparison, out: Pa
             "sets_expanded": result.n_expanded,
             "complete": result.complete,
         },
-        "found": _seq(comparison.found),
-        "given": _seq(comparison.given),
+        "top": list(top),
+        "found": _seq(comparison.found, top),
+        "given": _seq(comparison.given, top),
         "part_at_move": None if comparison.part_at is None else comparison.part_at + 1,
         "moves": comparison.rows(),
     }
@@ -51,11 +70,18 @@ def _set(cs: dict) -> dict:
     )
 
 
-def _seq(seq: SequenceCost) -> dict:
+def _finite(x: float) -> float | None:
+    return x if x < float("inf") else None  # None: a move out of reach
+
+
+def _seq(seq: SequenceCost, top: tuple[str, str]) -> dict:
     whole = seq.whole
+    to_top = seq.moves_to(top)
     return {
         "sets": [s.describe() for s in seq.states],
-        "sum_of_move_costs": seq.total_cost if seq.total_cost < float("inf") else None,  # None: a move out of reach
+        "sum_of_move_costs": _finite(seq.total_cost),
+        "moves_to_top": to_top,
+        "sum_of_move_costs_to_top": None if to_top is None else _finite(seq.cost_of(to_top)),
         "whole_route_cost": whole.cost if whole else None,
         "whole_route_T_s": whole.T if whole else None,
         "whole_route_move_durations_s": list(whole.durations) if whole else None,

@@ -12,7 +12,7 @@ from pipeline.beta._compare import SequenceCost, move_label
 from pipeline.beta._io import load_beta_route
 from pipeline.beta._physics import MoveCost
 from pipeline.cli._app import app
-from pipeline.errors import InputError
+from pipeline.errors import EstimationError, InputError
 from pipeline.route import load_route
 
 ROUTES = Path(__file__).parents[2] / "fixtures" / "routes"
@@ -44,3 +44,10 @@ def test_the_route_s_own_beta_is_also_priced_up_to_the_top():
     assert states[3].com == (0.05, 1.35, 0.3)  # a flight's CoM hint is kept for its keypose
     assert move_label(states[4], states[5]) == "RH air->top, LH air->top"
     assert SequenceCost(states[:2], (None,), None).total_cost == float("inf")
+
+
+def test_a_budget_too_short_to_reach_the_top_says_so(tmp_path):
+    args = ["beta", str(ROUTES / "boulder_deadpoint.yaml"), "--out", str(tmp_path), "--budget", "0.5"]
+    result = CliRunner().invoke(app, args)
+    assert isinstance(result.exception, EstimationError) and "raise the budget" in str(result.exception)
+    assert not (tmp_path / "beta.yaml").exists()

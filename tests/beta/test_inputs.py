@@ -51,3 +51,22 @@ def test_a_budget_too_short_to_reach_the_top_says_so(tmp_path):
     result = CliRunner().invoke(app, args)
     assert isinstance(result.exception, EstimationError) and "raise the budget" in str(result.exception)
     assert not (tmp_path / "beta.yaml").exists()
+
+
+def test_where_two_betas_part():
+    from pipeline.beta._compare import compare
+
+    class Free:  # prices nothing: compare's part_at needs only the states
+        route = load_route(ROUTES / "boulder_deadpoint.yaml")
+
+        def move(self, a, b):
+            return MoveCost(1.0, 0.1)
+
+        def optimise(self, states, *args):
+            return None
+
+    a = BetaState(("f1", "f2", "h1", "h2"))
+    b, c = BetaState(("f1", "f2", "h4", "h2")), BetaState(("f1", "f3", "h1", "h2"))
+    assert compare((a, b, c), (a, b, a), Free()).part_at == 1
+    assert compare((a, b), (a, b, c), Free()).part_at == 1  # one goes on where the other stops
+    assert compare((a, b), (a, b), Free()).part_at is None

@@ -69,3 +69,13 @@ def test_goal_and_top(deadpoint):
     assert top_holds(deadpoint, "h4") == ("h4", "h4")
     with pytest.raises(ConfigError, match="nope"):
         top_holds(deadpoint, "nope")
+
+
+def test_height_to_go_counts_both_hands_and_a_free_hand_as_its_mate(deadpoint):
+    from pipeline.beta._search import _togo
+
+    heights = {h.id: h.position[1] for h in deadpoint.holds}
+    top_y = 2.15  # h3, the lower top hold
+    assert _togo(BetaState(("f1", "f2", "h1", "h2")), heights, top_y) == pytest.approx(0.40 + 0.35)
+    assert _togo(BetaState(("f1", "f2", None, "h2")), heights, top_y) == pytest.approx(0.35 + 0.35)
+    assert _togo(BetaState(("f1", "f2", "h4", "h3")), heights, top_y) == 0.0  # above the top counts as there

@@ -45,7 +45,7 @@ class BetaConfig(StrictModel):
     heuristic_weight: float = Field(
         1.0,
         ge=0.0,
-        description="Weight of the height-to-go heuristic (0: uniform-cost search, optimal but slow).",
+        description="Weight of the height-to-go heuristic (0: none).",
     )
     timing: TimingConfig = Field(default_factory=_cheap_timing, description="Timing solver of each move's cost.")
     trajectory: TrajectoryConfig = Field(default_factory=_cheap_path, description="Path of each move priced.")

@@ -21,6 +21,8 @@ def _kernel(stage: str):
         importlib.import_module(package).run_stage(*sections, inputs=inputs, out=out)
 
     run.__qualname__ = f"{package}.run_stage"
+    # the runner imports it before it forks stages side by side: the children share one import
+    run.import_kernel = lambda: importlib.import_module(package).run_stage  # type: ignore[attr-defined]
     return run
 
 

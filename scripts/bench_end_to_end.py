@@ -1,12 +1,17 @@
 """The whole chain from nothing, video to report, against the clip's own duration (issue 20).
 
 Usage: .venv/bin/python scripts/bench_end_to_end.py [--clips gym_bouldering demo] [--repeats 1]
+       [--modes parallel sequential]
 
 Each clip runs as ``climbtime run`` (the demo as ``climbtime demo``) into a fresh temporary run
-folder, start-up included. Prints one JSON object per clip on its own line:
-``{clip, clip_s, wall_s, ratio, stages_s: {...}, load_1min}``; ``ratio`` is wall time over the
-clip's duration (the target is <= 1: the report is ready before the clip would have finished
-playing). Real clips come from ``../shared/data/clips/`` (skipped when absent).
+folder, start-up included. Prints one JSON object per clip and mode on its own line:
+``{clip, mode, clip_s, wall_s, ratio, stages_s: {...}, stages_sum_s, load_1min}``; ``ratio`` is
+wall time over the clip's duration (the target is <= 1: the report is ready before the clip would
+have finished playing). ``mode``: ``parallel`` (independent stages side by side, the default of
+``climbtime run``) or ``sequential`` (``CLIMBTIME_STAGE_WORKERS=1``); with both, each repeat runs
+them one after the other, so that the two are compared under the same load. ``startup_and_io_s``
+(wall time not spent in a stage) is given for sequential runs only: side by side, stage times
+overlap. Real clips come from ``../shared/data/clips/`` (skipped when absent).
 """
 
 from __future__ import annotations
@@ -36,7 +41,10 @@ def _command(clip: str, out: Path) -> tuple[list[str], Path] | None:
     return ["run", str(path), "--out", str(out), *wall], path
 
 
-def bench(clip: str) -> dict | None:
+MODES = {"parallel": {}, "sequential": {"CLIMBTIME_STAGE_WORKERS": "1"}}
+
+
+def bench(clip: str, mode: str = "parallel") -> dict | None:
     from pipeline.video import probe_video
 
     with tempfile.TemporaryDirectory() as tmp:
@@ -45,26 +53,34 @@ def bench(clip: str) -> dict | None:
             return None
         argv, path = made
         start = time.perf_counter()
-        done = subprocess.run([sys.executable, "-m", "pipeline", *argv], capture_output=True, text=True)
+        env = {k: v for k, v in os.environ.items() if k != "CLIMBTIME_STAGE_WORKERS"} | MODES[mode]
+        load = os.getloadavg()[0]
+        done = subprocess.run([sys.executable, "-m", "pipeline", *argv], capture_output=True, text=True, env=env)
         wall = time.perf_counter() - start
     if done.returncode != 0:
         raise SystemExit(f"{clip}: climbtime failed ({done.returncode}): {done.stderr[-2000:]}")
     stages = {m[1]: float(m[2]) for m in re.finditer(r"computed\s+(\w+)\s+\w+\s+\(([\d.]+) s\)", done.stderr)}
     clip_s = probe_video(path).duration_s
-    return {"clip": clip, "clip_s": round(clip_s, 3), "wall_s": round(wall, 3), "ratio": round(wall / clip_s, 3),
-            "stages_s": stages, "startup_and_io_s": round(wall - sum(stages.values()), 3),
-            "load_1min": round(os.getloadavg()[0], 2)}  # fmt: skip
+    found = {"clip": clip, "mode": mode, "clip_s": round(clip_s, 3), "wall_s": round(wall, 3),
+             "ratio": round(wall / clip_s, 3), "stages_s": stages,
+             "stages_sum_s": round(sum(stages.values()), 3)}  # fmt: skip
+    if mode == "sequential":
+        found["startup_and_io_s"] = round(wall - sum(stages.values()), 3)
+    # the 1-minute load before and after: what else the cores were doing meanwhile
+    return found | {"load_1min_before": round(load, 2), "load_1min": round(os.getloadavg()[0], 2)}
 
 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--clips", nargs="*", default=["gym_bouldering", "demo"])
     p.add_argument("--repeats", type=int, default=1)
+    p.add_argument("--modes", nargs="*", choices=sorted(MODES), default=["parallel"])
     args = p.parse_args()
     for clip in args.clips:
         for _ in range(args.repeats):
-            result = bench(clip)
-            print(json.dumps(result if result else {"clip": clip, "skipped": "clip not found"}), flush=True)
+            for mode in args.modes:
+                result = bench(clip, mode)
+                print(json.dumps(result if result else {"clip": clip, "skipped": "clip not found"}), flush=True)
 
 
 if __name__ == "__main__":

@@ -74,8 +74,8 @@ def run_clip_job(job: ClipJob, out: Path, budgets: Mapping[str, int]) -> ClipRes
         config = load_pipeline_config(job.config, wall=job.wall, climber=job.climber)
         # pose2d.threads is a resource setting: not in the cache key, the same landmarks
         config = config.model_copy(update={"pose2d": config.pose2d.model_copy(update={"threads": threads})})
-        with thread_budget(threads):
-            outcomes, _ = run_clip_into(run, config, job.clip)
+        with thread_budget(threads):  # a one-thread worker runs the stages in turn, in its own process
+            outcomes, _ = run_clip_into(run, config, job.clip, workers=threads)
     except ClimbTimeError as exc:
         if new and not any(run.glob(".cache/*/*/manifest.json")):  # as climbtime run: a failed start leaves nothing
             shutil.rmtree(run, ignore_errors=True)

@@ -1,6 +1,6 @@
 """Planning and executing pipeline stages on a run folder, with cached artefacts."""
 
-from pipeline.runner._execute import StageOutcome, execute, library_versions
+from pipeline.runner._execute import WORKERS_ENV, StageOutcome, execute, library_versions, stage_workers
 from pipeline.runner._pipeline import plan_run, run_clip_into, run_stages, run_status, upstream_of
 from pipeline.runner._plan import StagePlan, StageState, plan_stages, stage_state
 from pipeline.runner._run_folder import (
@@ -12,6 +12,7 @@ from pipeline.runner._run_folder import (
 )
 
 __all__ = [
+    "WORKERS_ENV",
     "RunFolder",
     "StageOutcome",
     "StagePlan",
@@ -28,5 +29,6 @@ __all__ = [
     "run_stages",
     "run_status",
     "stage_state",
+    "stage_workers",
     "upstream_of",
 ]

@@ -1,7 +1,18 @@
-"""Executing planned stages: reuse verified artefacts, compute the rest atomically, link them."""
+"""Executing planned stages: reuse verified artefacts, compute the rest atomically, link them.
+
+Stages whose inputs are ready and that do not depend on each other (after ``keyposes``: the
+``trajectory -> timing`` and ``bodyfit -> dynamics`` branches) run side by side, each in a forked
+child process (:mod:`pipeline.runner._child`), up to ``workers`` at a time; a stage that is the only
+one able to run runs in this process, as in a sequential run. Either way this process makes each
+stage's partial folder and seals and publishes it (``ArtefactStore.commit``), one at a time, so the
+artefacts, their keys and their bytes are those of a sequential run. ``workers=1`` (or
+``CLIMBTIME_STAGE_WORKERS=1``) runs every stage in turn in this process.
+"""
 
 from __future__ import annotations
 
+import multiprocessing
+import os
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
@@ -11,10 +22,13 @@ from pathlib import Path
 from typing import Literal
 
 from pipeline.cache import Artefact, ArtefactStore, Manifest
-from pipeline.errors import StageNotAvailableError
+from pipeline.errors import ConfigError, StageNotAvailableError
 from pipeline.runner._plan import SOURCE_PREFIX, StagePlan
 
-__all__ = ["StageOutcome", "execute", "library_versions"]
+__all__ = ["WORKERS_ENV", "StageOutcome", "execute", "library_versions", "stage_workers"]
+
+#: Environment switch: how many stages may run at once (1: in turn, in one process).
+WORKERS_ENV = "CLIMBTIME_STAGE_WORKERS"
 
 # Versions recorded in every manifest: the libraries whose behaviour shapes the numbers.
 _LIBRARIES = (
@@ -52,6 +66,26 @@ def library_versions() -> dict[str, str]:
     return found
 
 
+def stage_workers(workers: int | None = None) -> int:
+    """How many stages may run at once: ``workers`` if given, else ``CLIMBTIME_STAGE_WORKERS``,
+    else the cores this process may use; 1 in a daemonic process (a Dask worker's), which may
+    not have children."""
+    if multiprocessing.current_process().daemon:
+        return 1
+    if workers is None:
+        env = os.environ.get(WORKERS_ENV, "").strip()
+        if env:
+            try:
+                workers = int(env)
+            except ValueError:
+                raise ConfigError(f"{WORKERS_ENV}={env!r}: expected a whole number of stages (1: in turn)") from None
+        else:
+            workers = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+    if workers < 1:
+        raise ConfigError(f"{workers} stage workers: expected 1 or more (1: in turn)")
+    return workers
+
+
 def execute(
     store: ArtefactStore,
     plans: Sequence[StagePlan],
@@ -60,22 +94,29 @@ def execute(
     *,
     force: frozenset[str] = frozenset(),
     on_stage: Callable[[StageOutcome], None] | None = None,
+    workers: int | None = None,
 ) -> list[StageOutcome]:
-    """Run ``plans`` in order; a stage is recomputed only if its artefact is missing or forced."""
+    """Run ``plans`` (listed after their inputs); a stage is recomputed only if its artefact is
+    missing or forced. ``workers``: how many stages may run at once (:func:`stage_workers`).
+    Returns the outcomes in ``plans`` order; ``on_stage`` hears of each as it is done."""
     store.clean_partials()
     done: dict[str, Artefact] = {
         f"{SOURCE_PREFIX}{name}": Artefact(f"{SOURCE_PREFIX}{name}", "", Path(path)) for name, path in sources.items()
     }
-    outcomes = []
-    for plan in plans:
-        outcome, done[plan.spec.name] = _run_one(store, plan, sections, done, plan.spec.name in force)
-        outcomes.append(outcome)
-        if on_stage is not None:
-            on_stage(outcome)
-    return outcomes
+    if stage_workers(workers) == 1:
+        outcomes = []
+        for plan in plans:
+            outcome, done[plan.spec.name] = run_one(store, plan, sections, done, plan.spec.name in force)
+            outcomes.append(outcome)
+            if on_stage is not None:
+                on_stage(outcome)
+        return outcomes
+    from pipeline.runner._parallel import ParallelRun  # it builds on run_one below
+
+    return ParallelRun(store, sections, done, force, on_stage, stage_workers(workers)).run(plans)
 
 
-def _run_one(store, plan: StagePlan, sections, done, forced: bool) -> tuple[StageOutcome, Artefact]:
+def run_one(store, plan: StagePlan, sections, done, forced: bool) -> tuple[StageOutcome, Artefact]:
     spec = plan.spec
     if not spec.available:
         raise StageNotAvailableError(
@@ -91,12 +132,12 @@ def _run_one(store, plan: StagePlan, sections, done, forced: bool) -> tuple[Stag
     with store.writing(spec.name, plan.key) as tmp:
         spec.call(sections, inputs, tmp)
         wall = time.perf_counter() - start
-        artefact = store.commit(tmp, _manifest(plan, wall), replace=forced)
+        artefact = store.commit(tmp, stage_manifest(plan, wall), replace=forced)
     store.link(artefact)
     return StageOutcome(spec.name, plan.key, "computed", wall), artefact
 
 
-def _manifest(plan: StagePlan, wall: float) -> Manifest:
+def stage_manifest(plan: StagePlan, wall: float) -> Manifest:
     return Manifest(
         stage=plan.spec.name,
         key=plan.key,

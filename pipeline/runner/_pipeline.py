@@ -38,8 +38,10 @@ def run_stages(
     skip_unavailable: bool = False,
     stages: Sequence[StageSpec] = STAGES,
     on_stage: Callable[[StageOutcome], None] | None = None,
+    workers: int | None = None,
 ) -> tuple[list[StageOutcome], list[StagePlan]]:
-    """Run the stages (all, or ``only`` those), reusing cached artefacts.
+    """Run the stages (all, or ``only`` those), reusing cached artefacts; up to ``workers``
+    independent ones at once (``pipeline.runner.stage_workers``: 1 runs them in turn).
 
     With ``skip_unavailable`` stages that cannot run yet are returned as skipped instead of
     raising :class:`StageNotAvailableError` at the first of them.
@@ -48,12 +50,14 @@ def run_stages(
     blocked = [p for p in plans if not p.runnable]
     if blocked and not skip_unavailable:
         ready = [p for p in plans[: plans.index(blocked[0])]]
-        outcomes = execute(run.store, ready, _sections(run), run.sources, force=force, on_stage=on_stage)
+        outcomes = execute(run.store, ready, _sections(run), run.sources, force=force, on_stage=on_stage,
+                           workers=workers)  # fmt: skip
         missing = [p.spec for p in blocked if not p.spec.available]
         names = ", ".join(f"{s.name} (issue {s.issue})" for s in missing)
         raise StageNotAvailableError(f"{len(outcomes)} stage(s) done; these stages have not been built yet: {names}")
     runnable = [p for p in plans if p.runnable]
-    outcomes = execute(run.store, runnable, _sections(run), run.sources, force=force, on_stage=on_stage)
+    outcomes = execute(run.store, runnable, _sections(run), run.sources, force=force, on_stage=on_stage,
+                       workers=workers)  # fmt: skip
     return outcomes, blocked
 
 
@@ -74,10 +78,11 @@ def run_clip_into(
     skip_unavailable: bool = False,
     on_stage: Callable[[StageOutcome], None] | None = None,
     on_wait: Callable[[str], None] | None = None,
+    workers: int | None = None,
 ) -> tuple[list[StageOutcome], list[StagePlan]]:
     """Every stage on ``clip`` into the run folder ``out`` with ``config`` (a PipelineConfig),
     the folder locked while it is written (``run_folder_lock``): what ``climbtime run``,
-    ``climbtime demo`` and ``pipeline.api.run_clip`` do."""
+    ``climbtime demo`` and ``pipeline.api.run_clip`` do. ``workers``: stages at once (``run_stages``)."""
     with run_folder_lock(out, on_wait):
         folder = create_run_folder(out, config, {"clip": clip})
-        return run_stages(folder, force=force, skip_unavailable=skip_unavailable, on_stage=on_stage)
+        return run_stages(folder, force=force, skip_unavailable=skip_unavailable, on_stage=on_stage, workers=workers)

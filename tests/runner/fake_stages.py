@@ -53,3 +53,50 @@ FAKE_STAGES = (
     StageSpec("b", inputs=("a",), sections=("climber",), version="1", run=_b),
     StageSpec("c", inputs=("b",), sections=("report",), version="1", run=_c),
 )
+
+
+# A diamond for the side-by-side runner: a -> (b, d) -> e. b and d log when they start and end
+# and in which process; CLIMBTIME_TEST_FAIL_IN=d makes d fail at once (b still runs to its end);
+# CLIMBTIME_TEST_HANG_IN=both makes b and d write half their output, say so and hang.
+BRANCH_SECONDS = 0.4
+FAIL_IN = "CLIMBTIME_TEST_FAIL_IN"
+
+
+def _branch(name: str):
+    def run(climber, *, inputs, out: Path) -> None:
+        start = time.time()
+        _log_call(f"{name} start={start:.6f} pid={os.getpid()}")
+        if os.environ.get(FAIL_IN) == name:
+            from pipeline.errors import EstimationError
+
+            raise EstimationError(f"stage {name} cannot estimate this clip (a test)")
+        upstream = json.loads(inputs["a"].file("a.json").read_text())
+        payload = json.dumps({"branch": name, "from_a": upstream["digest"][:8], "mass": climber.mass_kg})
+        if os.environ.get("CLIMBTIME_TEST_HANG_IN") == "both":
+            (out / f"{name}.json").write_text(payload[: len(payload) // 2])
+            Path(os.environ["CLIMBTIME_TEST_STARTED"], f"{name}-{os.getpid()}").write_text("started")
+            time.sleep(120)
+        time.sleep(BRANCH_SECONDS)
+        (out / f"{name}.json").write_text(payload)
+        _log_call(f"{name} end={time.time():.6f} pid={os.getpid()}")
+
+    return run
+
+
+def _e(report, *, inputs, out: Path) -> None:
+    _log_call(f"e pid={os.getpid()}")
+    parts = [json.loads(inputs[n].file(f"{n}.json").read_text())["branch"] for n in ("b", "d")]
+    (out / "e.txt").write_text("+".join(parts) + "\n")
+
+
+def _a_logged(video, *, inputs, out: Path) -> None:
+    _a(video, inputs=inputs, out=out)
+    _log_call(f"a pid={os.getpid()}")
+
+
+BRANCHED_STAGES = (
+    StageSpec("a", inputs=("source:clip",), sections=("video",), version="1", run=_a_logged),
+    StageSpec("b", inputs=("a",), sections=("climber",), version="1", run=_branch("b")),
+    StageSpec("d", inputs=("a",), sections=("climber",), version="1", run=_branch("d")),
+    StageSpec("e", inputs=("b", "d"), sections=("report",), version="1", run=_e),
+)

@@ -1,0 +1,116 @@
+"""One stage kernel in a forked child process, writing into a partial folder the parent made.
+
+The parent keeps the cache protocol: it makes the ``.partial-*`` folder (named with its own pid),
+and only the parent seals and publishes it once the child has reported success. The child dies
+with the parent (``PR_SET_PDEATHSIG``), so a SIGKILL of the command leaves no stage running and
+only a partial folder the next run removes; it ignores SIGINT, so Ctrl-C is handled once, by the
+parent, which kills its children before it removes their partial folders.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import gc
+import multiprocessing
+import os
+import pickle
+import signal
+import time
+import traceback
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from multiprocessing.connection import Connection
+from pathlib import Path
+
+from pipeline.cache import Artefact, StageSpec
+
+__all__ = ["StageChild", "start_child"]
+
+_PR_SET_PDEATHSIG = 1
+
+
+@dataclass
+class StageChild:
+    """A stage running in a child process: its result arrives on ``conn``."""
+
+    name: str
+    process: multiprocessing.Process
+    conn: Connection
+    started: float = field(default_factory=time.perf_counter)
+
+    def result(self) -> tuple[float, BaseException | None]:
+        """Block for the child's answer: its wall time (s) and its exception (None: success)."""
+        try:
+            status, payload, wall = self.conn.recv()
+        except (EOFError, OSError):  # it died without a word: killed, out of memory, a crash
+            self.process.join()
+            return time.perf_counter() - self.started, RuntimeError(
+                f"stage {self.name!r} ended without a result (its process exited with {self.process.exitcode}; "
+                "a negative code is the signal that killed it, SIGKILL often meaning out of memory)"
+            )
+        finally:
+            self.conn.close()
+        self.process.join()
+        return wall, (payload if status == "error" else None)
+
+    def kill(self) -> None:
+        """Stop the child now (SIGKILL) and wait for it, so nothing writes its folder any more."""
+        if self.process.is_alive():
+            self.process.kill()
+        self.process.join()
+        self.conn.close()
+
+
+def start_child(spec: StageSpec, sections: Mapping[str, object], inputs: Mapping[str, Artefact],
+                out: Path) -> StageChild:  # fmt: skip
+    """Fork a child that runs ``spec``'s kernel into ``out`` (fork: the kernel is a closure, and
+    the child inherits the parent's imports and thread limits: the same numbers, no start-up)."""
+    context = multiprocessing.get_context("fork")
+    receive, send = context.Pipe(duplex=False)
+    process = context.Process(target=_child_main, args=(spec, sections, inputs, out, send, os.getpid()),
+                              name=f"climbtime-{spec.name}", daemon=True)  # fmt: skip
+    gc.freeze()  # the child's collector then leaves the parent's objects (and their pages) alone
+    try:
+        process.start()
+    finally:
+        gc.unfreeze()
+    send.close()
+    return StageChild(spec.name, process, receive)
+
+
+def _child_main(spec: StageSpec, sections, inputs, out: Path, conn: Connection, parent: int) -> None:
+    _die_with(parent)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    os.environ["CLIMBTIME_QUIET"] = "1"  # two progress bars from two processes would garble the terminal
+    start = time.perf_counter()
+    try:
+        spec.call(sections, inputs, out)
+    except BaseException as exc:  # every failure goes back to the parent, which raises it
+        if os.environ.get("CLIMBTIME_DEBUG"):
+            traceback.print_exc()
+        conn.send(("error", _picklable(exc), time.perf_counter() - start))
+    else:
+        conn.send(("ok", None, time.perf_counter() - start))
+    finally:
+        conn.close()
+
+
+def _die_with(parent: int) -> None:
+    """SIGKILL this process when its parent dies (Linux); elsewhere the parent's cleanup must do."""
+    try:
+        ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGKILL)
+    except (OSError, AttributeError):
+        return
+    if os.getppid() != parent:  # the parent died before the call above took effect
+        os._exit(1)
+
+
+def _picklable(exc: BaseException) -> BaseException:
+    """``exc`` if it survives pickling (its type, message, exit code and errno do), else a
+    RuntimeError that names it."""
+    try:
+        pickle.loads(pickle.dumps(exc))
+        return exc
+    except Exception:
+        detail = "".join(traceback.format_exception_only(type(exc), exc)).strip()
+        return RuntimeError(detail)

@@ -1,0 +1,118 @@
+"""The side-by-side schedule of :func:`pipeline.runner.execute` (``workers`` > 1)."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from contextlib import ExitStack
+from multiprocessing.connection import wait
+from pathlib import Path
+
+from pipeline.cache import Artefact, ArtefactStore
+from pipeline.runner._child import StageChild, start_child
+from pipeline.runner._execute import StageOutcome, run_one, stage_manifest
+from pipeline.runner._plan import SOURCE_PREFIX, StagePlan
+
+__all__ = ["ParallelRun"]
+
+
+class ParallelRun:
+    """The side-by-side schedule: cached stages are linked at once, a stage alone runs here, two
+    or more ready ones each in a child. A failure starts nothing new; the stages already running
+    finish and are published, then the first failure is raised. Anything that interrupts this
+    process (Ctrl-C) kills the children before their partial folders are removed."""
+
+    def __init__(self, store: ArtefactStore, sections, done: dict[str, Artefact], force: frozenset[str],
+                 on_stage: Callable[[StageOutcome], None] | None, workers: int) -> None:  # fmt: skip
+        self.store, self.sections, self.done, self.force = store, sections, done, force
+        self.on_stage, self.workers = on_stage, workers
+        self.outcomes: dict[str, StageOutcome] = {}
+        self.running: dict[object, tuple[StagePlan, StageChild, ExitStack, Path]] = {}
+        self.imported = False
+
+    def run(self, plans: Sequence[StagePlan]) -> list[StageOutcome]:
+        pending, failure = list(plans), None
+        try:
+            while pending or self.running:
+                ready = self._start_ready(pending) if failure is None else []
+                if ready and not self.running and len(ready) == 1:  # alone: here, as in a sequential run
+                    pending.remove(ready[0])
+                    self._record(*run_one(self.store, ready[0], self.sections, self.done, self._forced(ready[0])))
+                    continue
+                if ready and not self.imported:
+                    _import_kernels(pending)
+                    self.imported = True
+                for plan in ready[: self.workers - len(self.running)]:
+                    pending.remove(plan)
+                    self._start_child(plan)
+                if not self.running:
+                    if pending and failure is None:  # a bug in the plans, never a user's mistake
+                        raise RuntimeError(f"stages {[p.spec.name for p in pending]} need inputs that are not planned")
+                    break  # failed: nothing more starts
+                for conn in wait(list(self.running)):
+                    error = self._finish(conn)
+                    failure = failure or error
+        except BaseException:
+            for _, child, stack, _ in self.running.values():
+                child.kill()
+                stack.close()
+            raise
+        if failure is not None:
+            raise failure
+        return [self.outcomes[p.spec.name] for p in plans if p.spec.name in self.outcomes]
+
+    def _start_ready(self, pending: list[StagePlan]) -> list[StagePlan]:
+        """Link every ready stage whose artefact is cached (until none is); the ready ones left."""
+        while True:
+            ready = [p for p in pending if all(i in self.done for i in p.spec.inputs)]
+            cached = [p for p in ready if p.spec.available and not self._forced(p)]
+            hits = [(p, a) for p in cached if (a := self.store.get(p.spec.name, p.key)) is not None]
+            if not hits:
+                return ready
+            for plan, artefact in hits:
+                pending.remove(plan)
+                self.store.link(artefact)
+                self._record(StageOutcome(plan.spec.name, plan.key, "cached", 0.0), artefact)
+
+    def _start_child(self, plan: StagePlan) -> None:
+        spec = plan.spec
+        if not spec.available:
+            run_one(self.store, plan, self.sections, self.done, False)  # raises, as in a sequential run
+        inputs = {name.removeprefix(SOURCE_PREFIX): self.done[name] for name in spec.inputs}
+        stack = ExitStack()
+        try:
+            tmp = stack.enter_context(self.store.writing(spec.name, plan.key))
+            child = start_child(spec, self.sections, inputs, tmp)
+        except BaseException:
+            stack.close()
+            raise
+        self.running[child.conn] = (plan, child, stack, tmp)
+
+    def _finish(self, conn) -> BaseException | None:
+        """Seal and publish a child's artefact, or return its failure."""
+        plan, child, stack, tmp = self.running.pop(conn)
+        with stack:  # the partial folder goes, whatever happens
+            wall, error = child.result()
+            if error is not None:
+                return error
+            artefact = self.store.commit(tmp, stage_manifest(plan, wall), replace=self._forced(plan))
+        self.store.link(artefact)
+        self._record(StageOutcome(plan.spec.name, plan.key, "computed", wall), artefact)
+        return None
+
+    def _forced(self, plan: StagePlan) -> bool:
+        return plan.spec.name in self.force
+
+    def _record(self, outcome: StageOutcome, artefact: Artefact) -> None:
+        self.done[outcome.name] = artefact
+        self.outcomes[outcome.name] = outcome
+        if self.on_stage is not None:
+            self.on_stage(outcome)
+
+
+def _import_kernels(plans: Sequence[StagePlan]) -> None:
+    """Import the code of every stage still to run, once, here: forked children inherit it
+    instead of each importing it again (about 0.3 s a stage), and so does the stage after them."""
+    for plan in plans:
+        load = getattr(plan.spec.run, "import_kernel", None)
+        if load is not None:
+            load()

@@ -5,7 +5,7 @@ Usage: .venv/bin/python scripts/bench_end_to_end.py [--clips gym_bouldering demo
 
 Each clip runs as ``climbtime run`` (the demo as ``climbtime demo``) into a fresh temporary run
 folder, start-up included. Prints one JSON object per clip and mode on its own line:
-``{clip, mode, clip_s, wall_s, ratio, stages_s: {...}, stages_sum_s, load_1min}``; ``ratio`` is
+``{clip, mode, clip_s, wall_s, ratio, stages_s: {...}, stages_sum_s, load_1min, others_cores}``; ``ratio`` is
 wall time over the clip's duration (the target is <= 1: the report is ready before the clip would
 have finished playing). ``mode``: ``parallel`` (independent stages side by side, the default of
 ``climbtime run``) or ``sequential`` (``CLIMBTIME_STAGE_WORKERS=1``); with both, each repeat runs
@@ -20,6 +20,7 @@ import argparse
 import json
 import os
 import re
+import resource
 import subprocess
 import sys
 import tempfile
@@ -52,11 +53,12 @@ def bench(clip: str, mode: str = "parallel") -> dict | None:
         if made is None:
             return None
         argv, path = made
-        start = time.perf_counter()
         env = {k: v for k, v in os.environ.items() if k != "CLIMBTIME_STAGE_WORKERS"} | MODES[mode]
-        load = os.getloadavg()[0]
+        start = time.perf_counter()
+        load, busy, own = os.getloadavg()[0], _busy_s(), _children_cpu_s()
         done = subprocess.run([sys.executable, "-m", "pipeline", *argv], capture_output=True, text=True, env=env)
         wall = time.perf_counter() - start
+        others = max(0.0, (_busy_s() - busy) - (_children_cpu_s() - own)) / wall
     if done.returncode != 0:
         raise SystemExit(f"{clip}: climbtime failed ({done.returncode}): {done.stderr[-2000:]}")
     stages = {m[1]: float(m[2]) for m in re.finditer(r"computed\s+(\w+)\s+\w+\s+\(([\d.]+) s\)", done.stderr)}
@@ -66,8 +68,22 @@ def bench(clip: str, mode: str = "parallel") -> dict | None:
              "stages_sum_s": round(sum(stages.values()), 3)}  # fmt: skip
     if mode == "sequential":
         found["startup_and_io_s"] = round(wall - sum(stages.values()), 3)
-    # the 1-minute load before and after: what else the cores were doing meanwhile
-    return found | {"load_1min_before": round(load, 2), "load_1min": round(os.getloadavg()[0], 2)}
+    # what else the cores did meanwhile: the 1-minute load before and after, and the cores that other
+    # processes kept busy during the run (on 2 cores, 1.0 leaves one core to the run)
+    return found | {"load_1min_before": round(load, 2), "load_1min": round(os.getloadavg()[0], 2),
+                    "others_cores": round(others, 2)}  # fmt: skip
+
+
+def _busy_s() -> float:
+    """CPU seconds all processes of the machine have used (every core), from ``/proc/stat``."""
+    fields = [int(v) for v in Path("/proc/stat").read_text().split("\n", 1)[0].split()[1:]]
+    idle = fields[3] + fields[4]  # idle and iowait
+    return (sum(fields[:8]) - idle) / os.sysconf("SC_CLK_TCK")
+
+
+def _children_cpu_s() -> float:
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
 
 
 def main() -> None:

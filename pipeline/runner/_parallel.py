@@ -38,12 +38,15 @@ class ParallelRun:
                     pending.remove(ready[0])
                     self._record(*run_one(self.store, ready[0], self.sections, self.done, self._forced(ready[0])))
                     continue
-                if ready and not self.imported:
-                    _import_kernels(pending)
-                    self.imported = True
-                for plan in ready[: self.workers - len(self.running)]:
+                starting = ready[: self.workers - len(self.running)]
+                if starting and not self.imported:
+                    _import_kernels(starting)  # before the fork: the children share the import
+                for plan in starting:
                     pending.remove(plan)
                     self._start_child(plan)
+                if starting and not self.imported:
+                    _import_kernels(pending)  # while they run: the stages after them start ready
+                    self.imported = True
                 if not self.running:
                     if pending and failure is None:  # a bug in the plans, never a user's mistake
                         raise RuntimeError(f"stages {[p.spec.name for p in pending]} need inputs that are not planned")
@@ -110,8 +113,8 @@ class ParallelRun:
 
 
 def _import_kernels(plans: Sequence[StagePlan]) -> None:
-    """Import the code of every stage still to run, once, here: forked children inherit it
-    instead of each importing it again (about 0.3 s a stage), and so does the stage after them."""
+    """Import the code of these stages here: children forked later inherit it instead of each
+    importing it again (about 0.3 s a stage), and so does a stage that runs here."""
     for plan in plans:
         load = getattr(plan.spec.run, "import_kernel", None)
         if load is not None:

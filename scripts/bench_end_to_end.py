@@ -1,15 +1,16 @@
 """The whole chain from nothing, video to report, against the clip's own duration (issue 20).
 
 Usage: .venv/bin/python scripts/bench_end_to_end.py [--clips gym_bouldering demo] [--repeats 1]
-       [--modes parallel sequential]
+       [--modes auto parallel sequential]
 
 Each clip runs as ``climbtime run`` (the demo as ``climbtime demo``) into a fresh temporary run
 folder, start-up included. Prints one JSON object per clip and mode on its own line:
 ``{clip, mode, clip_s, wall_s, ratio, stages_s: {...}, stages_sum_s, load_1min, others_cores}``; ``ratio`` is
 wall time over the clip's duration (the target is <= 1: the report is ready before the clip would
-have finished playing). ``mode``: ``parallel`` (independent stages side by side, the default of
-``climbtime run``) or ``sequential`` (``CLIMBTIME_STAGE_WORKERS=1``); with both, each repeat runs
-them one after the other, so that the two are compared under the same load. ``startup_and_io_s``
+have finished playing). ``mode``: ``auto`` (``climbtime run`` as it is: independent stages side by
+side while other processes leave the cores free), ``parallel`` (side by side whatever the load,
+``CLIMBTIME_STAGE_WORKERS=2``) or ``sequential`` (``CLIMBTIME_STAGE_WORKERS=1``); with several,
+each repeat runs them one after the other, so that they are compared under the same load. ``startup_and_io_s``
 (wall time not spent in a stage) is given for sequential runs only: side by side, stage times
 overlap. Real clips come from ``../shared/data/clips/`` (skipped when absent).
 """
@@ -42,10 +43,10 @@ def _command(clip: str, out: Path) -> tuple[list[str], Path] | None:
     return ["run", str(path), "--out", str(out), *wall], path
 
 
-MODES = {"parallel": {}, "sequential": {"CLIMBTIME_STAGE_WORKERS": "1"}}
+MODES = {"auto": {}, "parallel": {"CLIMBTIME_STAGE_WORKERS": "2"}, "sequential": {"CLIMBTIME_STAGE_WORKERS": "1"}}
 
 
-def bench(clip: str, mode: str = "parallel") -> dict | None:
+def bench(clip: str, mode: str = "auto") -> dict | None:
     from pipeline.video import probe_video
 
     with tempfile.TemporaryDirectory() as tmp:
@@ -90,7 +91,7 @@ def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--clips", nargs="*", default=["gym_bouldering", "demo"])
     p.add_argument("--repeats", type=int, default=1)
-    p.add_argument("--modes", nargs="*", choices=sorted(MODES), default=["parallel"])
+    p.add_argument("--modes", nargs="*", choices=sorted(MODES), default=["auto"])
     args = p.parse_args()
     for clip in args.clips:
         for _ in range(args.repeats):

@@ -97,7 +97,9 @@ def execute(
     workers: int | None = None,
 ) -> list[StageOutcome]:
     """Run ``plans`` (listed after their inputs); a stage is recomputed only if its artefact is
-    missing or forced. ``workers``: how many stages may run at once (:func:`stage_workers`).
+    missing or forced. ``workers``: how many stages may run at once (:func:`stage_workers`); when
+    neither it nor ``CLIMBTIME_STAGE_WORKERS`` gives a count, stages go side by side only while other
+    processes leave the cores free (``pipeline.runner._cores``).
     Returns the outcomes in ``plans`` order; ``on_stage`` hears of each as it is done."""
     store.clean_partials()
     done: dict[str, Artefact] = {
@@ -113,7 +115,8 @@ def execute(
         return outcomes
     from pipeline.runner._parallel import ParallelRun  # it builds on run_one below
 
-    return ParallelRun(store, sections, done, force, on_stage, stage_workers(workers)).run(plans)
+    adaptive = workers is None and not os.environ.get(WORKERS_ENV, "").strip()  # no count given: the cores
+    return ParallelRun(store, sections, done, force, on_stage, stage_workers(workers), adaptive=adaptive).run(plans)
 
 
 def run_one(store, plan: StagePlan, sections, done, forced: bool) -> tuple[StageOutcome, Artefact]:

@@ -9,6 +9,7 @@ from pathlib import Path
 
 from pipeline.cache import Artefact, ArtefactStore
 from pipeline.runner._child import StageChild, start_child
+from pipeline.runner._cores import FreeCores
 from pipeline.runner._execute import StageOutcome, run_one, stage_manifest
 from pipeline.runner._plan import SOURCE_PREFIX, StagePlan
 
@@ -17,14 +18,17 @@ __all__ = ["ParallelRun"]
 
 class ParallelRun:
     """The side-by-side schedule: cached stages are linked at once, a stage alone runs here, two
-    or more ready ones each in a child. A failure starts nothing new; the stages already running
+    or more ready ones each in a child (``adaptive``: only while other processes leave the cores
+    free, :class:`FreeCores`; else in turn, here). A failure starts nothing new; the stages already running
     finish and are published, then the first failure is raised. Anything that interrupts this
     process (Ctrl-C) kills the children before their partial folders are removed."""
 
     def __init__(self, store: ArtefactStore, sections, done: dict[str, Artefact], force: frozenset[str],
-                 on_stage: Callable[[StageOutcome], None] | None, workers: int) -> None:  # fmt: skip
+                 on_stage: Callable[[StageOutcome], None] | None, workers: int, *,
+                 adaptive: bool = False) -> None:  # fmt: skip
         self.store, self.sections, self.done, self.force = store, sections, done, force
         self.on_stage, self.workers = on_stage, workers
+        self.cores = FreeCores() if adaptive else None  # None: side by side whatever the load
         self.outcomes: dict[str, StageOutcome] = {}
         self.running: dict[object, tuple[StagePlan, StageChild, ExitStack, Path]] = {}
         self.imported = False
@@ -34,7 +38,7 @@ class ParallelRun:
         try:
             while pending or self.running:
                 ready = self._start_ready(pending) if failure is None else []
-                if ready and not self.running and len(ready) == 1:  # alone: here, as in a sequential run
+                if ready and not self.running and (len(ready) == 1 or not self._cores_free()):  # here, in turn
                     pending.remove(ready[0])
                     self._record(*run_one(self.store, ready[0], self.sections, self.done, self._forced(ready[0])))
                     continue
@@ -101,6 +105,9 @@ class ParallelRun:
         self.store.link(artefact)
         self._record(StageOutcome(plan.spec.name, plan.key, "computed", wall), artefact)
         return None
+
+    def _cores_free(self) -> bool:
+        return self.cores is None or self.cores.enough(self.workers)
 
     def _forced(self, plan: StagePlan) -> bool:
         return plan.spec.name in self.force

@@ -196,3 +196,31 @@ def test_the_demo_side_by_side_computes_the_same_data_as_in_turn(tmp_path, monke
         done[workers] = run_data(tmp_path / f"w{workers}")
     assert done[2] == done[1]
     assert any(re.search(r"\.(npz|csv)$", name) for name in done[2])
+
+
+@pytest.mark.parametrize(("free", "side_by_side"), [(2.0, True), (1.0, False), (None, True)])
+def test_without_a_count_stages_go_side_by_side_only_on_free_cores(tmp_path, clip, calls, monkeypatch, free,
+                                                                   side_by_side):  # fmt: skip
+    from pipeline.runner._cores import FreeCores
+
+    monkeypatch.delenv(WORKERS_ENV, raising=False)
+    monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0, 1})
+    monkeypatch.setattr(FreeCores, "free", lambda self: free)  # another program keeps one of 2 cores busy, or not
+    folder = create_run_folder(tmp_path / "run", PipelineConfig(), {"clip": clip})
+    run_stages(folder, stages=BRANCHED_STAGES)
+    log = _log(calls)
+    assert (log["b"]["pid"] != os.getpid()) is side_by_side and (log["d"]["pid"] != os.getpid()) is side_by_side
+
+
+def test_free_cores_counts_what_other_processes_use(tmp_path):
+    from pipeline.runner._cores import FreeCores
+
+    cores = FreeCores()
+    spinner = subprocess.Popen([sys.executable, "-c", "import time\nt = time.time()\nwhile time.time() - t < 3: pass"])
+    try:
+        time.sleep(1.5)
+        free = cores.free()
+    finally:
+        spinner.kill()
+        spinner.wait()
+    assert free is not None and free <= cores.cores - 0.7, free  # the spinner held about one core

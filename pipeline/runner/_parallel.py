@@ -31,7 +31,7 @@ class ParallelRun:
         self.cores = FreeCores() if adaptive else None  # None: side by side whatever the load
         self.outcomes: dict[str, StageOutcome] = {}
         self.running: dict[object, tuple[StagePlan, StageChild, ExitStack, Path]] = {}
-        self.imported = False
+        self.imported: set[str] = set()
 
     def run(self, plans: Sequence[StagePlan]) -> list[StageOutcome]:
         pending, failure = list(plans), None
@@ -43,14 +43,12 @@ class ParallelRun:
                     self._record(*run_one(self.store, ready[0], self.sections, self.done, self._forced(ready[0])))
                     continue
                 starting = ready[: self.workers - len(self.running)]
-                if starting and not self.imported:
-                    _import_kernels(starting)  # before the fork: the children share the import
+                self._import_kernels(starting)  # before the fork: the children share the import
                 for plan in starting:
                     pending.remove(plan)
                     self._start_child(plan)
-                if starting and not self.imported:
-                    _import_kernels(pending)  # while they run: the stages after them start ready
-                    self.imported = True
+                if 0 < len(self.running) < self.workers:  # a core is idle: the later stages' code, meanwhile
+                    self._import_kernels(pending)
                 if not self.running:
                     if pending and failure is None:  # a bug in the plans, never a user's mistake
                         raise RuntimeError(f"stages {[p.spec.name for p in pending]} need inputs that are not planned")
@@ -106,6 +104,15 @@ class ParallelRun:
         self._record(StageOutcome(plan.spec.name, plan.key, "computed", wall), artefact)
         return None
 
+    def _import_kernels(self, plans: Sequence[StagePlan]) -> None:
+        """Import these stages' code here, once: children forked later inherit it instead of each
+        importing it again (about 0.3 s a stage), and so does a stage that runs here."""
+        for plan in plans:
+            load = getattr(plan.spec.run, "import_kernel", None)
+            if load is not None and plan.spec.name not in self.imported:
+                load()
+            self.imported.add(plan.spec.name)
+
     def _cores_free(self) -> bool:
         return self.cores is None or self.cores.enough(self.workers)
 
@@ -117,12 +124,3 @@ class ParallelRun:
         self.outcomes[outcome.name] = outcome
         if self.on_stage is not None:
             self.on_stage(outcome)
-
-
-def _import_kernels(plans: Sequence[StagePlan]) -> None:
-    """Import the code of these stages here: children forked later inherit it instead of each
-    importing it again (about 0.3 s a stage), and so does a stage that runs here."""
-    for plan in plans:
-        load = getattr(plan.spec.run, "import_kernel", None)
-        if load is not None:
-            load()

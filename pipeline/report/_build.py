@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import csv
 import json
-import threading
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -78,23 +76,13 @@ def build_report(out: Path, data: ReportData, config: ReportConfig) -> list[Move
     )
     assets = out / "assets"
     assets.mkdir(parents=True, exist_ok=True)
-    stop = threading.Event()
-    # x264 and the frame drawing release the GIL: the overlay encodes in its own thread while the
-    # tables, exports and plots are written here (nothing they write depends on it)
-    with ThreadPoolExecutor(1, thread_name_prefix="overlay") as pool:
-        overlay = pool.submit(_overlay, assets, data, config, stop)
-        try:
-            summary = totals(rows)
-            _write_tables(out, rows, summary, data)
-            _exports(out / "exports", data)
-            copy_plotly_js(out)
-            figures = _figures(assets, data, rows)
-            video = overlay.result()
-        except BaseException:
-            stop.set()  # Ctrl-C or a failure here: the encoder stops at its next frame
-            raise
+    video = _overlay(assets, data, config)
+    summary = totals(rows)
+    _write_tables(out, rows, summary, data)
+    _exports(out / "exports", data)
     files = [out / "report.json", out / "moves.csv", *([] if video is None else [video])]
     files += sorted(p for p in (out / "exports").rglob("*") if p.is_file())  # every export, whatever its kind
+    copy_plotly_js(out)
     write_index(
         out,
         title=data.title,
@@ -103,7 +91,7 @@ def build_report(out: Path, data: ReportData, config: ReportConfig) -> list[Move
         cautions=data.cautions,
         rows=rows,
         totals=summary,
-        figures=figures,
+        figures=_figures(assets, data, rows),
         paired=("Hold map", "Centre of mass"),
         video=None if video is None else video.relative_to(out).as_posix(),
         files=files,
@@ -141,11 +129,12 @@ def _figures(assets: Path, data: ReportData, rows: list[MoveRow]) -> dict[str, g
     return figs
 
 
-def _overlay(assets: Path, data: ReportData, config: ReportConfig, stop: threading.Event) -> Path | None:
+def _overlay(assets: Path, data: ReportData, config: ReportConfig) -> Path | None:
     if not config.overlay_video or data.video is None or data.clip_layers is None:
         return None
-    return write_overlay(assets / "overlay.mp4", data.video, data.clip_layers, data.replay,
-                         max_width=config.overlay_max_width, stop=stop)  # fmt: skip
+    return write_overlay(
+        assets / "overlay.mp4", data.video, data.clip_layers, data.replay, max_width=config.overlay_max_width
+    )
 
 
 def _subtitle(data: ReportData, summary: dict[str, float]) -> str:

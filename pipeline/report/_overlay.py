@@ -4,7 +4,6 @@ optimal-timing replay of the same moves (the body model seen from behind)."""
 
 from __future__ import annotations
 
-import threading
 from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
@@ -16,7 +15,7 @@ import numpy as np
 from pipeline.progress import track
 from pipeline.video import VideoInfo, iter_frames, prefetch
 
-__all__ = ["ClipLayers", "OverlayStoppedError", "ReplayLayer", "write_overlay"]
+__all__ = ["ClipLayers", "ReplayLayer", "write_overlay"]
 
 #: Overlay frames decoded and drawn ahead of the encoder.
 PANELS_AHEAD = 4
@@ -38,10 +37,6 @@ _BONES = (
     (26, 28),
     (28, 32),
 )
-
-
-class OverlayStoppedError(Exception):
-    """The overlay's encoding was asked to stop (the report failed or was interrupted meanwhile)."""
 
 
 @dataclass(frozen=True)
@@ -75,10 +70,8 @@ class ReplayLayer:
     t_offset: float
 
 
-def write_overlay(path: Path, info: VideoInfo, clip: ClipLayers, replay: ReplayLayer | None, *, max_width: int,
-                  stop: threading.Event | None = None) -> Path:  # fmt: skip
-    """Encode the side-by-side overlay as H.264 MP4 at the clip's nominal rate. ``stop``: set
-    from another thread, the encoding ends at the next frame with :class:`OverlayStoppedError`."""
+def write_overlay(path: Path, info: VideoInfo, clip: ClipLayers, replay: ReplayLayer | None, *, max_width: int) -> Path:
+    """Encode the side-by-side overlay as H.264 MP4 at the clip's nominal rate."""
     scale = min(1.0, max_width / info.width)
     size = (_even(info.width * scale), _even(info.height * scale))
     width = size[0] * (2 if replay is not None else 1)
@@ -89,8 +82,6 @@ def write_overlay(path: Path, info: VideoInfo, clip: ClipLayers, replay: ReplayL
         panels = (_panel(image, clip, replay, index, t, size) for index, t, image in iter_frames(info))
         # decoding and drawing run ahead in a producer thread while the encoder works (both release the GIL)
         for panel in track(prefetch(panels, PANELS_AHEAD), total=info.frames, description="overlay video"):
-            if stop is not None and stop.is_set():
-                raise OverlayStoppedError(f"{path}: the overlay video was stopped before its end")
             container.mux(stream.encode(av.VideoFrame.from_ndarray(panel, format="bgr24")))
         container.mux(stream.encode())
     return path

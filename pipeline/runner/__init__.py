@@ -1,4 +1,10 @@
-"""Planning and executing pipeline stages on a run folder, with cached artefacts."""
+"""Planning and executing pipeline stages on a run folder, with cached artefacts.
+
+Independent stages run side by side in forked child processes (``_execute``, ``_parallel``,
+``_child``), the artefacts made and published by this process as in a run in turn; ``workers=1``
+or ``CLIMBTIME_STAGE_WORKERS=1`` runs them in turn, and with no count given they go side by side
+only while other processes leave the cores free (``_cores``).
+"""
 
 from pipeline.runner._execute import WORKERS_ENV, StageOutcome, execute, library_versions, stage_workers
 from pipeline.runner._pipeline import plan_run, run_clip_into, run_stages, run_status, upstream_of

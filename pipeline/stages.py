@@ -68,7 +68,7 @@ STAGES: tuple[StageSpec, ...] = (
         "report",
         inputs=("video", "wall", "pose2d", "contacts", "keyposes", "trajectory", "bodyfit", "dynamics", "timing"),
         sections=("report", "dynamics", "climber"),
-        version="10",
+        version="11",
         run=_kernel("report"),
     ),
 )

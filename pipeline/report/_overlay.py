@@ -19,6 +19,10 @@ __all__ = ["ClipLayers", "ReplayLayer", "write_overlay"]
 
 #: Overlay frames decoded and drawn ahead of the encoder.
 PANELS_AHEAD = 4
+#: x264 speed preset of the overlay: "superfast" encodes the gym clip's report in 2.6 s instead of
+#: 3.2-3.4 s ("veryfast") and cypher's (1080x1440) in 4.6 s instead of 5.6 s, for a file twice as
+#: large at the same quality setting (crf 26: 2.6 MB instead of 1.2, 3.5 MB instead of 1.7).
+X264_PRESET = "superfast"
 _LIMB_BGR = ((40, 39, 214), (180, 119, 31), (14, 127, 255), (44, 160, 44))  # RF, LF, RH, LH
 # BlazePose landmark pairs drawn as the skeleton.
 _BONES = (
@@ -78,7 +82,7 @@ def write_overlay(path: Path, info: VideoInfo, clip: ClipLayers, replay: ReplayL
     with av.open(str(path), "w") as container:
         stream = container.add_stream("libx264", rate=Fraction(round(info.fps_nominal or 25)))
         stream.width, stream.height, stream.pix_fmt = width, size[1], "yuv420p"
-        stream.options = {"crf": "26", "preset": "veryfast", "threads": "1", "movflags": "+faststart"}
+        stream.options = {"crf": "26", "preset": X264_PRESET, "threads": "1", "movflags": "+faststart"}
         panels = (_panel(image, clip, replay, index, t, size) for index, t, image in iter_frames(info))
         # decoding and drawing run ahead in a producer thread while the encoder works (both release the GIL)
         for panel in track(prefetch(panels, PANELS_AHEAD), total=info.frames, description="overlay video"):

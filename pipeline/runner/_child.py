@@ -4,16 +4,18 @@ The parent keeps the cache protocol: it makes the ``.partial-*`` folder (named w
 and only the parent seals and publishes it once the child has reported success. The child dies
 with the parent (``PR_SET_PDEATHSIG``), so a SIGKILL of the command leaves no stage running and
 only a partial folder the next run removes; it ignores SIGINT, so Ctrl-C is handled once, by the
-parent, which kills its children before it removes their partial folders.
+parent, which kills its children before it removes their partial folders. The child's answer is
+one JSON message (status, wall time, and a failure's kind, message and errno): nothing crosses
+the pipe as a pickle.
 """
 
 from __future__ import annotations
 
 import ctypes
 import gc
+import json
 import multiprocessing
 import os
-import pickle
 import signal
 import time
 import traceback
@@ -22,6 +24,7 @@ from dataclasses import dataclass, field
 from multiprocessing.connection import Connection
 from pathlib import Path
 
+from pipeline import errors
 from pipeline.cache import Artefact, StageSpec
 
 __all__ = ["StageChild", "start_child"]
@@ -41,7 +44,7 @@ class StageChild:
     def result(self) -> tuple[float, BaseException | None]:
         """Block for the child's answer: its wall time (s) and its exception (None: success)."""
         try:
-            status, payload, wall = self.conn.recv()
+            answer = json.loads(self.conn.recv_bytes())
         except (EOFError, OSError):  # it died without a word: killed, out of memory, a crash
             self.process.join()
             return time.perf_counter() - self.started, RuntimeError(
@@ -51,7 +54,7 @@ class StageChild:
         finally:
             self.conn.close()
         self.process.join()
-        return wall, (payload if status == "error" else None)
+        return answer["wall_s"], (_rebuilt(answer["error"]) if answer["status"] == "error" else None)
 
     def kill(self) -> None:
         """Stop the child now (SIGKILL) and wait for it, so nothing writes its folder any more."""
@@ -88,9 +91,9 @@ def _child_main(spec: StageSpec, sections, inputs, out: Path, conn: Connection, 
     except BaseException as exc:  # every failure goes back to the parent, which raises it
         if os.environ.get("CLIMBTIME_DEBUG"):
             traceback.print_exc()
-        conn.send(("error", _picklable(exc), time.perf_counter() - start))
+        _answer(conn, "error", start, _described(exc))
     else:
-        conn.send(("ok", None, time.perf_counter() - start))
+        _answer(conn, "ok", start, None)
     finally:
         conn.close()
 
@@ -105,12 +108,28 @@ def _die_with(parent: int) -> None:
         os._exit(1)
 
 
-def _picklable(exc: BaseException) -> BaseException:
-    """``exc`` if it survives pickling (its type, message, exit code and errno do), else a
-    RuntimeError that names it."""
-    try:
-        pickle.loads(pickle.dumps(exc))
-        return exc
-    except Exception:
-        detail = "".join(traceback.format_exception_only(type(exc), exc)).strip()
-        return RuntimeError(detail)
+def _answer(conn: Connection, status: str, start: float, error: dict | None) -> None:
+    message = {"status": status, "wall_s": time.perf_counter() - start, "error": error}
+    conn.send_bytes(json.dumps(message).encode())
+
+
+def _described(exc: BaseException) -> dict:
+    """What the parent needs to raise ``exc`` again: its class name, message and errno."""
+    return {"kind": type(exc).__name__, "message": str(exc), "errno": getattr(exc, "errno", None),
+            "filename": getattr(exc, "filename", None),
+            "detail": "".join(traceback.format_exception_only(type(exc), exc)).strip()}  # fmt: skip
+
+
+def _rebuilt(error: dict) -> BaseException:
+    """The child's failure as the parent raises it: a ClimbTime error of the same class (so the same
+    message and exit code), an OSError with its errno (the CLI's file-system advice), a
+    MemoryError, or a RuntimeError naming any other exception."""
+    cls = getattr(errors, error["kind"], None)
+    if isinstance(cls, type) and issubclass(cls, errors.ClimbTimeError):
+        return cls(error["message"])
+    if error.get("errno") is not None:
+        where = [error["filename"]] if error.get("filename") else []
+        return OSError(error["errno"], os.strerror(error["errno"]), *where)
+    if error["kind"] == "MemoryError":
+        return MemoryError(error["message"])
+    return RuntimeError(error["detail"])

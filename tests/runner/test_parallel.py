@@ -224,3 +224,23 @@ def test_free_cores_counts_what_other_processes_use(tmp_path):
         spinner.kill()
         spinner.wait()
     assert free is not None and free <= cores.cores - 0.7, free  # the spinner held about one core
+
+
+def test_a_childs_failure_comes_back_as_plain_json_and_is_raised_as_the_same_kind():
+    """No pickle crosses the pipe: a ClimbTime error keeps its class, message and exit code, an
+    OSError its errno (the CLI's file-system advice), anything else becomes a RuntimeError naming it."""
+    import errno
+    import json
+
+    from pipeline.runner._child import _described, _rebuilt
+
+    def round_trip(exc):
+        return _rebuilt(json.loads(json.dumps(_described(exc))))
+
+    again = round_trip(EstimationError("contacts: no climber found"))
+    assert type(again) is EstimationError and str(again) == "contacts: no climber found"
+    assert again.exit_code == EstimationError.exit_code
+    disk = round_trip(OSError(errno.ENOSPC, "No space left on device", "/tmp/x"))
+    assert isinstance(disk, OSError) and disk.errno == errno.ENOSPC and disk.filename == "/tmp/x"
+    other = round_trip(ValueError("bad shape"))
+    assert type(other) is RuntimeError and "ValueError: bad shape" in str(other)

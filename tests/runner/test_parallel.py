@@ -13,27 +13,13 @@ import time
 from pathlib import Path
 
 import pytest
-from fake_stages import BRANCH_SECONDS, BRANCHED_STAGES, CALLS_FILE, FAIL_IN
+from fake_stages import BRANCH_SECONDS, BRANCHED_STAGES, FAIL_IN
 
 from pipeline.config import PipelineConfig
 from pipeline.errors import ConfigError, EstimationError
 from pipeline.runner import WORKERS_ENV, create_run_folder, run_stages, stage_workers
 
 ROOT = Path(__file__).resolve().parents[2]
-
-
-@pytest.fixture()
-def clip(tmp_path: Path) -> Path:
-    path = tmp_path / "clip.bin"
-    path.write_bytes(b"not really a video, the fake stages only hash it")
-    return path
-
-
-@pytest.fixture()
-def calls(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
-    path = tmp_path / "calls.txt"
-    monkeypatch.setenv(CALLS_FILE, str(path))
-    return path
 
 
 def _run(run_dir: Path, clip: Path, workers: int, **kwargs):

@@ -10,26 +10,12 @@ import time
 from pathlib import Path
 
 import pytest
-from fake_stages import CALLS_FILE, FAKE_STAGES
+from fake_stages import FAKE_STAGES
 
 from pipeline.cache import StageSpec
 from pipeline.config import PipelineConfig
 from pipeline.errors import StageNotAvailableError
 from pipeline.runner import create_run_folder, run_stages, run_status
-
-
-@pytest.fixture()
-def clip(tmp_path: Path) -> Path:
-    path = tmp_path / "clip.bin"
-    path.write_bytes(b"not really a video, the fake stages only hash it")
-    return path
-
-
-@pytest.fixture()
-def calls(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
-    path = tmp_path / "calls.txt"
-    monkeypatch.setenv(CALLS_FILE, str(path))
-    return path
 
 
 def _run(run_dir: Path, clip: Path, config: PipelineConfig | None = None, **kwargs):

@@ -108,3 +108,19 @@ class ToyPhysics:
 def toy_physics():
     """Factory of toy paths: ``toy_physics(seed=0)``."""
     return ToyPhysics
+
+
+def _exact_gradient(problem, x: np.ndarray, indices) -> None:
+    """The fast cost's gradient at ``x`` against central finite differences (step 1e-6) along ``indices``."""
+    _, g = problem.value_and_grad(x)
+    e = 1e-6
+    for i in indices:
+        d = np.eye(x.size)[i] * e
+        fd = (problem.value_and_grad(x + d)[0] - problem.value_and_grad(x - d)[0]) / (2 * e)
+        assert np.isclose(g[i], fd, rtol=1e-3, atol=1e-6 * np.abs(g).max()), (i, g[i], fd)
+
+
+@pytest.fixture
+def assert_exact_gradient():
+    """``assert_exact_gradient(problem, x, indices)``: the timing problem's gradient is exact."""
+    return _exact_gradient

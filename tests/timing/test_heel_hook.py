@@ -82,19 +82,14 @@ def test_a_uniform_model_is_the_thesis_cone_bit_for_bit(heel_hook):
     assert np.array_equal(model.normals[0, 0], foot_normal(30.0))
 
 
-def test_the_fast_cost_and_its_gradient_hold_with_cones_that_change_along_the_path(heel_hook):
+def test_the_fast_cost_and_its_gradient_hold_with_cones_that_change_along_the_path(heel_hook, assert_exact_gradient):
     """The fast twin's cones are those of the nearest hold, frame by frame, as the faithful cost's."""
     *_, physics = heel_hook
     P = TimingProblem(physics, 12, 48)
     x = np.full(12, 0.1)
     faithful, fast = P.breakdown(x).total, P.fast_breakdown(x).total
     assert faithful > 0 and abs(fast / faithful - 1.0) < 0.03, (fast, faithful)
-    _, g = P.value_and_grad(x)
-    e = 1e-6
-    for i in (0, 5, 11):
-        d = np.eye(12)[i] * e
-        fd = (P.value_and_grad(x + d)[0] - P.value_and_grad(x - d)[0]) / (2 * e)
-        assert np.isclose(g[i], fd, rtol=1e-3, atol=1e-6 * np.abs(g).max())
+    assert_exact_gradient(P, x, (0, 5, 11))
 
 
 def test_the_heel_hook_carries_the_body_inside_its_cone_in_the_optimal_motion(heel_hook):

@@ -40,18 +40,13 @@ def setup():
     return route, body, path, PathPhysics(body, path, route.hold_positions(), DynamicsConfig())
 
 
-def test_fast_cost_matches_faithful_on_the_body(setup):
+def test_fast_cost_matches_faithful_on_the_body(setup, assert_exact_gradient):
     _, _, _, ph = setup
     P = TimingProblem(ph, 12, 48)
     x = np.full(12, 0.1)
     faithful, fast = P.breakdown(x), P.fast_breakdown(x)
     assert faithful.total > 0 and abs(fast.total / faithful.total - 1.0) < 0.03
-    _, g = P.value_and_grad(x)
-    e = 1e-6
-    for i in (0, 5, 11):
-        d = np.eye(12)[i] * e
-        fd = (P.value_and_grad(x + d)[0] - P.value_and_grad(x - d)[0]) / (2 * e)
-        assert np.isclose(g[i], fd, rtol=1e-3, atol=1e-6 * np.abs(g).max())
+    assert_exact_gradient(P, x, (0, 5, 11))
     assert ph.cones.rows(np.zeros((3, 4), int)).shape == (3, 16, 12)
 
 

@@ -106,9 +106,7 @@ def hold_contact_model(
         raise InputError("hold contacts: a route needs at least one hold")
     faces = np.asarray(wall_normal, float)
     faces = np.broadcast_to(faces / np.linalg.norm(faces, axis=-1, keepdims=True), (n_holds, 3))
-    one_face = np.all(faces == faces[:1])
-    standing = foot_normal(foot_tilt_deg, faces[0]) if one_face else None
-    normals = np.array([standing if one_face else foot_normal(foot_tilt_deg, n) for n in faces], float)
+    normals = np.array([foot_normal(foot_tilt_deg, n) for n in faces], float)
     if smear is not None:
         normals[np.asarray(smear, bool)] = faces[np.asarray(smear, bool)]
     if hold_normals is not None:

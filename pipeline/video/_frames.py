@@ -21,18 +21,19 @@ FrameReader = Callable[[Collection[int]], Iterable[tuple[int, float, np.ndarray]
 
 #: Codec threads of a decode that asks for none in particular (0: FFmpeg's choice, about one per
 #: core); a process given a share of the cores (a batch worker) lowers it with :func:`codec_threads`.
-_DEFAULT_CODEC_THREADS = [0]
+_default_codec_threads = 0
 
 
 @contextmanager
 def codec_threads(threads: int) -> Iterator[None]:
     """Decode with at most ``threads`` FFmpeg codec threads (in this process) where a caller asks for
     FFmpeg's choice; the frames are the same whatever the count."""
-    previous, _DEFAULT_CODEC_THREADS[0] = _DEFAULT_CODEC_THREADS[0], max(1, int(threads))
+    global _default_codec_threads
+    previous, _default_codec_threads = _default_codec_threads, max(1, int(threads))
     try:
         yield
     finally:
-        _DEFAULT_CODEC_THREADS[0] = previous
+        _default_codec_threads = previous
 
 
 def _decoded(info: VideoInfo, start: int, stop: int | None, threads: int) -> Iterator[tuple[int, av.VideoFrame]]:
@@ -42,7 +43,7 @@ def _decoded(info: VideoInfo, start: int, stop: int | None, threads: int) -> Ite
     with av.open(info.source_path) as container:
         stream = container.streams.video[0]
         stream.thread_type = "AUTO"
-        stream.codec_context.thread_count = threads or _DEFAULT_CODEC_THREADS[0]
+        stream.codec_context.thread_count = threads or _default_codec_threads
         for index, frame in enumerate(container.decode(stream)):
             if index >= stop:
                 break

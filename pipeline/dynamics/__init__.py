@@ -16,7 +16,7 @@ __getattr__, __dir__, __all__ = lazy_loader.attach(
         "_derivatives": ["finite_differences"],
         "_holds": ["HoldContactModel", "hold_contact_model"],
         "_inverse": ["ContactSpec", "IDResult", "assemble_qp", "climbing_contacts", "inverse_dynamics", "solve_id"],
-        "_io": ["DynamicsOutput", "hook_frames", "read_intervals", "read_trajectory"],
+        "_io": ["DynamicsOutput", "hook_contacts", "hook_frames", "read_intervals", "read_trajectory"],
         "_qp": ["INFEASIBLE", "OK", "QPBatch", "UNSUPPORTED", "solve_fast", "solve_reference"],
         "_stage": ["load_dynamics", "run_files", "run_stage"],
         "_terms": ["DynamicsTerms", "dynamics_terms"],

@@ -30,7 +30,7 @@ from pipeline.body import LIMBS
 from pipeline.dynamics._inverse import IDResult
 from pipeline.errors import InputError
 
-__all__ = ["DynamicsOutput", "read_intervals", "read_trajectory", "write_results"]
+__all__ = ["DynamicsOutput", "hook_contacts", "hook_frames", "read_intervals", "read_trajectory", "write_results"]
 
 STATUS_NAMES = ("ok", "infeasible", "unsupported")
 
@@ -66,11 +66,22 @@ def hook_frames(path: Path, t: np.ndarray) -> np.ndarray:
     ``path`` is checked by :func:`read_intervals`."""
     t = np.asarray(t, float)
     hooking = np.zeros((len(t), len(LIMBS)), bool)
+    for (limb, _), spans in hook_contacts(path).items():
+        for t0, t1 in spans:
+            hooking[:, LIMBS.index(limb)] |= (t >= t0) & (t <= t1)
+    return hooking
+
+
+def hook_contacts(path: Path) -> dict[tuple[str, str], list[tuple[float, float]]]:
+    """(limb, hold) -> the time spans (s) of its contacts of ``kind`` ``hook`` in an ``intervals.csv``
+    (none when the CSV has no ``kind`` column)."""
+    out: dict[tuple[str, str], list[tuple[float, float]]] = {}
     with open(path, newline="") as fh:
         for row in csv.DictReader(fh):
             if (row.get("kind") or "") == "hook" and row.get("limb") in LIMBS:
-                hooking[:, LIMBS.index(row["limb"])] |= (t >= float(row["t_start"])) & (t <= float(row["t_end"]))
-    return hooking
+                span = (float(row["t_start"]), float(row["t_end"]))
+                out.setdefault((row["limb"], row.get("hold") or ""), []).append(span)
+    return out
 
 
 def read_intervals(path: Path) -> list[list[tuple[float, float]]]:

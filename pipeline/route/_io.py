@@ -87,7 +87,10 @@ def route_from_tables(
         raise InputError(f"{contact_sets_csv}: column 'index' must hold integers: {exc}") from exc
     sets = [{**{limb: (r[limb] or None) for limb in LIMBS}, "t_start": r["t_start"], "t_end": r["t_end"]} for r in rows]
     if intervals_csv is not None:
-        hooks = _hook_contacts(Path(intervals_csv))
+        from pipeline.dynamics import hook_contacts
+
+        _rows(Path(intervals_csv), ("limb", "hold", "t_start", "t_end"))  # its columns, or a clear error
+        hooks = hook_contacts(Path(intervals_csv))
         for cs in sets:
             span = (float(cs["t_start"]), float(cs["t_end"]))
             hooked = (f for f in ("RF", "LF") if cs[f])
@@ -99,15 +102,6 @@ def route_from_tables(
         return validate_section(Route, data, source=source)
     except ConfigError as exc:
         raise ConfigError(str(exc) if str(exc).startswith(source) else f"{source}: {exc}") from None
-
-
-def _hook_contacts(intervals_csv: Path) -> dict[tuple[str, str], list[tuple[float, float]]]:
-    """(foot, hold) -> the time spans of its heel-hook contacts (``kind`` ``hook``; none without the column)."""
-    out: dict[tuple[str, str], list[tuple[float, float]]] = {}
-    for r in _rows(intervals_csv, ("limb", "hold", "t_start", "t_end")):
-        if (r.get("kind") or "") == "hook":
-            out.setdefault((r["limb"], r["hold"]), []).append((float(r["t_start"]), float(r["t_end"])))
-    return out
 
 
 def _overlap(a: tuple[float, float], b: tuple[float, float]) -> bool:

@@ -41,7 +41,7 @@ STAGES: tuple[StageSpec, ...] = (
         run=_kernel("contacts"),
     ),
     StageSpec(
-        "keyposes", inputs=("contacts", "wall"), sections=("keyposes", "climber"), version="6", run=_kernel("keyposes")
+        "keyposes", inputs=("contacts", "wall"), sections=("keyposes", "climber"), version="7", run=_kernel("keyposes")
     ),
     StageSpec(
         "trajectory", inputs=("keyposes",), sections=("trajectory", "climber"), version="6", run=_kernel("trajectory")

@@ -60,6 +60,15 @@ class KeyposesConfig(StrictModel):
     """Settings of the keypose IK: CoM at the centre of the holds, out from the wall, limbs on holds."""
 
     com_offset_m: float = Field(0.25, ge=0.05, le=0.8, description="CoM distance out from the wall, m (§4.4.3).")
+    com_out_of_hands_m: float | None = Field(
+        0.0,
+        ge=-0.3,
+        le=0.3,
+        description="On an overhang, move the CoM target horizontally out until it is at least "
+        "this far out from the wall than the mean of the set's hand holds, m (a climber on a steep "
+        "board hangs from the hands: pipeline/keyposes/README.md; None: the thesis' target, "
+        "com_offset_m out along the wall's normal whatever its tilt).",
+    )
     reach_tol_m: float = Field(0.02, gt=0.0, description="A limb farther than this from its hold is unreachable, m.")
     w_contact: float = Field(10.0, gt=0.0, description="IK weight of the contact residuals, 1/m.")
     w_com: float = Field(1.0, ge=0.0, description="IK weight of the CoM target, 1/m.")

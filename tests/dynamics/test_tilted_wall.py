@@ -42,11 +42,12 @@ def _static_set(tilt_deg: float):
 
 
 def test_on_a_40_degree_board_the_hands_pull_the_body_in_and_carry_more_of_the_force():
-    """Measured (boulder_deadpoint's first set, torque-minimal forces, mu 0.8): the hands carry 28 %
-    of the total contact force on the vertical wall and 35 % on the 40° board, pulling the body
-    into the board (n·f < 0) while the feet push up at the upper edge of their cones (58.7° above
-    the horizontal). Their share of the *weight* (vertical force) drops from 23 % to 8 %: the
-    torque-minimal split lets the feet carry it, and the hands hold the body against their push."""
+    """Measured (boulder_deadpoint's first set, torque-minimal forces, mu 0.8): the hands carry 29 %
+    of the total contact force on the vertical wall and 57 % on the 40° board, pulling the body
+    into the board (n·f < 0) while the feet push 50-57° above the horizontal, inside their cones
+    (whose upper edge is at 58.7°). Their share of the weight goes from 23 % to 59 %; with the
+    thesis' CoM target (``keyposes.com_out_of_hands_m: None``) it fell to 8 %
+    (tests/dynamics/test_steep_board.py has every four-limb set)."""
     share = {}
     for tilt in (0.0, 40.0):
         body, config, result = _static_set(tilt)
@@ -58,7 +59,7 @@ def test_on_a_40_degree_board_the_hands_pull_the_body_in_and_carry_more_of_the_f
         assert (f[2:] @ n).max() < 0  # the hands pull the body towards the board
         magnitude = np.linalg.norm(f, axis=1)
         share[tilt] = magnitude[2:].sum() / magnitude.sum()
-    assert share[40.0] > share[0.0] + 0.05, share
+    assert share[40.0] > share[0.0] + 0.2, share
 
 
 def test_a_heel_hook_pulls_the_body_into_the_wall_within_its_cone():

@@ -46,11 +46,13 @@ def test_the_vertical_wall_is_unchanged_by_the_wall_frame(route):
 
 
 def test_the_keyposes_of_a_turned_route_are_the_vertical_ones_turned(route):
-    """Kinematics has no gravity: on the wall's own frame an overhang is the vertical wall."""
+    """Kinematics has no gravity: on the wall's own frame an overhang is the vertical wall, but for
+    the CoM target's rule about the hands (``com_out_of_hands_m``, off here; tests/dynamics/test_steep_board.py)."""
     body = build_body_model(route.climber)
     data = body_data(body)
-    vertical = solve_keyposes(route, body, KeyposesConfig())
-    turned = solve_keyposes(route_turned_onto(route, overhang_normal(30.0)), body, KeyposesConfig())
+    thesis = KeyposesConfig(com_out_of_hands_m=None)
+    vertical = solve_keyposes(route, body, thesis)
+    turned = solve_keyposes(route_turned_onto(route, overhang_normal(30.0)), body, thesis)
     R = wall_rotation(overhang_normal(30.0))
     np.testing.assert_allclose(contact_points(body, data, turned.q), contact_points(body, data, vertical.q) @ R.T,
                                atol=1e-9)  # fmt: skip
@@ -74,3 +76,31 @@ def test_the_turned_route_keeps_its_holds_on_the_board(route):
     n = overhang_normal(40.0)
     np.testing.assert_allclose(turned.hold_positions() @ n, route.hold_positions()[:, 2], atol=1e-12)
     np.testing.assert_allclose(turned.wall_normal, n, atol=1e-12)
+
+
+def _com_out_of_hands(body, kp) -> np.ndarray:
+    """Per set with a hand on a hold: how far the CoM is horizontally out from the mean hand, m."""
+    data = body_data(body)
+    hands = contact_points(body, data, kp.q)[:, 2:, 2]
+    on = ~np.isnan(kp.targets[:, 2:, 0])
+    keep = on.any(axis=1)
+    mean = np.array([h[o].mean() for h, o in zip(hands[keep], on[keep], strict=True)])
+    return com(body, data, kp.q[keep])[:, 2] - mean
+
+
+def test_on_a_steep_board_the_com_hangs_no_nearer_the_board_than_the_hands(route):
+    """The CoM rule (``com_out_of_hands_m``, 0 by default): measured at 40°, the CoM is 0.07 m
+    behind the hands at worst (the IK's CoM weight, ``w_com`` 1, leaves it short of its target)
+    against 0.12-0.25 m behind with the thesis' target; the keypose CoM 0.38-0.43 m out of the
+    board (0.29-0.32 m). On the vertical wall and at 15° the CoM is in front of the hands already,
+    and the keyposes are the thesis' bit for bit."""
+    body = build_body_model(route.climber)
+    for tilt in (0.0, 15.0):
+        turned = route_turned_onto(route, overhang_normal(tilt))
+        thesis = solve_keyposes(turned, body, KeyposesConfig(com_out_of_hands_m=None))
+        np.testing.assert_array_equal(solve_keyposes(turned, body, KeyposesConfig()).q, thesis.q)
+    turned = route_turned_onto(route, overhang_normal(40.0))
+    kp, thesis = (solve_keyposes(turned, body, KeyposesConfig(com_out_of_hands_m=m)) for m in (0.0, None))
+    assert _com_out_of_hands(body, kp).min() > -0.08
+    assert _com_out_of_hands(body, thesis).max() < -0.1
+    assert kp.success.all() and (com(body, body_data(body), kp.q) @ overhang_normal(40.0)).min() > 0.35

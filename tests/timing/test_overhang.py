@@ -18,7 +18,8 @@ ROUTE = Path(__file__).resolve().parents[2] / "fixtures" / "routes" / "boulder_d
 
 
 def test_the_optimal_cost_rises_with_the_overhang():
-    """Measured: 0.52, 1.19, 5.51 and 28.5 (×10⁶, eq. 4.28) at 0°, 15°, 30° and 45°."""
+    """Measured: 0.52, 1.19, 1.62 and 4.53 (×10⁶, eq. 4.28) at 0°, 15°, 30° and 45° (with the
+    thesis' CoM target, ``keyposes.com_out_of_hands_m: None``: 5.51 and 28.5 at 30° and 45°)."""
     costs = []
     for tilt in (0.0, 15.0, 30.0, 45.0):
         route = route_turned_onto(load_route(ROUTE), wall_normal(tilt))

@@ -17,7 +17,8 @@ internal force the QP adds), and how far the CoM is horizontally out from the ha
 
 With ``--run DIR`` (a ``climbtime run`` folder, e.g. the MoonBoard clip's) it instead compares the
 keyposes' CoM with the climber's seen in the video (the dynamics stage's fitted poses, the frames of
-each contact set): how far each is out of the board and horizontally out from the hands.
+each contact set): how far each is out of the board and horizontally out from the hands, and how
+far the pelvis is out of the board.
 
 Usage: ``python scripts/measure_steep_board.py [--route R] [--tilts 0 40] [--out FILE.json]``
 or ``python scripts/measure_steep_board.py --run DIR``
@@ -115,6 +116,8 @@ def seen_and_solved(run: Path) -> dict:
             "seen_out_of_hands_m": None if np.isnan(seen).all() else round(float(np.nanmedian(seen)), 3),
             "keypose_out_of_hands_m": None if np.isnan(solved[k]) else round(float(solved[k]), 3),
             "keypose_to_seen_com_m": round(float(np.linalg.norm(c_solved[k] - np.median(c_seen[frames], 0))), 3),
+            "seen_pelvis_out_of_board_m": round(float(np.median(q[frames, :3] @ n) - offset), 3),
+            "keypose_pelvis_out_of_board_m": round(float(kp.q[k, :3] @ n - offset), 3),
         })  # fmt: skip
     return {"run": str(run), "sets": rows}
 

@@ -23,7 +23,7 @@ from pipeline.cache import Artefact
 from pipeline.keyposes._climb import select_climb
 from pipeline.keyposes._config import KeyposesConfig
 from pipeline.keyposes._solve import Keyposes, solve_keyposes
-from pipeline.route import LIMBS, Route, route_from_tables
+from pipeline.route import LIMBS, Route, route_from_tables, wall_faces
 from pipeline.timing._config import TimingConfig
 
 __all__ = ["load_climb", "load_keyposes", "run_stage", "write_keyposes"]
@@ -38,7 +38,7 @@ def run_stage(keyposes: KeyposesConfig, climber: ClimberConfig, *, inputs: Mappi
     plane = {}
     if "wall" in inputs:  # the wall the holds are on: a tilted board is no vertical wall
         wall = load_wall(inputs["wall"])
-        plane = {"wall_normal": tuple(wall.normal), "wall_point": tuple(wall.point)}
+        plane = {"wall_normal": tuple(wall.normal), "wall_point": tuple(wall.point), "faces": wall_faces(wall)}
     route = route_from_tables(c.contact_sets_csv, c.holds_csv, climber=climber, timing=TimingConfig(),
                               intervals_csv=c.intervals_csv, **plane)  # fmt: skip
     climb = select_climb(route, keyposes.climb)

@@ -1,7 +1,7 @@
 """Routes: holds in the wall frame and the ordered contact sets to climb them (``route.yaml``)."""
 
 from pipeline.route._contacts import route_contact_model
-from pipeline.route._faces import height_in_front, hold_faces, lowest_plane
+from pipeline.route._faces import concave_faces, height_in_front, hold_faces, lowest_plane, wall_faces
 from pipeline.route._frame import MAX_WALL_TILT_DEG, route_in_wall_frame, route_turned_onto, wall_rotation
 from pipeline.route._io import load_route, route_from_tables
 from pipeline.route._schema import HOLD_TYPES, LIMBS, ContactSet, Face, Hold, Route
@@ -14,6 +14,7 @@ __all__ = [
     "Face",
     "Hold",
     "Route",
+    "concave_faces",
     "height_in_front",
     "hold_faces",
     "load_route",
@@ -22,5 +23,6 @@ __all__ = [
     "route_from_tables",
     "route_in_wall_frame",
     "route_turned_onto",
+    "wall_faces",
     "wall_rotation",
 ]

@@ -49,6 +49,7 @@ def route_from_tables(
     wall_normal: tuple[float, float, float] = (0.0, 0.0, 1.0),
     wall_point: tuple[float, float, float] = (0.0, 0.0, 0.0),
     intervals_csv: Path | None = None,
+    faces: tuple[dict, ...] = (),
 ) -> Route:
     """Build a route from the contacts stage's tables.
 
@@ -68,6 +69,9 @@ def route_from_tables(
     intervals_csv : Path, optional
         The contacts stage's ``intervals.csv``: a foot whose contact on its set's hold is of
         ``kind`` ``hook`` during the set is listed in the set's ``hooks``.
+    faces : tuple of dict
+        The wall's other faces (``Face`` fields: ``normal``, ``point``), meeting the wall plane in
+        concave corners (an SfM wall's: ``pipeline.route.concave_faces``).
 
     Raises
     ------
@@ -95,7 +99,8 @@ def route_from_tables(
             span = (float(cs["t_start"]), float(cs["t_end"]))
             hooked = (f for f in ("RF", "LF") if cs[f])
             cs["hooks"] = [f for f in hooked if any(_overlap(span, iv) for iv in hooks.get((f, cs[f]), ()))]
-    plane = {"wall_normal": tuple(map(float, wall_normal)), "wall_point": tuple(map(float, wall_point))}
+    plane = {"wall_normal": tuple(map(float, wall_normal)), "wall_point": tuple(map(float, wall_point)),
+             "faces": list(faces)}  # fmt: skip
     data = {"name": name, "holds": holds, "contact_sets": sets, "climber": climber, "timing": timing, **plane}
     source = f"{contact_sets_csv} + {holds_csv}"
     try:

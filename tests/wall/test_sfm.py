@@ -11,6 +11,7 @@ import pytest
 from wall_helpers import run_wall
 
 from pipeline.errors import InputError
+from pipeline.route import wall_faces
 from pipeline.wall import WallConfig, map_points, run_sfm
 from pipeline.wall._config import SfmConfig
 from pipeline.wall._sfm import Plane, intersect_planes, wall_up
@@ -81,6 +82,18 @@ def test_sfm_faces_and_their_normals_within_3deg(sfm_result):
         n = R @ np.asarray(plane["normal_W"])
         assert np.degrees(np.arccos(np.clip(truth["wall_grid_normal"] @ n, -1, 1))).min() < 3.0
     assert np.degrees(np.arccos(abs(R[1, 1]))) < 3.0  # our y (gravity, from the fold line) is the truth's
+
+
+def test_the_dihedral_reaches_the_physics_with_both_faces(sfm_result):
+    """The keyposes stage's route takes the second face of the open book (``pipeline.route.wall_faces``)."""
+    _, meta, _, _, model = sfm_result
+    faces = wall_faces(model)
+    assert len(faces) == 1 and faces[0]["normal"] != tuple(model.normal)
+    turn = np.degrees(np.arccos(np.clip(np.dot(faces[0]["normal"], model.normal), -1, 1)))
+    assert turn == pytest.approx(50.0, abs=6.0)  # each face turned 25° from the fold
+    smaller = min(meta["planes"], key=lambda p: p["inliers"])
+    np.testing.assert_allclose(faces[0]["normal"], smaller["normal_W"], atol=1e-12)
+    assert np.dot(faces[0]["normal"], faces[0]["point"]) == pytest.approx(-smaller["offset_m"], abs=1e-9)
 
 
 def test_sfm_scale_from_a_known_distance(sfm_result):

@@ -58,7 +58,7 @@ STAGES: tuple[StageSpec, ...] = (
         "dynamics",
         inputs=("bodyfit", "contacts", "wall"),
         sections=("dynamics", "climber"),
-        version="4",
+        version="5",
         run=_kernel("dynamics"),
     ),
     StageSpec(

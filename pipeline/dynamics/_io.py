@@ -72,6 +72,19 @@ def hook_frames(path: Path, t: np.ndarray) -> np.ndarray:
     return hooking
 
 
+def foot_hold_frames(path: Path, t: np.ndarray) -> np.ndarray:
+    """(N, 2) str, feet RF, LF: the ``hold`` of the contact each foot is in at times ``t`` (N,) s
+    ("" outside every contact, or when the CSV has no ``hold`` column)."""
+    t = np.asarray(t, float)
+    holds = np.full((len(t), 2), "", dtype=object)
+    with open(path, newline="") as fh:
+        for row in csv.DictReader(fh):
+            if row.get("limb") in ("RF", "LF") and row.get("hold"):
+                inside = (t >= float(row["t_start"])) & (t <= float(row["t_end"]))
+                holds[inside, LIMBS.index(row["limb"])] = row["hold"]
+    return holds
+
+
 def hook_contacts(path: Path) -> dict[tuple[str, str], list[tuple[float, float]]]:
     """(limb, hold) -> the time spans (s) of its contacts of ``kind`` ``hook`` in an ``intervals.csv``
     (none when the CSV has no ``kind`` column)."""

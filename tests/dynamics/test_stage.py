@@ -66,3 +66,26 @@ def test_bad_inputs(files):
     (files / "cols.csv").write_text("limb,start\n")
     with pytest.raises(InputError, match="missing column"):
         read_intervals(files / "cols.csv")
+
+
+def test_on_a_wall_of_two_faces_each_foot_pushes_within_its_holds_face_cone(files):
+    """Hold 2 on a second face turned 80° (mu 0.3: its cone and the wall's share no direction): LF
+    pushes inside that face's standing cone in every frame, where the planar run's LF force lies
+    outside it; RF stays in the wall's. Without faces the run is the planar one, byte for byte."""
+    from pipeline.dynamics import cone_facets, foot_normal
+
+    config, climber = DynamicsConfig(foot_mu=0.3), ClimberConfig(mass_kg=60, height_m=1.7)
+    wall, face = np.array([0.0, 0.0, 1.0]), np.array([np.sin(np.radians(80.0)), 0.0, np.cos(np.radians(80.0))])
+    args = (config, climber, files / "traj.npz", files / "c.csv")
+    run_files(*args, files / "plain")
+    run_files(*args, files / "empty", hold_faces={})
+    assert (files / "plain" / "dynamics.npz").read_bytes() == (files / "empty" / "dynamics.npz").read_bytes()
+    run_files(*args, files / "faces", hold_faces={"1": wall, "2": face})
+    plain, faced = (DynamicsOutput.read(files / d / "dynamics.npz") for d in ("plain", "faces"))
+    ok = (faced.status == 0) & (plain.status == 0)
+    assert ok.sum() >= 10 and np.nanmax(faced.friction_violation[ok]) < 1e-6
+    in_face = cone_facets(foot_normal(30.0, face), 0.3)
+    assert (faced.f[ok, 1] @ in_face.T).max() <= 1e-6 and (
+        faced.f[ok, 0] @ cone_facets(foot_normal(30.0, wall), 0.3).T
+    ).max() <= 1e-6
+    assert (plain.f[ok, 1] @ in_face.T).max() > 1.0  # the planar cone's force is not in the face's

@@ -64,8 +64,8 @@ class KeyposesConfig(StrictModel):
         0.0,
         ge=-0.3,
         le=0.3,
-        description="On an overhang, move the CoM target horizontally out until it is at least "
-        "this far out from the wall than the mean of the set's hand holds, m (a climber on a steep "
+        description="On an overhang, move the CoM target horizontally out until it is at least this "
+        "much farther out from the wall than the mean of the set's hand holds, m (a climber on a steep "
         "board hangs from the hands: pipeline/keyposes/README.md; None: the thesis' target, "
         "com_offset_m out along the wall's normal whatever its tilt).",
     )

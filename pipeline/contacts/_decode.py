@@ -9,7 +9,9 @@ stay on one spot: a run whose surely seen points (visibility at least ``min_visi
 farther than ``radius_m`` (a hold's size) from their median in more than half of its frames is a
 limb creeping or sliding, not holding on, and is no contact (the median distance, not the largest:
 real pose points jitter by several centimetres, and the 90th percentile rule cut the MoonBoard's
-held-out support agreement from 0.92 to 0.47).
+held-out support agreement from 0.92 to 0.47). Successive contacts of a limb are one where the
+decoded move between them is no longer than ``max_gap`` and comes back to the spot it left: a
+move goes somewhere.
 """
 
 from __future__ import annotations
@@ -53,7 +55,28 @@ def limb_contacts(limb: int, t: np.ndarray, states: np.ndarray, seen: np.ndarray
         cuts = np.flatnonzero(np.diff(idx) > max_gap) + 1 if max_gap is not None and len(idx) else []
         pieces = _contacts_of_pieces(limb, t, np.split(idx, cuts), points, confidence, min_visibility, radius_m)
         out += _same_spot_joined(pieces, points, confidence, min_visibility, radius_m)
-    return out
+    return _short_returns_joined(out, points, confidence, min_visibility, radius_m, max_gap)
+
+
+def _short_returns_joined(contacts: list[Interval], points: np.ndarray, confidence: np.ndarray, min_visibility: float,
+                          radius_m: float, max_gap: int | None) -> list[Interval]:  # fmt: skip
+    """Successive ``contacts`` of one limb joined where the decoded move between them lasts at most
+    ``max_gap`` frames (a mean move) and ends on the spot it left (positions within ``radius_m``, a
+    hold's size): a move goes somewhere. What the chain took for one is the pose point leaving the
+    resting limb for a few frames and coming back (``cypher.mp4``: hands behind the hair and back,
+    the right hand's point 30 cm off for 2-3 frames at a time; this join removes 4 of the right
+    hand's 9 false events and 4 of the left hand's 8, held out)."""
+    if max_gap is None:
+        return contacts
+    joined: list[Interval] = []
+    for contact in contacts:
+        if joined and contact.first - joined[-1].last - 1 <= max_gap:
+            pair = _same_spot_joined([joined[-1], contact], points, confidence, min_visibility, radius_m)
+            if len(pair) == 1:
+                joined[-1] = pair[0]
+                continue
+        joined.append(contact)
+    return joined
 
 
 def _same_spot_joined(pieces: list[Interval], points: np.ndarray, confidence: np.ndarray, min_visibility: float,

@@ -16,7 +16,7 @@ from collections.abc import Sequence
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-__all__ = ["events_of", "match_events", "score_limbs", "support_agreement"]
+__all__ = ["event_errors", "events_of", "match_events", "score_limbs", "support_agreement"]
 
 
 def events_of(on: np.ndarray) -> dict[str, np.ndarray]:
@@ -88,3 +88,47 @@ def score_limbs(detected_on: np.ndarray, labels: np.ndarray, limbs: Sequence[str
                   "support_agreement": sum(a for a, _ in agree) / known if known else float("nan"),
                   "support_frames": known}  # fmt: skip
     return out
+
+
+def _run_around(on: np.ndarray, k: int) -> tuple[int, int]:
+    """First and last frame of the run of ``on[k]``'s value around frame ``k``."""
+    a, b = k, k
+    while a > 0 and on[a - 1] == on[k]:
+        a -= 1
+    while b < len(on) - 1 and on[b + 1] == on[k]:
+        b += 1
+    return a, b
+
+
+def event_errors(detected: np.ndarray, labels: np.ndarray, confidence: np.ndarray, *, tolerance: int = 3) -> dict:
+    """Why one limb's events are wrong (``scripts/contact_errors.py``): ``detected`` (N,) bool,
+    ``labels`` (N,) (1 on, 0 off, −1 unknown), ``confidence`` (N,) the pose model's visibility.
+
+    Each missed labelled event gets its contact's length, the mean visibility within
+    ``tolerance`` frames and a cause: ``contact missed`` (the detection is on in under 30 % of the
+    labelled contact), ``moves merged`` (on in over 70 % of the labelled move beside the event),
+    ``off by N`` (the nearest detected event of its kind within 10 frames), else ``other``. Each
+    false event gets whether the labels have the limb on there (a contact broken in pieces)."""
+    det = np.where(labels >= 0, detected.astype(int), -1)
+    found, truth = events_of(det), events_of(labels)
+    visibility = lambda k: round(float(np.mean(confidence[max(0, k - tolerance) : k + tolerance + 1])), 2)  # noqa: E731
+    missed, false = [], []
+    for kind in ("landing", "release"):
+        pairs = match_events(found[kind], truth[kind], tolerance)
+        for k in sorted(set(truth[kind].tolist()) - {t for _, t in pairs}):
+            a, b = _run_around(labels == 1, k)
+            gap_a, gap_b = _run_around(labels == 0, a - 1) if kind == "landing" else _run_around(labels == 0, b + 1)
+            near = [int(d) for d in found[kind] if abs(d - k) <= 10]
+            if detected[a : b + 1].mean() < 0.3:
+                cause = "contact missed"
+            elif detected[gap_a : gap_b + 1].mean() > 0.7:
+                cause = "moves merged"
+            else:
+                cause = f"off by {min(abs(d - k) for d in near)}" if near else "other"
+            missed.append({"kind": kind, "frame": k, "contact_frames": b - a + 1, "visibility": visibility(k),
+                           "cause": cause})  # fmt: skip
+        for k in sorted(set(found[kind].tolist()) - {d for d, _ in pairs}):
+            false.append({"kind": kind, "frame": k, "inside_labelled_contact": bool(labels[k] == 1),
+                          "visibility": visibility(k)})  # fmt: skip
+    return {"labelled": int(sum(len(v) for v in truth.values())), "detected": int(sum(len(v) for v in found.values())),
+            "missed": missed, "false": false}  # fmt: skip

@@ -58,3 +58,22 @@ def test_interval_labels_read_and_checked(tmp_path):
     path.write_text("limb,hold,first_frame,first_unc,last_frame,last_unc\nXX,h1,0,,9,\n")
     with pytest.raises(ValueError, match="bad row"):
         read_interval_labels(path, 20)
+
+
+def test_event_errors_name_what_the_decoder_did():
+    from pipeline.contacts._events import event_errors
+
+    labels = np.zeros(100, int)
+    labels[0:30], labels[36:40], labels[50:80], labels[84:100] = 1, 1, 1, 1  # a 4-frame dab at 36-39
+    detected = labels == 1
+    detected[36:40] = False  # the dab missed
+    detected[50:56] = False  # the next landing found 6 frames late
+    detected[80:84] = True  # the 4-frame move 80-83 decoded as part of one contact
+    detected[65:67] = False  # a contact broken in two
+    errors = event_errors(detected, labels, np.full(100, 0.9))
+    causes = {(m["kind"], m["frame"]): m["cause"] for m in errors["missed"]}
+    assert causes == {("landing", 36): "contact missed", ("release", 39): "contact missed", ("landing", 50): "off by 6",
+                      ("release", 79): "moves merged", ("landing", 84): "moves merged"}  # fmt: skip
+    assert [(f["kind"], f["frame"], f["inside_labelled_contact"]) for f in errors["false"]] == [
+        ("landing", 56, True), ("landing", 67, True), ("release", 64, True)]  # fmt: skip
+    assert errors["labelled"] == 6 and errors["detected"] == 4

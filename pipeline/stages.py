@@ -37,7 +37,7 @@ STAGES: tuple[StageSpec, ...] = (
         "contacts",
         inputs=("video", "wall", "pose2d"),
         sections=("contacts", "climber"),
-        version=f"19.{model_digest()}",
+        version=f"20.{model_digest()}",
         run=_kernel("contacts"),
     ),
     StageSpec(

@@ -26,7 +26,7 @@ LABELS = ROOT / "fixtures" / "labels"
 FLOORS = {
     "gym_bouldering": (None, 0.65, 0.88),
     "moonboard_bluebird": (ROOT / "fixtures" / "walls" / "moonboard_bluebird.yaml", 0.60, 0.86),
-    "cypher": (None, 0.24, 0.71),
+    "cypher": (None, 0.29, 0.74),  # measured 0.31, 0.76 on 2026-12-24 (0.28, 0.74 before the short-move join)
 }
 
 

@@ -66,7 +66,10 @@ def _on_their_faces(contacts, config: DynamicsConfig, holds: np.ndarray, faces: 
     """``contacts`` with each foot's cone, frame by frame, about the face of the hold it is on."""
     from dataclasses import replace
 
-    normals = np.repeat(np.asarray(contacts.normals, float)[None], len(holds), axis=0).copy()
+    normals = np.asarray(contacts.normals, float)
+    if normals.ndim == 2:  # per frame already when a foot hooks (configured_contacts)
+        normals = np.repeat(normals[None], len(holds), axis=0)
+    normals = normals.copy()
     for k, i in zip(*np.nonzero(holds != ""), strict=True):
         face = faces.get(holds[k, i])
         if face is not None:

@@ -89,3 +89,24 @@ def test_on_a_wall_of_two_faces_each_foot_pushes_within_its_holds_face_cone(file
         faced.f[ok, 0] @ cone_facets(foot_normal(30.0, wall), 0.3).T
     ).max() <= 1e-6
     assert (plain.f[ok, 1] @ in_face.T).max() > 1.0  # the planar cone's force is not in the face's
+
+
+def test_a_hooking_foot_on_a_wall_of_two_faces(files):
+    """A heel hook (per-frame cones already) on a wall of two faces: the faces turn the other foot's
+    cone and the hook keeps its own (this crashed on the dihedral scene's SfM run: 4-D normals)."""
+    from pipeline.dynamics import cone_facets, foot_normal, hook_normal
+
+    (files / "h.csv").write_text(
+        "limb,hold,t_start,t_end,kind\nRF,1,0,1,hook\nLF,2,0,1,foot\nRH,3,0,0.3,hand\nLH,5,0,1,hand\n"
+    )
+    config, climber = DynamicsConfig(foot_mu=0.3), ClimberConfig(mass_kg=60, height_m=1.7)
+    wall, face = np.array([0.0, 0.0, 1.0]), np.array([np.sin(np.radians(80.0)), 0.0, np.cos(np.radians(80.0))])
+    args = (config, climber, files / "traj.npz", files / "h.csv")
+    run_files(*args, files / "hook", hold_faces={"1": wall, "2": face})
+    run_files(*args, files / "hook_plain")
+    faced, plain = (DynamicsOutput.read(files / d / "dynamics.npz") for d in ("hook", "hook_plain"))
+    ok = (faced.status == 0) & (plain.status == 0)
+    assert ok.sum() >= 10
+    assert (faced.f[ok, 1] @ cone_facets(foot_normal(30.0, face), 0.3).T).max() <= 1e-6
+    assert (faced.f[ok, 0] @ cone_facets(hook_normal(30.0, wall), 0.3).T).max() <= 1e-6  # the hook's own cone
+    assert not np.allclose(faced.f[ok, 1], plain.f[ok, 1])

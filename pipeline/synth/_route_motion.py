@@ -116,17 +116,7 @@ def _optimal(sub: Route, body: BodyModel, path, scene: Scene) -> tuple[list[Segm
     return segs, t, s
 
 
-def route_motion(scene: Scene, body: BodyModel, surface: WallSurface, route: Route | None) -> Motion:
-    """q(t) of the climber climbing ``route`` (or its ``motion.sets``) with the scene's timing.
-
-    ``motion.timing: schedule`` follows ``motion.schedule``; ``optimal`` runs the timing optimiser
-    (``pipeline.timing``, with the route's ``timing:`` section) and holds the last set for
-    ``schedule.final_pause_s``. Contact sets of the optimal timing are held for an instant only.
-    """
-    if route is None:
-        raise ConfigError(f"scene {scene.name!r}: motion.source 'route' needs holds.route")
-    if not surface.is_planar:
-        raise ConfigError(f"scene {scene.name!r}: route motion is for planar walls (keyposes solve on one plane)")
+def _check_board(scene: Scene, surface: WallSurface, route: Route) -> None:
     board = surface.normal(np.zeros((1, 2)))[0]
     if not np.allclose(route.wall_normal, board, atol=1e-4):
         raise ConfigError(
@@ -134,6 +124,45 @@ def route_motion(scene: Scene, body: BodyModel, surface: WallSurface, route: Rou
             f"scene's wall ({scene.wall.tilt_deg}° overhang: {tuple(np.round(board, 4))}); turn the route onto "
             "the wall (pipeline.route.route_turned_onto, scripts/make_route_fixtures.py) or set wall.tilt_deg"
         )
+
+
+def _check_faces(scene: Scene, surface: WallSurface, route: Route) -> None:
+    """A dihedral's two faces must be the route's planes (its wall plane and one ``faces`` entry): the
+    keyposes keep the body in front of the route's planes, the renderer draws the scene's."""
+    fold = scene.wall.fold_u_m
+    sides = np.array([[fold - 1.0, 0.0], [fold + 1.0, 0.0]])
+    normals = surface.normal(sides)
+    offsets = np.einsum("ij,ij->i", normals, surface.to_world(sides))
+    route_normals, route_offsets = route.planes()
+    match = (np.abs(normals @ route_normals.T - 1.0) < 1e-6) & (np.abs(offsets[:, None] - route_offsets) < 1e-4)
+    if len(route_normals) != 2 or not match.any(axis=1).all():
+        raise ConfigError(
+            f"scene {scene.name!r}: the route's planes (normals {np.round(route_normals, 4).tolist()}, offsets "
+            f"{np.round(route_offsets, 4).tolist()}) are not the dihedral's two faces (normals "
+            f"{np.round(normals, 4).tolist()}, offsets {np.round(offsets, 4).tolist()}); give the route its "
+            "wall_normal and one face, or set wall.fold_u_m, fold_deg and fold_left_deg"
+        )
+
+
+def route_motion(scene: Scene, body: BodyModel, surface: WallSurface, route: Route | None) -> Motion:
+    """q(t) of the climber climbing ``route`` (or its ``motion.sets``) with the scene's timing.
+
+    ``motion.timing: schedule`` follows ``motion.schedule``; ``optimal`` runs the timing optimiser
+    (``pipeline.timing``, with the route's ``timing:`` section) and holds the last set for
+    ``schedule.final_pause_s``. Contact sets of the optimal timing are held for an instant only.
+    A planar wall must be the route's (``wall_normal``); a dihedral's two faces its two planes (its
+    wall plane and one of ``faces``).
+    """
+    if route is None:
+        raise ConfigError(f"scene {scene.name!r}: motion.source 'route' needs holds.route")
+    if surface.spec.shape == "dihedral":
+        _check_faces(scene, surface, route)
+    elif not surface.is_planar:
+        raise ConfigError(
+            f"scene {scene.name!r}: route motion is for planar and dihedral walls (keyposes solve on planar faces)"
+        )
+    else:
+        _check_board(scene, surface, route)
     sub, first = sub_route(route, scene.motion.sets)
     keys = solve_keyposes(sub, body, KeyposesConfig(strict=False))
     path = build_trajectory(sub, keys, body, TrajectoryConfig()).path

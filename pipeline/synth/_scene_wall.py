@@ -66,7 +66,10 @@ class SceneWall(StrictModel):
     )
     fold_u_m: float = Field(0.0, description="dihedral: u of the corner line, m.")
     fold_deg: float = Field(
-        25.0, gt=-60.0, lt=60.0, description="dihedral: each face's turn, deg; + = inside corner (open book)."
+        25.0, ge=-75.0, le=75.0, description="dihedral: each face's turn, deg; + = inside corner (open book)."
+    )
+    fold_left_deg: float | None = Field(
+        None, ge=-75.0, le=75.0, description="dihedral: the left face's (u < fold_u_m) own turn, deg; default fold_deg."
     )
     bulge: BulgeConfig = Field(default_factory=BulgeConfig, description="bulge: the bump.")
     ppm: float = Field(250.0, ge=50.0, le=1000.0, description="Texture resolution, texels per metre.")
@@ -78,7 +81,14 @@ class SceneWall(StrictModel):
             raise ValueError("u_range_m and v_range_m must be (min, max) with min < max")
         if self.shape != "planar" and self.tilt_deg != 0.0:
             raise ValueError(f"tilt_deg is for planar walls; shape {self.shape!r} is vertical")
+        if self.shape != "dihedral" and self.fold_left_deg is not None:
+            raise ValueError(f"fold_left_deg is for dihedral walls, not shape {self.shape!r}")
         return self
+
+    @property
+    def fold_left(self) -> float:
+        """dihedral: the left face's turn, deg (``fold_left_deg``, or ``fold_deg`` when symmetric)."""
+        return self.fold_deg if self.fold_left_deg is None else self.fold_left_deg
 
     @property
     def panel_origin(self) -> tuple[float, float]:

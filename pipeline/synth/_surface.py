@@ -2,7 +2,8 @@
 
 planar   ``X = (u, v cos θ, v sin θ)``, normal ``(0, -sin θ, cos θ)`` (as ``pipeline.wall``).
 dihedral two vertical faces meeting on the line ``u = u_c``; face ``σ = sign(u - u_c)`` turned by
-         ``φ``: ``X = (u_c + (u - u_c) cos φ, v, |u - u_c| sin φ)`` (u is arc length: unfolded).
+         ``φ_σ``: ``X = (u_c + (u - u_c) cos φ_σ, v, |u - u_c| sin φ_σ)`` (u is arc length: unfolded;
+         φ_+ = ``fold_deg``, φ_- = ``fold_left_deg``, by default the same: a symmetric open book).
 bulge    ``X = (u, v, h exp(-((u - u_0)^2 + (v - v_0)^2) / (2 s^2)))`` (u, v are x, y).
 """
 
@@ -38,7 +39,8 @@ class WallSurface:
             th = np.radians(s.tilt_deg)
             return np.stack([u, v * np.cos(th), v * np.sin(th)], axis=1)
         if s.shape == "dihedral":
-            phi, du = np.radians(s.fold_deg), u - s.fold_u_m
+            du = u - s.fold_u_m
+            phi = self._face_turn(du >= 0)
             return np.stack([s.fold_u_m + du * np.cos(phi), v, np.abs(du) * np.sin(phi)], axis=1)
         return np.stack([u, v, self._bump(u, v)], axis=1)
 
@@ -50,7 +52,7 @@ class WallSurface:
             th = np.radians(s.tilt_deg)
             return np.tile([0.0, -np.sin(th), np.cos(th)], (len(u), 1))
         if s.shape == "dihedral":
-            phi, sig = np.radians(s.fold_deg), np.where(u >= s.fold_u_m, 1.0, -1.0)
+            phi, sig = self._face_turn(u >= s.fold_u_m), np.where(u >= s.fold_u_m, 1.0, -1.0)
             return np.stack([-sig * np.sin(phi), np.zeros_like(u), np.full_like(u, np.cos(phi))], axis=1)
         gx, gy = self._bump_grad(u, v)
         n = np.stack([-gx, -gy, np.ones_like(u)], axis=1)
@@ -64,9 +66,9 @@ class WallSurface:
             th = np.radians(s.tilt_deg)
             return np.stack([X[:, 0], X[:, 1] * np.cos(th) + X[:, 2] * np.sin(th)], axis=1)
         if s.shape == "dihedral":
-            phi = np.radians(s.fold_deg)
             dx = X[:, 0] - s.fold_u_m
             sig = np.where(dx >= 0, 1.0, -1.0)
+            phi = self._face_turn(dx >= 0)
             along = dx * np.cos(phi) + sig * X[:, 2] * np.sin(phi)  # signed distance along the face
             return np.stack([s.fold_u_m + along, X[:, 1]], axis=1)
         return X[:, :2].copy()
@@ -86,6 +88,10 @@ class WallSurface:
         lo_v, hi_v = self.spec.v_range_m
         inside = (uv[:, 0] >= lo_u) & (uv[:, 0] <= hi_u) & (uv[:, 1] >= lo_v) & (uv[:, 1] <= hi_v)
         return np.where(inside, s, np.inf), uv
+
+    def _face_turn(self, right: np.ndarray) -> np.ndarray:
+        """dihedral: each point's face turn φ_σ, rad (``right``: u >= fold_u_m)."""
+        return np.radians(np.where(right, self.spec.fold_deg, self.spec.fold_left))
 
     def _dihedral_hit(self, o: np.ndarray, d: np.ndarray) -> np.ndarray:
         best = np.full(len(d), np.inf)

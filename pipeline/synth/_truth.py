@@ -114,6 +114,8 @@ def _metadata(scene: Scene, motion: Motion, figure: Figure, holds: list[HoldInst
             "fold_u_m": spec.fold_u_m,
             "fold_deg": spec.fold_deg,
             "bulge": spec.bulge.model_dump(mode="json"),
+            # only an asymmetric dihedral's: the other scenes' truth stays as it was rendered
+            **({} if spec.fold_left_deg is None else {"fold_left_deg": spec.fold_left_deg}),
         },
         "holds": [
             {

@@ -15,6 +15,7 @@ WALLS = [
     SceneWall(tilt_deg=30.0),
     SceneWall(shape="dihedral", fold_deg=25.0, fold_u_m=0.3),
     SceneWall(shape="dihedral", fold_deg=-20.0),
+    SceneWall(shape="dihedral", fold_deg=60.0, fold_left_deg=0.0, fold_u_m=0.5),  # boulder_dihedral's open book
     SceneWall(shape="bulge"),
 ]
 
@@ -36,6 +37,15 @@ def test_surface_uv_round_trip_and_ray_hits(spec):
     seen = np.isfinite(s)
     assert seen.mean() > 0.8
     np.testing.assert_allclose(uv_hit[seen], uv[seen], atol=1e-6)
+
+
+def test_an_asymmetric_dihedral_has_a_flat_left_face_and_a_turned_right_one():
+    surface = make_surface(SceneWall(shape="dihedral", fold_deg=60.0, fold_left_deg=0.0, fold_u_m=0.5))
+    uv = np.array([[-1.0, 1.0], [0.5, 2.0], [1.5, 1.0]])
+    np.testing.assert_allclose(surface.to_world(uv), [[-1.0, 1.0, 0.0], [0.5, 2.0, 0.0], [1.0, 1.0, np.sin(np.pi / 3)]])
+    np.testing.assert_allclose(surface.normal(uv)[[0, 2]], [[0, 0, 1], [-np.sin(np.pi / 3), 0, 0.5]], atol=1e-12)
+    with pytest.raises(ValueError, match="fold_left_deg is for dihedral walls"):
+        SceneWall(fold_left_deg=10.0)
 
 
 def test_plane_basis_only_for_planar_walls():

@@ -6,6 +6,7 @@ import itertools
 from pathlib import Path
 
 import numpy as np
+import pinocchio as pin
 import pytest
 from synth_scenes import small_scene
 
@@ -14,8 +15,11 @@ from pipeline.errors import ConfigError
 from pipeline.route import load_route
 from pipeline.synth import make_surface
 from pipeline.synth._route_motion import _s_of_t, route_motion, schedule_segments, sub_route
+from pipeline.synth._scene_wall import SceneWall
 
 ROUTE = Path(__file__).parents[2] / "fixtures" / "scenes" / "routes" / "wide_ladder.yaml"
+DIHEDRAL = Path(__file__).parents[2] / "fixtures" / "routes" / "boulder_dihedral.yaml"
+OPEN_BOOK = {"shape": "dihedral", "fold_u_m": 0.5, "fold_deg": 60.0, "fold_left_deg": 0.0}  # boulder_dihedral's
 MOVES = [
     {"duration_s": 0.4, "pause_s": 0.2},
     {"duration_s": 0.4, "pause_s": 0.1, "hesitation": 0.5, "hesitation_s": 0.3},
@@ -63,11 +67,42 @@ def test_route_motion_errors():
         sub_route(route, (3, 9))
     body = build_body_model(route.climber)
     bulge = small_scene(holds={"route": str(ROUTE)}, motion={"source": "route"}, wall={"shape": "bulge"})
-    with pytest.raises(ConfigError, match="planar walls"):
+    with pytest.raises(ConfigError, match="planar and dihedral walls"):
         route_motion(bulge, body, make_surface(bulge.wall), route)
+    other = small_scene(holds={"route": str(DIHEDRAL)}, motion={"source": "route"}, wall={**OPEN_BOOK, "fold_deg": 45})
+    with pytest.raises(ConfigError, match="are not the dihedral's two faces"):
+        route_motion(other, body, make_surface(other.wall), load_route(DIHEDRAL))
+    with pytest.raises(ConfigError, match="are not the dihedral's two faces"):  # a one-plane route on a dihedral
+        route_motion(small_scene(holds={"route": str(ROUTE)}, motion={"source": "route"}, wall=OPEN_BOOK), body,
+                     make_surface(SceneWall(**OPEN_BOOK)), route)  # fmt: skip
     tilted = small_scene(holds={"route": str(ROUTE)}, motion={"source": "route"}, wall={"tilt_deg": 30.0})
     with pytest.raises(ConfigError, match=r"wall_normal .* is not the scene's wall.*route_turned_onto"):
         route_motion(tilted, body, make_surface(tilted.wall), route)  # a vertical route on an overhang
+
+
+def test_a_route_climbed_on_a_dihedral_stays_in_front_of_both_faces():
+    """boulder_dihedral on the synth's open book (its right face turned 60° at x = 0.5 m): the limbs
+    on their holds, and every joint in front of both faces (keyposes and path solved with them)."""
+    from pipeline.body import body_data, contact_points
+
+    motion = {"source": "route", "sets": [2, 4], "schedule": {"move_s": 0.4, "pause_s": 0.1}}
+    scene = small_scene(holds={"route": str(DIHEDRAL), "extra": 0}, wall=OPEN_BOOK, motion=motion)
+    route = load_route(DIHEDRAL)
+    body = build_body_model(route.climber)
+    motion = route_motion(scene, body, make_surface(scene.wall), route)
+    assert [c.index for c in motion.intervals] == [2, 3, 4]
+    data = body_data(body)
+    points = contact_points(body, data, motion.q)
+    holds = {h.id: np.array(h.position) for h in route.holds}
+    on = [(k, i) for k in range(len(motion.t)) for i in range(4) if motion.contact_hold[k, i]]
+    assert max(np.linalg.norm(points[k, i] - holds[motion.contact_hold[k, i]]) for k, i in on) < 0.02
+    normals, offsets = route.planes()
+    joints = []
+    for q in motion.q:
+        pin.forwardKinematics(body.model, data, q)
+        joints.append([data.oMi[j].translation.copy() for j in range(1, body.model.njoints)])
+    gaps = np.array(joints) @ normals.T - offsets  # (frames, joints, faces)
+    assert gaps.min() > 0.0 and (motion.contact_hold[:, 0] == "").any()  # RF lets go in set 4
 
 
 def test_optimal_timing_drives_the_motion(tmp_path: Path):

@@ -100,9 +100,10 @@ def wall_image(
     """Frame ``k`` rectified onto the wall around the holds: (RGB image, extent (x0, x1, y0, y1) m).
 
     The image is in wall-plane coordinates (u, v); its vertical extent is scaled by cos(tilt) so it
-    lines up with the holds' wall-frame (x, y). None when the frame is unmapped.
+    lines up with the holds' wall-frame (x, y). None when the frame is unmapped, or the wall is not one
+    plane (SfM: no wall-plane homography to rectify with).
     """
-    if not wall.mapped[k]:
+    if not wall.mapped[k] or wall.type == "sfm":
         return None
     uv = world_to_plane(holds, wall.tilt_deg)
     (u0, v0), (u1, v1) = uv.min(axis=0) - margin_m, uv.max(axis=0) + margin_m

@@ -188,8 +188,10 @@ def _hold_errors(holds: np.ndarray, tilt: float, used: set[str], ids: list[str],
 
 
 def route_scenes(names: list[str] | None) -> list[Path]:
-    found = [p.parent for p in sorted(SCENES.glob("*/truth.json"))
-             if json.loads(p.read_text()).get("motion") == "route"]  # fmt: skip
+    """The route scenes on planar walls (``scene_wall_config`` gives a plane; ``dihedral_route`` needs
+    its SfM wall and is scored by tests/test_dihedral_route.py)."""
+    metas = [(p.parent, json.loads(p.read_text())) for p in sorted(SCENES.glob("*/truth.json"))]
+    found = [s for s, m in metas if m.get("motion") == "route" and m["wall"]["shape"] == "planar"]
     return [s for s in found if names is None or s.name in names]
 
 

@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from wall_helpers import similarity
 
 from pipeline.body import LIMBS, ClimberConfig, body_data, build_body_model, com, contact_points
 from pipeline.cache import Artefact
@@ -41,17 +42,6 @@ def sfm_wall_config(scene: Path) -> WallConfig:
     return WallConfig(type="sfm", sfm=sfm)
 
 
-def _umeyama(src: np.ndarray, dst: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
-    """Similarity dst ~ s R src + t (least squares)."""
-    ms, md = src.mean(0), dst.mean(0)
-    a, b = src - ms, dst - md
-    U, S, Vt = np.linalg.svd(b.T @ a / len(src))
-    D = np.diag([1.0, 1.0, np.sign(np.linalg.det(U @ Vt))])
-    R = U @ D @ Vt
-    s = float((S * np.diag(D)).sum() / ((a**2).sum() / len(src)))
-    return s, R, md - s * R @ ms
-
-
 @pytest.fixture(scope="module")
 def run(tmp_path_factory) -> dict:
     run_dir = tmp_path_factory.mktemp("dihedral") / "run"
@@ -64,7 +54,7 @@ def run(tmp_path_factory) -> dict:
         photos = json.loads((SCENE / "sweep" / "sweep.json").read_text())["photos"]
         truth = np.array([-R.T @ t for R, t in zip(sw["camera_R_world"], sw["camera_t_world"], strict=True)])
         index = [photos.index(str(n)) for n in cams["names"]]
-        art["to_truth"] = _umeyama(cams["world_T_camera"][:, :3, 3], truth[index])
+        art["to_truth"] = similarity(cams["world_T_camera"][:, :3, 3], truth[index])
     return art
 
 

@@ -8,7 +8,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 import pytest
-from wall_helpers import run_wall
+from wall_helpers import run_wall, similarity
 
 from pipeline.errors import InputError
 from pipeline.route import wall_faces
@@ -17,17 +17,6 @@ from pipeline.wall._config import SfmConfig
 from pipeline.wall._sfm import Plane, intersect_planes, wall_up
 
 SCENE = Path(__file__).resolve().parents[2] / "fixtures" / "scenes" / "dihedral_sweep"
-
-
-def _umeyama(src: np.ndarray, dst: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
-    """Similarity dst ~ s R src + t (least squares)."""
-    ms, md = src.mean(0), dst.mean(0)
-    a, b = src - ms, dst - md
-    U, S, Vt = np.linalg.svd(b.T @ a / len(src))
-    D = np.diag([1.0, 1.0, np.sign(np.linalg.det(U @ Vt))])
-    R = U @ D @ Vt
-    s = float((S * np.diag(D)).sum() / ((a**2).sum() / len(src)))
-    return s, R, md - s * R @ ms
 
 
 def _axis_distance(p: np.ndarray, foot: np.ndarray, top: np.ndarray) -> np.ndarray:
@@ -60,7 +49,7 @@ def sfm_result(tmp_path_factory):
         truth_centres = np.array(
             [-R.T @ t for R, t in zip(sweep["camera_R_world"], sweep["camera_t_world"], strict=True)]
         )
-        alignment = _umeyama(cams["world_T_camera"][:, :3, 3], truth_centres[index])
+        alignment = similarity(cams["world_T_camera"][:, :3, 3], truth_centres[index])
     with np.load(SCENE / "truth.npz", allow_pickle=False) as npz:
         truth = {k: npz[k] for k in ("holds_W", "holds_uv", "wall_grid_normal", "wall_grid_W", "K", "dist",
                                      "camera_R_world", "camera_t_world")}  # fmt: skip

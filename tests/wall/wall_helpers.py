@@ -93,3 +93,14 @@ MARKERS = [
     MarkerConfig(id=i, size_m=0.3, centre_uv_m=c)
     for i, c in enumerate([(0.6, 0.6), (3.4, 0.6), (0.6, 2.6), (3.4, 2.6), (2.0, 1.6)])
 ]
+
+
+def similarity(src: np.ndarray, dst: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
+    """Similarity dst ~ s R src + t (least squares, Umeyama 1991): the SfM frame onto the truth's."""
+    ms, md = src.mean(0), dst.mean(0)
+    a, b = src - ms, dst - md
+    U, S, Vt = np.linalg.svd(b.T @ a / len(src))
+    D = np.diag([1.0, 1.0, np.sign(np.linalg.det(U @ Vt))])
+    R = U @ D @ Vt
+    s = float((S * np.diag(D)).sum() / ((a**2).sum() / len(src)))
+    return s, R, md - s * R @ ms

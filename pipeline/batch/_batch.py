@@ -36,6 +36,7 @@ def run_batch(
     threads: int | None = None,
     retries: int = 2,
     on_result: Callable[[ClipResult], None] | None = None,
+    cache: Path | None = None,
 ) -> BatchResult:
     """Run every clip into ``out/<name>/`` on a Dask cluster (``scheduler``, else a LocalCluster of
     ``workers`` processes), then write ``out/summary.csv`` and ``out/index.html``.
@@ -43,10 +44,13 @@ def run_batch(
     A clip that fails is a result with its error and exit code; the others go on. ``threads``:
     each run's thread budget (default: the host's cores over its worker threads). ``retries``: how
     often a task that raised unexpectedly is run again (a worker that dies is replaced anyway).
+    ``cache``: a shared cache folder (``pipeline.cache.SharedCache``; the same path on every
+    machine), so that clips and settings seen before, by any worker, are not computed again.
     """
     from pipeline.runner import output_folder
 
     out = output_folder(Path(out)).resolve()
+    cache = None if cache is None else Path(cache).resolve()
 
     def result_of(outcome: TaskOutcome) -> ClipResult:
         if outcome.value is not None:
@@ -58,7 +62,7 @@ def run_batch(
         budgets = thread_budgets(client, threads)
         report = (lambda o: on_result(result_of(o))) if on_result is not None else None
         outcomes = run_tasks(client, run_clip_job, list(jobs), retries=retries, name="clip", on_outcome=report,
-                             out=out, budgets=budgets)  # fmt: skip
+                             out=out, budgets=budgets, cache=cache)  # fmt: skip
     results = [result_of(o) for o in outcomes]
     summary_csv, index_html = write_summary(results, out)
     return BatchResult(results, summary_csv, index_html)

@@ -58,10 +58,10 @@ def thread_budget(threads: int) -> Iterator[None]:
         cv2.setNumThreads(previous)
 
 
-def run_clip_job(job: ClipJob, out: Path, budgets: Mapping[str, int]) -> ClipResult:
-    """Every stage on ``job.clip`` into ``out/job.name`` (cached stages reused; the folder locked
-    while it is written). A deliberate failure (bad input, no estimate) is a failed result: it
-    would fail again. Anything else raises, so that Dask retries it."""
+def run_clip_job(job: ClipJob, out: Path, budgets: Mapping[str, int], cache: Path | None = None) -> ClipResult:
+    """Every stage on ``job.clip`` into ``out/job.name`` (cached stages reused, from ``cache`` too,
+    a shared cache folder; the run folder locked while it is written). A deliberate failure (bad
+    input, no estimate) is a failed result: it would fail again. Anything else raises, so that Dask retries it."""
     from pipeline.config import load_pipeline_config
     from pipeline.runner import run_clip_into
 
@@ -75,7 +75,7 @@ def run_clip_job(job: ClipJob, out: Path, budgets: Mapping[str, int]) -> ClipRes
         # pose2d.threads is a resource setting: not in the cache key, the same landmarks
         config = config.model_copy(update={"pose2d": config.pose2d.model_copy(update={"threads": threads})})
         with thread_budget(threads):  # a one-thread worker runs the stages in turn, in its own process
-            outcomes, _ = run_clip_into(run, config, job.clip, workers=threads)
+            outcomes, _ = run_clip_into(run, config, job.clip, workers=threads, cache=cache)
     except ClimbTimeError as exc:
         if new and not any(run.glob(".cache/*/*/manifest.json")):  # as climbtime run: a failed start leaves nothing
             shutil.rmtree(run, ignore_errors=True)

@@ -13,10 +13,16 @@ leaves nothing a later run would trust. Reading verifies every file hash, and re
 with a symbolic link in it (never followed out of the run folder) or a file its manifest does not
 list. Two processes that compute the same artefact publish one: the second finds the first's
 complete artefact in place, verifies it and drops its own copy (keys are content addresses).
+
+With a shared cache (:class:`~pipeline.cache.SharedCache`, ``--cache DIR``) an artefact missing
+here is taken from the cache (linked or copied into ``RUN/.cache``, verified), and one computed
+here is published to it; a miss in both takes the key's claim, so that another process needing
+the same artefact waits for this one instead of computing it too.
 """
 
 from __future__ import annotations
 
+import logging
 import os
 import shutil
 import uuid
@@ -27,67 +33,78 @@ from pathlib import Path
 from pipeline.cache._artefact import Artefact
 from pipeline.cache._hashing import hash_file
 from pipeline.cache._manifest import MANIFEST_NAME, Manifest, read_manifest
+from pipeline.cache._shared import SharedCache
+from pipeline.cache._verify import VerifyResult, verify_folder
 from pipeline.errors import ArtefactError
 
 __all__ = ["ArtefactStore", "VerifyResult"]
 
+_log = logging.getLogger(__name__)
+
 _PARTIAL = ".partial-"
 
 
-class VerifyResult:
-    """Outcome of checking one cached artefact: ``ok`` or a reason why it cannot be trusted."""
-
-    def __init__(self, ok: bool, reason: str = "") -> None:
-        self.ok = ok
-        self.reason = reason
-
-    def __bool__(self) -> bool:
-        return self.ok
-
-
 class ArtefactStore:
-    """Reads, verifies and atomically writes the artefacts of one run folder."""
+    """Reads, verifies and atomically writes the artefacts of one run folder (and, with ``shared``,
+    takes them from and publishes them to a shared cache)."""
 
-    def __init__(self, run_dir: Path) -> None:
+    def __init__(self, run_dir: Path, shared: SharedCache | None = None) -> None:
         self.run_dir = Path(run_dir)
         self.cache_dir = self.run_dir / ".cache"
+        self.shared = shared
 
     def folder(self, stage: str, key: str) -> Path:
         return self.cache_dir / stage / key
 
     def verify(self, stage: str, key: str) -> VerifyResult:
         """Check that the artefact exists, its manifest matches, and every file hash agrees."""
-        folder = self.folder(stage, key)
-        if folder.is_symlink():
-            return VerifyResult(False, "the artefact folder is a symbolic link")
-        if not folder.is_dir():
-            return VerifyResult(False, "missing")
-        try:
-            manifest = read_manifest(folder)
-        except ArtefactError as exc:
-            return VerifyResult(False, str(exc))
-        if manifest.key != key or manifest.stage != stage:
-            return VerifyResult(False, "manifest names another artefact")
-        for path in folder.rglob("*"):
-            name = str(path.relative_to(folder))
-            if path.is_symlink():
-                return VerifyResult(False, f"{name} is a symbolic link")
-            if path.is_file() and name != MANIFEST_NAME and name not in manifest.files:
-                return VerifyResult(False, f"file {name} is not in the manifest")
-        for name, digest in manifest.files.items():
-            path = folder / name
-            if not path.is_file() or hash_file(path) != digest:
-                return VerifyResult(False, f"file {name} is missing or its hash does not match")
-        return VerifyResult(True)
+        return verify_folder(self.folder(stage, key), stage, key)
 
     def get(self, stage: str, key: str) -> Artefact | None:
-        """The verified artefact, or None. A corrupted one is deleted so that it is recomputed."""
+        """The verified artefact, or None. A corrupted one is deleted so that it is recomputed.
+
+        With a shared cache, an artefact missing here comes from there; None then means the
+        caller computes it, holding the key's claim if it could take it (``SharedCache.claim``):
+        :meth:`commit` publishes it and releases the claim, a failed stage (:meth:`writing`) releases it.
+        """
         result = self.verify(stage, key)
         if result:
             return Artefact(stage=stage, key=key, path=self.folder(stage, key))
         if result.reason != "missing":
             _remove(self.folder(stage, key))
+        return None if self.shared is None else self._from_shared(stage, key)
+
+    def _from_shared(self, stage: str, key: str) -> Artefact | None:
+        shared = self.shared
+        if shared.holds(stage, key):  # this process computes it already
+            return None
+        found = self._import(stage, key)
+        if found is not None or not shared.claim(stage, key):  # not claimed: another computes it, this one too
+            return found
+        found = self._import(stage, key)  # published while this process waited for the claim
+        if found is not None:
+            shared.release(stage, key)
+            return found
+        shared.discard(stage, key)  # a corrupted or half-copied entry, if any: this process recomputes it
         return None
+
+    def _import(self, stage: str, key: str) -> Artefact | None:
+        """The shared cache's entry, verified, as this run folder's artefact (None: none that verifies)."""
+        if not self.shared.folder(stage, key).is_dir():
+            return None
+        parent = self.cache_dir / stage
+        parent.mkdir(parents=True, exist_ok=True)
+        tmp = parent / f"{_PARTIAL}{key}-{os.getpid()}-{uuid.uuid4().hex[:8]}"
+        tmp.mkdir()
+        try:
+            if not self.shared.fetch_into(stage, key, tmp):
+                return None
+            _remove(self.folder(stage, key))  # the run folder is locked: nothing else writes here
+            os.rename(tmp, self.folder(stage, key))
+        finally:
+            if tmp.exists():
+                shutil.rmtree(tmp, ignore_errors=True)
+        return Artefact(stage=stage, key=key, path=self.folder(stage, key))
 
     def manifest(self, stage: str, key: str) -> Manifest:
         return read_manifest(self.folder(stage, key))
@@ -97,7 +114,8 @@ class ArtefactStore:
         """Yield an empty temporary folder; on success the caller's files become the artefact.
 
         The caller writes its files, then :meth:`commit` seals it. On any exception the
-        temporary folder is removed; on SIGKILL it stays behind as ``.partial-*`` and is ignored.
+        temporary folder is removed (and the shared cache's claim on the key released: another
+        process may compute it); on SIGKILL it stays behind as ``.partial-*`` and is ignored.
         """
         parent = self.cache_dir / stage
         parent.mkdir(parents=True, exist_ok=True)
@@ -108,6 +126,8 @@ class ArtefactStore:
         finally:
             if tmp.exists():
                 shutil.rmtree(tmp, ignore_errors=True)
+                if self.shared is not None:
+                    self.shared.release(stage, key)
 
     def commit(self, tmp: Path, manifest: Manifest, *, replace: bool = False) -> Artefact:
         """Hash the files of ``tmp``, write the manifest last, then rename into place. An artefact
@@ -136,7 +156,20 @@ class ArtefactStore:
         else:
             raise ArtefactError(f"{final}: cannot publish the artefact (something keeps replacing it); "
                                 "make sure one run at a time writes this run folder")  # fmt: skip
+        if self.shared is not None:
+            self._share(final, manifest.stage, manifest.key)
         return Artefact(stage=manifest.stage, key=manifest.key, path=final)
+
+    def _share(self, folder: Path, stage: str, key: str) -> None:
+        """Publish to the shared cache and release the claim. The run has its artefact either way:
+        a cache that cannot take it (full, read-only) costs the other runs a recompute, not this one."""
+        try:
+            self.shared.publish(folder, stage, key)
+        except OSError as exc:
+            _log.warning("shared cache %s: cannot publish %s/%s (%s); other runs will compute it",
+                         self.shared.root, stage, key, exc)  # fmt: skip
+        finally:
+            self.shared.release(stage, key)
 
     def link(self, artefact: Artefact) -> Path:
         """Point ``RUN/<stage>`` at the artefact (atomic symlink replacement)."""

@@ -12,6 +12,7 @@ import typer
 from rich.markup import escape
 
 from pipeline.cli._console import console
+from pipeline.cli._pipeline_cmds import CACHE_HELP
 
 __all__ = ["batch", "sweep"]
 
@@ -38,6 +39,9 @@ def batch(
         Optional[int], typer.Option(min=1, max=64, help="Threads per run (default: a host's cores / its workers).")
     ] = None,
     retries: Annotated[int, typer.Option(min=0, help="Runs of a task that raised unexpectedly, again.")] = 2,
+    cache: Annotated[
+        Optional[Path], typer.Option(help=CACHE_HELP + " The same path on every machine.", envvar="CLIMBTIME_CACHE")
+    ] = None,
 ) -> None:
     """Run every clip into its own run folder under OUT, on Dask distributed; then OUT/summary.csv
     and OUT/index.html. Exit code: 0 if every clip ran, else the first failed clip's (its row in
@@ -57,7 +61,7 @@ def batch(
             advance(line)
 
         done = run_batch(jobs, out, scheduler=scheduler, workers=workers, threads=threads, retries=retries,
-                         on_result=shown)  # fmt: skip
+                         on_result=shown, cache=cache)  # fmt: skip
     failed = done.failed
     console.print(f"{len(jobs) - len(failed)} of {len(jobs)} clip(s) done -> {done.summary_csv}, {done.index_html}")
     if failed:

@@ -18,7 +18,12 @@ if TYPE_CHECKING:
     from pipeline.config._pipeline import PipelineConfig
     from pipeline.runner import StageOutcome
 
-__all__ = ["DEMO_DIR", "demo", "run", "stage", "status"]
+__all__ = ["CACHE_HELP", "DEMO_DIR", "demo", "run", "stage", "status"]
+
+CACHE_HELP = (
+    "Shared cache folder (env CLIMBTIME_CACHE): artefacts are taken from it and published to it, so runs of "
+    "the same clip and settings, in any run folder or on any machine, compute them once."
+)
 
 DEMO_DIR = Path(__file__).resolve().parents[1] / "demo"  # package data: the wheel ships it
 
@@ -65,6 +70,7 @@ def run(
     climber_box: Annotated[
         Optional[str], typer.Option(help="X0,Y0,X1,Y1 pixels around the climber at the start (several people).")
     ] = None,
+    cache: Annotated[Optional[Path], typer.Option(help=CACHE_HELP, envvar="CLIMBTIME_CACHE")] = None,
 ) -> None:
     """Run every stage on VIDEO into the run folder OUT, reusing what is cached."""
     from pipeline.config import load_pipeline_config
@@ -78,7 +84,8 @@ def run(
     if climber is None and cfg.climber == type(cfg.climber)():
         console.print(DEFAULT_CLIMBER_NOTE.format(mass=cfg.climber.mass_kg, height=cfg.climber.height_m))
     with _removed_if_nothing_made(out):
-        run_clip_into(out, cfg, video, force=frozenset(force or ()), on_stage=_reporter(out), on_wait=_wait)
+        run_clip_into(out, cfg, video, force=frozenset(force or ()), on_stage=_reporter(out), on_wait=_wait,
+                      cache=cache)  # fmt: skip
 
 
 def stage(

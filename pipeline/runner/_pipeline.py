@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-from pipeline.cache import StageSpec
+from pipeline.cache import StageSpec, shared_cache
 from pipeline.errors import StageNotAvailableError
 from pipeline.runner._execute import StageOutcome, execute
 from pipeline.runner._plan import StagePlan, StageState, plan_stages, stage_state
@@ -79,10 +79,12 @@ def run_clip_into(
     on_stage: Callable[[StageOutcome], None] | None = None,
     on_wait: Callable[[str], None] | None = None,
     workers: int | None = None,
+    cache: Path | None = None,
 ) -> tuple[list[StageOutcome], list[StagePlan]]:
     """Every stage on ``clip`` into the run folder ``out`` with ``config`` (a PipelineConfig),
     the folder locked while it is written (``run_folder_lock``): what ``climbtime run``,
-    ``climbtime demo`` and ``pipeline.api.run_clip`` do. ``workers``: stages at once (``run_stages``)."""
-    with run_folder_lock(out, on_wait):
-        folder = create_run_folder(out, config, {"clip": clip})
+    ``climbtime demo`` and ``pipeline.api.run_clip`` do. ``workers``: stages at once (``run_stages``);
+    ``cache``: a shared cache folder (``pipeline.cache.SharedCache``) the artefacts come from and go to."""
+    with run_folder_lock(out, on_wait), shared_cache(cache) as shared:
+        folder = create_run_folder(out, config, {"clip": clip}, shared)
         return run_stages(folder, force=force, skip_unavailable=skip_unavailable, on_stage=on_stage, workers=workers)

@@ -20,7 +20,7 @@ from pathlib import Path
 
 import yaml
 
-from pipeline.cache import ArtefactStore, hash_file
+from pipeline.cache import ArtefactStore, SharedCache, hash_file
 from pipeline.config import load_pipeline_config
 from pipeline.config._pipeline import PipelineConfig
 from pipeline.errors import InputError
@@ -45,15 +45,18 @@ class RunFolder:
     source_keys: dict[str, str]
 
 
-def create_run_folder(path: Path, config: PipelineConfig, sources: dict[str, Path]) -> RunFolder:
-    """Create or update ``path`` for these sources and config (hashing each source file)."""
+def create_run_folder(path: Path, config: PipelineConfig, sources: dict[str, Path],
+                      shared: SharedCache | None = None) -> RunFolder:  # fmt: skip
+    """Create or update ``path`` for these sources and config (hashing each source file); its
+    store takes artefacts from and gives them to ``shared``, a shared cache, if given."""
     path = Path(path)
     keys = _source_keys(sources)  # before anything is created: a missing clip leaves no folder behind
     output_folder(path)
     record = {"sources": {n: {"path": str(Path(p).resolve()), "sha256_16": keys[n]} for n, p in sources.items()}}
     _write_atomic(path / RUN_JSON, json.dumps(record, indent=2) + "\n")
     _write_atomic(path / CONFIG_YAML, yaml.safe_dump(config.model_dump(mode="json"), sort_keys=False))
-    return RunFolder(path, ArtefactStore(path), config, {n: Path(p).resolve() for n, p in sources.items()}, keys)
+    return RunFolder(path, ArtefactStore(path, shared), config, {n: Path(p).resolve() for n, p in sources.items()},
+                     keys)  # fmt: skip
 
 
 def output_folder(path: Path) -> Path:

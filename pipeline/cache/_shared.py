@@ -21,7 +21,10 @@ key's lock and computes; the second waits for the lock, then finds the entry pub
 that already holds claims waits only for keys that sort after all of them (one global order: no
 two processes can wait for each other); for any other it takes the claim only if it is free, and if
 it is not, computes the artefact too. Both then publish one copy: the second rename fails on the
-complete entry in place, and its copy is dropped.
+complete entry in place, and its copy is dropped. So runs whose stages go in turn (a Dask worker's,
+``CLIMBTIME_STAGE_WORKERS=1``) compute every artefact once; runs with stages side by side hold
+several claims at once and can, when they interleave so, compute one artefact twice (the same
+bytes, one copy kept).
 """
 
 from __future__ import annotations

@@ -76,11 +76,12 @@ class ArtefactStore:
 
     def _from_shared(self, stage: str, key: str) -> Artefact | None:
         shared = self.shared
-        if shared.holds(stage, key):  # this process computes it already
-            return None
         found = self._import(stage, key)
-        if found is not None or not shared.claim(stage, key):  # not claimed: another computes it, this one too
+        if found is not None:  # (published by another, even while this process held the claim)
+            shared.release(stage, key)
             return found
+        if shared.holds(stage, key) or not shared.claim(stage, key):  # not claimed: another computes it, this one too
+            return None
         found = self._import(stage, key)  # published while this process waited for the claim
         if found is not None:
             shared.release(stage, key)

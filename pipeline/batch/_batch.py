@@ -41,7 +41,8 @@ def run_batch(
     """Run every clip into ``out/<name>/`` on a Dask cluster (``scheduler``, else a LocalCluster of
     ``workers`` processes), then write ``out/summary.csv`` and ``out/index.html``.
 
-    A clip that fails is a result with its error and exit code; the others go on. ``threads``:
+    Clips start longest first (by file size). A clip that fails is a result with its error and
+    exit code; the others go on. ``threads``:
     each run's thread budget (default: the host's cores over its worker threads). ``retries``: how
     often a task that raised unexpectedly is run again (a worker that dies is replaced anyway).
     ``cache``: a shared cache folder (``pipeline.cache.SharedCache``; the same path on every
@@ -62,7 +63,16 @@ def run_batch(
         budgets = thread_budgets(client, threads)
         report = (lambda o: on_result(result_of(o))) if on_result is not None else None
         outcomes = run_tasks(client, run_clip_job, list(jobs), retries=retries, name="clip", on_outcome=report,
-                             out=out, budgets=budgets, cache=cache)  # fmt: skip
+                             priorities=[_clip_size(job) for job in jobs], out=out, budgets=budgets,
+                             cache=cache)  # fmt: skip
     results = [result_of(o) for o in outcomes]
     summary_csv, index_html = write_summary(results, out)
     return BatchResult(results, summary_csv, index_html)
+
+
+def _clip_size(job: ClipJob) -> int:
+    """A clip's file size: longest clips first, so that a long one does not run alone at the end."""
+    try:
+        return job.clip.stat().st_size
+    except OSError:  # it fails at once on its worker, with its error
+        return 0

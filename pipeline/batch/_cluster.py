@@ -22,7 +22,7 @@ import dask
 
 from pipeline.errors import EXIT_INTERNAL, InputError
 
-__all__ = ["TaskOutcome", "machine_cores", "open_client", "run_tasks", "thread_budgets"]
+__all__ = ["QUIET_MONITORING", "TaskOutcome", "machine_cores", "open_client", "run_tasks", "thread_budgets"]
 
 _POOL_VARIABLES = ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS")
 
@@ -63,8 +63,8 @@ def open_client(scheduler: str | None = None, *, workers: int | None = None, tas
             yield client
         return
     n = workers or min(machine_cores(), max(1, tasks or machine_cores()))
-    with dask.config.set(_worker_environ(max(1, machine_cores() // n))):
-        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
+    with dask.config.set({**_worker_environ(max(1, machine_cores() // n)), **QUIET_MONITORING}):
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
                                silence_logs=logging.ERROR)  # fmt: skip
     with cluster, Client(cluster) as client:
         yield client
@@ -77,6 +77,19 @@ def _wait_for_a_worker(client, scheduler: str, timeout_s: float = 60.0) -> None:
     except TimeoutError:
         raise InputError(f"--scheduler {scheduler}: the scheduler has no workers ({timeout_s:.0f} s); start "
                          f"`dask worker {scheduler}` on each machine") from None  # fmt: skip
+
+
+#: Dask's own monitoring, slowed down or off for the local cluster: by default every scheduler, nanny
+#: and worker wakes every 20 ms (event-loop tick), samples its system every 0.5 s and its memory every
+#: 0.1 s, and each worker samples its task's stack every 10 ms (the dashboard's profile, and there is
+#: no dashboard here). Idle, that took 4 % of a core for 2 workers (0.26 CPU s in 6 s, against 0.05
+#: so tuned), time the stages lose where every core runs a worker. Memory limits still act within 1 s.
+QUIET_MONITORING = {
+    "distributed.admin.tick.interval": "1s",
+    "distributed.admin.system-monitor.interval": "5s",
+    "distributed.worker.memory.monitor-interval": "1s",
+    "distributed.worker.profile.enabled": False,
+}
 
 
 def _worker_environ(threads: int) -> dict[str, object]:
@@ -109,18 +122,22 @@ def run_tasks(
     retries: int,
     name: str,
     on_outcome: Callable[[TaskOutcome], None] | None = None,
+    priorities: Sequence[float] | None = None,
     **kwargs: Any,
 ) -> list[TaskOutcome]:
-    """``function(item, **kwargs)`` for every item on the cluster, in any order; the outcomes in
-    the order of ``items``. A task that raised (after its retries) or was lost is an outcome with
-    its error, never an exception here: the other tasks go on."""
+    """``function(item, **kwargs)`` for every item on the cluster, in any order (``priorities``:
+    higher first, else in the order given); the outcomes in the order of ``items``. A task that
+    raised (after its retries) or was lost is an outcome with its error, never an exception here:
+    the other tasks go on."""
     from distributed import as_completed
 
     token = uuid.uuid4().hex[:8]
-    futures = {
-        client.submit(function, item, **kwargs, key=f"climbtime-{name}-{k}-{token}", retries=retries, pure=False): k
-        for k, item in enumerate(items)
-    }
+    order = sorted(range(len(items)), key=lambda k: -priorities[k]) if priorities is not None else range(len(items))
+    futures = {}
+    for rank, k in enumerate(order):
+        key = f"climbtime-{name}-{k}-{token}"
+        futures[client.submit(function, items[k], **kwargs, key=key, retries=retries, pure=False,
+                              priority=len(items) - rank)] = k  # fmt: skip
     outcomes: dict[int, TaskOutcome] = {}
     for future in as_completed(futures):
         outcome = _outcome(futures[future], future)

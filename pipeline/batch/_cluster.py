@@ -83,7 +83,9 @@ def _wait_for_a_worker(client, scheduler: str, timeout_s: float = 60.0) -> None:
 #: and worker wakes every 20 ms (event-loop tick), samples its system every 0.5 s and its memory every
 #: 0.1 s, and each worker samples its task's stack every 10 ms (the dashboard's profile, and there is
 #: no dashboard here). Idle, that took 4 % of a core for 2 workers (0.26 CPU s in 6 s, against 0.05
-#: so tuned), time the stages lose where every core runs a worker. Memory limits still act within 1 s.
+#: so tuned); in a batch of the demo clip the sampling alone cost the clips 3-14 % more CPU time
+#: (measured on a loaded machine), time the stages lose where every core runs a worker. Memory
+#: limits still act within 1 s.
 QUIET_MONITORING = {
     "distributed.admin.tick.interval": "1s",
     "distributed.admin.system-monitor.interval": "5s",

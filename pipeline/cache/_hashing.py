@@ -31,7 +31,8 @@ def hash_json(value: Any) -> str:
 def stage_key(stage: str, version: str, input_keys: Mapping[str, str], config: Mapping[str, Any]) -> str:
     """Cache key of a stage output: hash of (stage, code version, input keys, config sections).
 
-    Shortened to 16 hex digits: collisions are not a concern at the scale of one run folder.
+    Shortened to 16 hex digits (64 bits): in a shared cache of a million artefacts of one stage the
+    chance that two keys collide is about 3e-8.
     """
     payload = {"stage": stage, "version": version, "inputs": dict(input_keys), "config": config}
     return hash_json(payload)[:16]

@@ -121,8 +121,10 @@ class SharedCache:
                     target.mkdir()
                 else:
                     _link_or_copy(path, target)
-        except OSError as exc:  # discarded while we read it
-            return VerifyResult(False, f"unreadable ({exc.strerror})")
+        except OSError:
+            if not entry.is_dir():  # discarded while this process read it
+                return VerifyResult(False, "missing")
+            raise  # this side's trouble (a full or read-only run folder), not the entry's
         return verify_folder(dest, stage, key)
 
     def discard(self, stage: str, key: str) -> None:

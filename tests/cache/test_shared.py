@@ -7,6 +7,7 @@ import errno
 import fcntl
 import json
 import os
+import shutil
 import socket
 import subprocess
 import sys
@@ -179,3 +180,19 @@ def test_two_processes_needing_the_same_artefacts_compute_each_once(tmp_path, gr
         for path in one.rglob("*"):
             if path.is_file():
                 assert path.read_bytes() == (two / path.relative_to(one)).read_bytes()
+
+
+def test_a_run_folder_that_cannot_take_the_files_leaves_the_entry_alone(tmp_path, monkeypatch):
+    with SharedCache(tmp_path / "cache") as cache:
+        _compute(ArtefactStore(tmp_path / "run1", cache))
+
+        def disk_full(*args, **kwargs):
+            raise OSError(errno.ENOSPC, "No space left on device")
+
+        monkeypatch.setattr(os, "link", disk_full)
+        monkeypatch.setattr(shutil, "copyfile", disk_full)
+        with pytest.raises(OSError, match="No space left"):
+            ArtefactStore(tmp_path / "run2", cache).get("s", "k1")
+        monkeypatch.undo()
+        assert not cache.holds("s", "k1") and ArtefactStore(tmp_path / "run3", cache).get("s", "k1") is not None
+        assert not list((tmp_path / "run2" / ".cache" / "s").glob(".partial-*"))

@@ -10,7 +10,7 @@ __getattr__, __dir__, __all__ = lazy_loader.attach(
     submod_attrs={
         "_batch": ["BatchResult", "run_batch"],
         "_clips": ["LIST_COLUMNS", "ClipJob", "clip_jobs", "read_clip_list"],
-        "_cluster": ["TaskOutcome", "machine_cores", "open_client", "run_tasks", "thread_budgets"],
+        "_cluster": ["QUIET_MONITORING", "TaskOutcome", "machine_cores", "open_client", "run_tasks", "thread_budgets"],
         "_compare": ["run_data"],
         "_errors": ["UsageError"],
         "_grid": ["ALIASES", "GridError", "GridPoint", "grid_points", "parse_grid", "sweep_keys"],

@@ -68,13 +68,16 @@ def _same_bytes(one: Path, two: Path) -> None:
 
 
 def test_two_climbtime_runs_of_one_clip_into_two_folders_compute_each_stage_once(tmp_path):
-    """Two ``climbtime run --cache`` at once (stages in turn, as on a Dask worker): every stage
-    computed by one of them, taken from the cache by the other. (Side by side, one process can
-    compute a stage the other has claimed, rather than wait: see ``pipeline.cache._shared``.)"""
-    command = [sys.executable, "-m", "pipeline", "run", str(DEMO / "clip.mp4"), *INPUTS, "--cache", str(tmp_path / "c")]
+    """Two ``climbtime run`` at once with one cache (``--cache DIR``, and ``CLIMBTIME_CACHE=DIR``;
+    stages in turn, as on a Dask worker): every stage computed by one of them, taken from the cache
+    by the other. (Side by side, one process can compute a stage the other has claimed, rather than
+    wait: see ``pipeline.cache._shared``.)"""
+    command = [sys.executable, "-m", "pipeline", "run", str(DEMO / "clip.mp4"), *INPUTS]
     env = {**os.environ, "COLUMNS": "200", "CLIMBTIME_STAGE_WORKERS": "1"}
-    runs = [subprocess.Popen([*command, "--out", str(tmp_path / f"run{k}")], stdout=subprocess.PIPE, text=True,
-                             stderr=subprocess.STDOUT, env=env) for k in (1, 2)]  # fmt: skip
+    env.pop("CLIMBTIME_CACHE", None)
+    options = {1: (["--cache", str(tmp_path / "c")], env), 2: ([], {**env, "CLIMBTIME_CACHE": str(tmp_path / "c")})}
+    runs = [subprocess.Popen([*command, "--out", str(tmp_path / f"run{k}"), *extra], stdout=subprocess.PIPE, text=True,
+                             stderr=subprocess.STDOUT, env=e) for k, (extra, e) in options.items()]  # fmt: skip
     outputs = [run.communicate(timeout=600)[0] for run in runs]
     assert [run.returncode for run in runs] == [0, 0], outputs
     lines = [match for out in outputs for match in _LINE.findall(out)]

@@ -12,9 +12,11 @@ from pipeline.cache import StageSpec
 from pipeline.contacts._model import model_digest
 
 
-def _kernel(stage: str):
+def _kernel(stage: str, late: tuple[str, ...] = ()):
     """The ``run_stage`` of the package ``pipeline.<stage>``, imported when the stage first runs:
-    planning a run (and a fully cached one) loads no stage's libraries."""
+    planning a run (and a fully cached one) loads no stage's libraries. ``late``: inputs the kernel
+    reads only after its other work, so a run side by side may start it before they are computed
+    (``pipeline.runner._late``)."""
     package = f"pipeline.{stage}"
 
     def run(*sections, inputs, out) -> None:
@@ -23,6 +25,7 @@ def _kernel(stage: str):
     run.__qualname__ = f"{package}.run_stage"
     # the runner imports it before it forks stages side by side: the children share one import
     run.import_kernel = lambda: importlib.import_module(package).run_stage  # type: ignore[attr-defined]
+    run.late_inputs = late  # type: ignore[attr-defined]
     return run
 
 
@@ -69,7 +72,7 @@ STAGES: tuple[StageSpec, ...] = (
         inputs=("video", "wall", "pose2d", "contacts", "keyposes", "trajectory", "bodyfit", "dynamics", "timing"),
         sections=("report", "dynamics", "climber"),
         version="11",
-        run=_kernel("report"),
+        run=_kernel("report", late=("timing",)),  # the timing-free half of the report runs beside the timing
     ),
 )
 

@@ -1,7 +1,7 @@
 """The whole chain from nothing, video to report, against the clip's own duration (issue 20).
 
 Usage: .venv/bin/python scripts/bench_end_to_end.py [--clips gym_bouldering demo] [--repeats 1]
-       [--modes auto parallel sequential]
+       [--modes auto parallel sequential] [--trees . /tmp/main-export]
 
 Each clip runs as ``climbtime run`` (the demo as ``climbtime demo``) into a fresh temporary run
 folder, start-up included. Prints one JSON object per clip and mode on its own line:
@@ -10,7 +10,10 @@ wall time over the clip's duration (the target is <= 1: the report is ready befo
 have finished playing). ``mode``: ``auto`` (``climbtime run`` as it is: independent stages side by
 side while other processes leave the cores free), ``parallel`` (side by side whatever the load,
 ``CLIMBTIME_STAGE_WORKERS=2``) or ``sequential`` (``CLIMBTIME_STAGE_WORKERS=1``); with several,
-each repeat runs them one after the other, so that they are compared under the same load. ``startup_and_io_s``
+each repeat runs them one after the other, so that they are compared under the same load. ``--trees``:
+source trees to compare (``git archive main | tar -x -C DIR`` gives one), each run with this Python and
+its packages, in turn within each repeat (A/B interleaved); ``tree`` names the one run and ``cpu_s`` is
+the CPU time the run used (user + system, children included). ``startup_and_io_s``
 (wall time not spent in a stage) is given for sequential runs only: side by side, stage times
 overlap. Real clips come from ``../shared/data/clips/`` (skipped when absent).
 """
@@ -46,7 +49,7 @@ def _command(clip: str, out: Path) -> tuple[list[str], Path] | None:
 MODES = {"auto": {}, "parallel": {"CLIMBTIME_STAGE_WORKERS": "2"}, "sequential": {"CLIMBTIME_STAGE_WORKERS": "1"}}
 
 
-def bench(clip: str, mode: str = "auto") -> dict | None:
+def bench(clip: str, mode: str = "auto", tree: Path = ROOT) -> dict | None:
     from pipeline.video import probe_video
 
     with tempfile.TemporaryDirectory() as tmp:
@@ -57,16 +60,20 @@ def bench(clip: str, mode: str = "auto") -> dict | None:
         env = {k: v for k, v in os.environ.items() if k != "CLIMBTIME_STAGE_WORKERS"} | MODES[mode]
         start = time.perf_counter()
         load, busy, own = os.getloadavg()[0], _busy_s(), _children_cpu_s()
-        done = subprocess.run([sys.executable, "-m", "pipeline", *argv], capture_output=True, text=True, env=env)
+        done = subprocess.run([sys.executable, "-m", "pipeline", *argv], capture_output=True, text=True, env=env,
+                              cwd=tree)  # fmt: skip
         wall = time.perf_counter() - start
-        others = max(0.0, (_busy_s() - busy) - (_children_cpu_s() - own)) / wall
+        cpu = _children_cpu_s() - own
+        others = max(0.0, (_busy_s() - busy) - cpu) / wall
     if done.returncode != 0:
         raise SystemExit(f"{clip}: climbtime failed ({done.returncode}): {done.stderr[-2000:]}")
     stages = {m[1]: float(m[2]) for m in re.finditer(r"computed\s+(\w+)\s+\w+\s+\(([\d.]+) s\)", done.stderr)}
     clip_s = probe_video(path).duration_s
     found = {"clip": clip, "mode": mode, "clip_s": round(clip_s, 3), "wall_s": round(wall, 3),
-             "ratio": round(wall / clip_s, 3), "stages_s": stages,
+             "ratio": round(wall / clip_s, 3), "cpu_s": round(cpu, 3), "stages_s": stages,
              "stages_sum_s": round(sum(stages.values()), 3)}  # fmt: skip
+    if tree != ROOT:
+        found = {"tree": str(tree), **found}
     if mode == "sequential":
         found["startup_and_io_s"] = round(wall - sum(stages.values()), 3)
     # what else the cores did meanwhile: the 1-minute load before and after, and the cores that other
@@ -92,12 +99,14 @@ def main() -> None:
     p.add_argument("--clips", nargs="*", default=["gym_bouldering", "demo"])
     p.add_argument("--repeats", type=int, default=1)
     p.add_argument("--modes", nargs="*", choices=sorted(MODES), default=["auto"])
+    p.add_argument("--trees", nargs="*", type=Path, default=[ROOT], help="source trees to compare, in turn")
     args = p.parse_args()
     for clip in args.clips:
         for _ in range(args.repeats):
-            for mode in args.modes:
-                result = bench(clip, mode)
-                print(json.dumps(result if result else {"clip": clip, "skipped": "clip not found"}), flush=True)
+            for tree in args.trees:
+                for mode in args.modes:
+                    result = bench(clip, mode, tree.resolve())
+                    print(json.dumps(result if result else {"clip": clip, "skipped": "clip not found"}), flush=True)
 
 
 if __name__ == "__main__":

@@ -28,8 +28,7 @@ def write_bvh(path: Path, body: BodyModel, t: np.ndarray, q: np.ndarray) -> None
         raise ValueError(f"expected t (N,) and q (N, {body.nq}), got {t.shape} and {q.shape}")
     frame_time = float(np.median(np.diff(t))) if t.size > 1 else 1.0 / 30.0
     lines = ["HIERARCHY", *_hierarchy(body, 1, 0), "MOTION", f"Frames: {q.shape[0]}", f"Frame Time: {frame_time:.6f}"]
-    data = body_data(body)
-    lines += [" ".join(f"{v:.6f}" for v in _channels(body, data, qk)) for qk in q]
+    lines += [" ".join(f"{v:.6f}" for v in frame) for frame in _channels(body, q).tolist()]
     Path(path).write_text("\n".join(lines) + "\n")
 
 
@@ -61,12 +60,20 @@ def _end_offset(body: BodyModel, joint: int) -> np.ndarray:
     return 2.0 * body.model.inertias[joint].lever * BVH_SCALE
 
 
-def _channels(body: BodyModel, data: pin.Data, q: np.ndarray) -> list[float]:
-    pin.forwardKinematics(body.model, data, q)
-    values = list(data.oMi[1].translation * BVH_SCALE)
-    for joint in _depth_first(body.model, 1):
-        values += list(_euler_zxy(data.liMi[joint].rotation if joint > 1 else data.oMi[1].rotation))
-    return values
+def _channels(body: BodyModel, q: np.ndarray) -> np.ndarray:
+    """(N, 3 + 3 J) channel values of each frame: the root position (cm), then each joint's ZXY
+    Euler angles (degrees) in depth-first order; the angles of all frames in one batched call
+    (the same numbers as frame by frame, at a fraction of the cost)."""
+    data, joints = body_data(body), _depth_first(body.model, 1)
+    root = np.empty((len(q), 3))
+    rotations = np.empty((len(q), len(joints), 3, 3))
+    for k, qk in enumerate(q):
+        pin.forwardKinematics(body.model, data, qk)
+        root[k] = data.oMi[1].translation * BVH_SCALE
+        for i, joint in enumerate(joints):
+            rotations[k, i] = data.liMi[joint].rotation if joint > 1 else data.oMi[1].rotation
+    angles = _euler_zxy(rotations.reshape(-1, 3, 3)).reshape(len(q), 3 * len(joints))
+    return np.hstack([root, angles])
 
 
 def _depth_first(model: pin.Model, joint: int) -> list[int]:
@@ -76,8 +83,9 @@ def _depth_first(model: pin.Model, joint: int) -> list[int]:
     return order
 
 
-def _euler_zxy(rotation: np.ndarray) -> np.ndarray:
-    return Rotation.from_matrix(rotation).as_euler("ZXY", degrees=True)
+def _euler_zxy(rotations: np.ndarray) -> np.ndarray:
+    """(M, 3) ZXY Euler angles (degrees) of (M, 3, 3) rotation matrices."""
+    return Rotation.from_matrix(rotations).as_euler("ZXY", degrees=True)
 
 
 def _vec(v: np.ndarray) -> str:

@@ -22,7 +22,7 @@ from pipeline.report._overlay import ClipLayers, ReplayLayer, write_overlay
 from pipeline.report._plots import plot_com_path, plot_forces_torques, plot_hold_map, plot_timing
 from pipeline.video import VideoInfo
 
-__all__ = ["Motion", "ReportData", "build_report"]
+__all__ = ["Motion", "ObservedPart", "ReportData", "build_report", "write_observed_part"]
 
 
 @dataclass(frozen=True)
@@ -63,8 +63,48 @@ class ReportData:
     hold_names: dict[str, str] = field(default_factory=dict)
 
 
-def build_report(out: Path, data: ReportData, config: ReportConfig) -> list[MoveRow]:
-    """Write ``index.html``, ``report.json``, ``moves.csv``, ``assets/`` and ``exports/`` into ``out``."""
+@dataclass(frozen=True)
+class ObservedPart:
+    """The figures of the report that do not depend on the optimal timing (their files are written)."""
+
+    forces: go.Figure | None
+    hold_map: go.Figure
+
+
+WallImage = tuple[np.ndarray, tuple[float, float, float, float]]  # RGB image, extent (x0, x1, y0, y1) m
+
+
+def write_observed_part(
+    out: Path,
+    body: BodyModel,
+    seen: Motion | None,
+    *,
+    holds: dict[str, np.ndarray],
+    route_holds: list,
+    hold_names: dict[str, str],
+    wall_image: WallImage | None,
+) -> ObservedPart:
+    """What of the report needs no optimal timing, from the ReportData fields of the same names
+    (``route_holds``: ``observed.holds``; ``seen``: ``observed_motion``): the observed motion's
+    exports, ``assets/`` (``plotly.min.js``, ``wall.jpg``) and the observed forces' and the hold
+    map's figures. The report stage writes it while the timing is still being computed."""
+    assets = out / "assets"
+    assets.mkdir(parents=True, exist_ok=True)
+    if seen is not None:
+        write_motion_exports(out / "exports", body, "observed", seen.t, seen.q, seen.forces)
+    copy_plotly_js(out)
+    forces = None if seen is None else _forces_figure(body, seen, "observed")
+    return ObservedPart(forces, _hold_map(assets, holds, route_holds, hold_names, wall_image))
+
+
+def build_report(out: Path, data: ReportData, config: ReportConfig, observed: ObservedPart | None = None
+                 ) -> list[MoveRow]:  # fmt: skip
+    """Write ``index.html``, ``report.json``, ``moves.csv``, ``assets/`` and ``exports/`` into ``out``;
+    ``observed``: what :func:`write_observed_part` already wrote for ``data`` (None: it is written here)."""
+    if observed is None:
+        observed = write_observed_part(out, data.body, data.observed_motion, holds=data.holds,
+                                       route_holds=list(data.observed.holds), hold_names=data.hold_names,
+                                       wall_image=data.wall_image)  # fmt: skip
     rows = move_table(
         data.observed,
         data.optimal_key_times,
@@ -74,15 +114,12 @@ def build_report(out: Path, data: ReportData, config: ReportConfig) -> list[Move
         hesitation_threshold_s=config.hesitation_threshold_s,
         hold_names=data.hold_names,
     )
-    assets = out / "assets"
-    assets.mkdir(parents=True, exist_ok=True)
-    video = _overlay(assets, data, config)
+    video = _overlay(out / "assets", data, config)
     summary = totals(rows)
     _write_tables(out, rows, summary, data)
-    _exports(out / "exports", data)
+    write_motion_exports(out / "exports", data.body, "optimal", data.optimal.t, data.optimal.q, data.optimal.forces)
     files = [out / "report.json", out / "moves.csv", *([] if video is None else [video])]
     files += sorted(p for p in (out / "exports").rglob("*") if p.is_file())  # every export, whatever its kind
-    copy_plotly_js(out)
     write_index(
         out,
         title=data.title,
@@ -91,7 +128,7 @@ def build_report(out: Path, data: ReportData, config: ReportConfig) -> list[Move
         cautions=data.cautions,
         rows=rows,
         totals=summary,
-        figures=_figures(assets, data, rows),
+        figures=_figures(data, rows, observed),
         paired=("Hold map", "Centre of mass"),
         video=None if video is None else video.relative_to(out).as_posix(),
         files=files,
@@ -101,32 +138,33 @@ def build_report(out: Path, data: ReportData, config: ReportConfig) -> list[Move
     return rows
 
 
-def _figures(assets: Path, data: ReportData, rows: list[MoveRow]) -> dict[str, go.Figure]:
+def _figures(data: ReportData, rows: list[MoveRow], observed: ObservedPart) -> dict[str, go.Figure]:
     figs = {"Optimal vs observed timing": plot_timing(rows)}
-    mass = data.body.mass
-    for label, motion in (("observed", data.observed_motion), ("optimal", data.optimal)):
-        if motion is not None:
-            figs[f"Forces and torques ({label})"] = plot_forces_torques(
-                motion.t,
-                motion.forces,
-                motion.torques,
-                motion.in_contact,
-                title=f"Contact forces and joint torques, {label} motion",
-                mass_kg=mass,
-            )
-    image, extent = None, None
-    if data.wall_image is not None:
-        rgb, extent = data.wall_image
-        cv2.imwrite(str(assets / "wall.jpg"), cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR), [cv2.IMWRITE_JPEG_QUALITY, 85])
-        image = "assets/wall.jpg"
-    figs["Hold map"] = plot_hold_map(
-        data.holds, list(data.observed.holds), names=data.hold_names, wall_image=image, extent=extent
-    )
+    if observed.forces is not None:
+        figs["Forces and torques (observed)"] = observed.forces
+    figs["Forces and torques (optimal)"] = _forces_figure(data.body, data.optimal, "optimal")
+    figs["Hold map"] = observed.hold_map
     paths, times = {"optimal": data.optimal.com}, {"optimal": data.optimal.t}
     if data.observed_motion is not None:
         paths["observed"], times["observed"] = data.observed_motion.com, data.observed_motion.t
     figs["Centre of mass"] = plot_com_path(paths, times, data.holds)
     return figs
+
+
+def _forces_figure(body: BodyModel, motion: Motion, label: str) -> go.Figure:
+    m = motion
+    title = f"Contact forces and joint torques, {label} motion"
+    return plot_forces_torques(m.t, m.forces, m.torques, m.in_contact, title=title, mass_kg=body.mass)
+
+
+def _hold_map(assets: Path, holds: dict[str, np.ndarray], route_holds: list, names: dict[str, str],
+              wall_image: WallImage | None) -> go.Figure:  # fmt: skip
+    image, extent = None, None
+    if wall_image is not None:
+        rgb, extent = wall_image
+        cv2.imwrite(str(assets / "wall.jpg"), cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR), [cv2.IMWRITE_JPEG_QUALITY, 85])
+        image = "assets/wall.jpg"
+    return plot_hold_map(holds, route_holds, names=names, wall_image=image, extent=extent)
 
 
 def _overlay(assets: Path, data: ReportData, config: ReportConfig) -> Path | None:
@@ -162,10 +200,3 @@ def _write_tables(out: Path, rows: list[MoveRow], summary: dict[str, float], dat
         writer.writeheader()
         for r in rows:
             writer.writerow({**r.to_json(), "flags": ";".join(r.flags)})
-
-
-def _exports(folder: Path, data: ReportData) -> None:
-    write_motion_exports(folder, data.body, "optimal", data.optimal.t, data.optimal.q, data.optimal.forces)
-    if data.observed_motion is not None:
-        m = data.observed_motion
-        write_motion_exports(folder, data.body, "observed", m.t, m.q, m.forces)

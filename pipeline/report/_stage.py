@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import csv
 import json
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import replace
 from pathlib import Path
 
@@ -24,7 +24,7 @@ from pipeline.dynamics import DynamicsConfig, load_dynamics, torque_bounds
 from pipeline.keyposes import load_climb
 from pipeline.pose2d import load_pose2d
 from pipeline.report import _cautions as cautions
-from pipeline.report._build import Motion, ReportData, build_report
+from pipeline.report._build import Motion, ReportData, build_report, write_observed_part
 from pipeline.report._config import ReportConfig
 from pipeline.report._header import ReportHeader, report_header
 from pipeline.report._layers import body_bones, clip_layers, fitted_body_px, replay_layer, wall_image
@@ -53,21 +53,30 @@ def observed_sets(route: Route) -> ObservedSets:
 def run_stage(
     config: ReportConfig, dynamics: DynamicsConfig, climber: ClimberConfig, *, inputs: Mapping[str, Artefact], out: Path
 ) -> None:
-    """Build the report of one run into ``out``."""
+    """Build the report of one run into ``out``. What needs no optimal timing is written before
+    ``inputs["timing"]`` is read: a run side by side starts this stage while the timing is still
+    being computed (``pipeline.runner._late``)."""
     route, _ = load_trajectory(inputs["trajectory"])
     body = build_body_model(climber)
     observed = observed_sets(route)
     holds = route.hold_positions()
-    timing = load_timing(inputs["timing"])
-    key_times = np.concatenate([[0.0], np.cumsum(timing["move_durations_s"])])
-    optimal = optimal_motion(body, timing["t"], timing["q"], holds, dynamics, route_contact_model(route, dynamics))
     seen = _observed_motion(body, inputs["dynamics"])
     climb = load_climb(inputs["keyposes"]) if "keyposes" in inputs else None
     header = _header(inputs, climber)
+    hold_by_id, hold_names = {h.id: np.asarray(h.position) for h in route.holds}, _hold_names(inputs["contacts"])
+    clip = _clip_parts(inputs, observed, holds, seen, body, config)
+    ranked = _cautions(inputs, header, body, dynamics, seen, climb, len(observed.names),
+                       float(observed.t_start[-1] - observed.t_start[0]))  # fmt: skip
+    written = write_observed_part(out, body, seen, holds=hold_by_id, route_holds=list(observed.holds),
+                                  hold_names=hold_names, wall_image=clip.get("wall_image"))  # fmt: skip
+    timing = load_timing(inputs["timing"])  # the last input: the rest depends on the optimal timing
+    key_times = np.concatenate([[0.0], np.cumsum(timing["move_durations_s"])])
+    optimal = optimal_motion(body, timing["t"], timing["q"], holds, dynamics, route_contact_model(route, dynamics))
+    replay = {"replay": replay_layer(body, optimal, holds, observed.t_start[0])} if clip else {}
     data = ReportData(
         title=f"ClimbTime report: {header.clip}",
         observed=observed,
-        holds={h.id: np.asarray(h.position) for h in route.holds},
+        holds=hold_by_id,
         optimal_key_times=key_times,
         energy_optimal=move_energy(optimal.t, optimal.torques, key_times),
         body=body,
@@ -75,22 +84,13 @@ def run_stage(
         observed_motion=seen,
         energy_observed=move_energy(seen.t, seen.torques, observed.t_start),
         header=header,
-        cautions=_cautions(
-            inputs,
-            header,
-            body,
-            dynamics,
-            seen,
-            climb,
-            len(observed.names),
-            float(key_times[-1]),
-            float(observed.t_start[-1] - observed.t_start[0]),
-        ),
+        cautions=ranked(float(key_times[-1])),
         climb=climb,
-        hold_names=_hold_names(inputs["contacts"]),
-        **_video_parts(inputs, observed, holds, seen, optimal, body, config),
+        hold_names=hold_names,
+        **clip,
+        **replay,
     )
-    build_report(out, data, config)
+    build_report(out, data, config, written)
 
 
 def _header(inputs: Mapping[str, Artefact], climber: ClimberConfig) -> ReportHeader:
@@ -118,7 +118,8 @@ def _observed_motion(body: BodyModel, artefact: Artefact) -> Motion:
     )
 
 
-def _video_parts(inputs, observed, holds, seen, optimal, body, config: ReportConfig) -> dict:
+def _clip_parts(inputs, observed, holds, seen, body, config: ReportConfig) -> dict:
+    """The overlay's clip layers and the rectified wall image (ReportData fields; {}: no overlay)."""
     if not config.overlay_video:
         return {}
     video, pose, wall = load_video(inputs["video"]), load_pose2d(inputs["pose2d"]), load_wall(inputs["wall"])
@@ -133,7 +134,6 @@ def _video_parts(inputs, observed, holds, seen, optimal, body, config: ReportCon
     return {
         "video": video,
         "clip_layers": layers,
-        "replay": replay_layer(body, optimal, holds, observed.t_start[0]),
         "wall_image": wall_image(read_frame(video, k), wall, k, holds),
     }
 
@@ -146,10 +146,10 @@ def _cautions(
     seen: Motion,
     climb: dict | None,
     route_sets: int,
-    optimal_s: float,
     observed_s: float,
-) -> tuple:
-    """The warnings of this run, ranked (``pipeline.report._cautions``)."""
+) -> Callable[[float], tuple]:
+    """The warnings of this run, ranked (``pipeline.report._cautions``), given the optimal duration
+    (s): all but the optimum's are found before the timing is read."""
     pose = load_pose2d(inputs["pose2d"])
     found = [
         cautions.wall_caution(
@@ -164,10 +164,9 @@ def _cautions(
         dyn = load_dynamics(inputs["dynamics"])
         over = (np.abs(np.nan_to_num(dyn.tau)) > torque_bounds(body, dynamics.torque_limits)).any(axis=1)
         found += cautions.observed_cautions(dyn.status == 2, fitted, over)
-    reach = json.loads(inputs["trajectory"].file("trajectory.json").read_text())["max_contact_distance_m"]
-    found += cautions.optimum_cautions(float(reach), optimal_s, observed_s)
-    found += [
+    reach = float(json.loads(inputs["trajectory"].file("trajectory.json").read_text())["max_contact_distance_m"])
+    last = [
         cautions.climber_caution(header.climber_defaulted, header.mass_kg, header.height_m),
         cautions.trimmed_caution(climb, route_sets),
     ]
-    return cautions.ranked(found)
+    return lambda optimal_s: cautions.ranked([*found, *cautions.optimum_cautions(reach, optimal_s, observed_s), *last])

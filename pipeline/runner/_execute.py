@@ -11,6 +11,7 @@ artefacts, their keys and their bytes are those of a sequential run. ``workers=1
 
 from __future__ import annotations
 
+import functools
 import multiprocessing
 import os
 import time
@@ -56,7 +57,13 @@ class StageOutcome:
 
 
 def library_versions() -> dict[str, str]:
-    """Installed versions of the libraries that matter for reproducibility."""
+    """Installed versions of the libraries that matter for reproducibility (a copy: the caller may
+    change it)."""
+    return dict(_installed_versions())
+
+
+@functools.cache  # looked up once a process: ~5 ms each time (a scan of site-packages), once a stage
+def _installed_versions() -> dict[str, str]:
     found = {}
     for name in _LIBRARIES:
         try:
@@ -119,7 +126,11 @@ def execute(
     return ParallelRun(store, sections, done, force, on_stage, stage_workers(workers), adaptive=adaptive).run(plans)
 
 
-def run_one(store, plan: StagePlan, sections, done, forced: bool) -> tuple[StageOutcome, Artefact]:
+def run_one(store, plan: StagePlan, sections, done, forced: bool, *,
+            inputs: Mapping[str, Artefact] | None = None) -> tuple[StageOutcome, Artefact]:  # fmt: skip
+    """Link ``plan``'s cached artefact or compute it here. ``inputs``: the kernel's inputs (default:
+    from ``done``); a mapping that makes the kernel wait for an input still being computed may say
+    how long it waited (``waited_s``), which is not the stage's own time."""
     spec = plan.spec
     if not spec.available:
         raise StageNotAvailableError(
@@ -130,11 +141,12 @@ def run_one(store, plan: StagePlan, sections, done, forced: bool) -> tuple[Stage
     if cached is not None:
         store.link(cached)
         return StageOutcome(spec.name, plan.key, "cached", 0.0), cached
-    inputs = {name.removeprefix(SOURCE_PREFIX): done[name] for name in spec.inputs}
+    if inputs is None:
+        inputs = {name.removeprefix(SOURCE_PREFIX): done[name] for name in spec.inputs}
     start = time.perf_counter()
     with store.writing(spec.name, plan.key) as tmp:
         spec.call(sections, inputs, tmp)
-        wall = time.perf_counter() - start
+        wall = time.perf_counter() - start - getattr(inputs, "waited_s", 0.0)
         artefact = store.commit(tmp, stage_manifest(plan, wall), replace=forced)
     store.link(artefact)
     return StageOutcome(spec.name, plan.key, "computed", wall), artefact

@@ -11,6 +11,7 @@ from pipeline.cache import Artefact, ArtefactStore
 from pipeline.runner._child import StageChild, start_child
 from pipeline.runner._cores import FreeCores
 from pipeline.runner._execute import StageOutcome, run_one, stage_manifest
+from pipeline.runner._late import LateInputs, UpstreamFailed, late_inputs
 from pipeline.runner._plan import SOURCE_PREFIX, StagePlan
 
 __all__ = ["ParallelRun"]
@@ -19,7 +20,10 @@ __all__ = ["ParallelRun"]
 class ParallelRun:
     """The side-by-side schedule: cached stages are linked at once, a stage alone runs here, two
     or more ready ones each in a child (``adaptive``: only while other processes leave the cores
-    free, :class:`FreeCores`; else in turn, here). A failure starts nothing new; the stages already running
+    free, :class:`FreeCores`; else in turn, here). A stage with late inputs (:mod:`._late`: the
+    report, which reads the timing last) starts here as soon as its other inputs are published,
+    while those late ones are computed in children; for that, the last of them goes to a child even
+    when it is the only stage ready. A failure starts nothing new; the stages already running
     finish and are published, then the first failure is raised. Anything that interrupts this
     process (Ctrl-C) kills the children before their partial folders are removed."""
 
@@ -38,7 +42,7 @@ class ParallelRun:
         try:
             while pending or self.running:
                 ready = self._start_ready(pending) if failure is None else []
-                if ready and not self.running and (len(ready) == 1 or not self._cores_free()):  # here, in turn
+                if ready and not self.running and not self._fork_now(ready, pending):  # here, in turn
                     pending.remove(ready[0])
                     self._record(*run_one(self.store, ready[0], self.sections, self.done, self._forced(ready[0])))
                     continue
@@ -47,6 +51,10 @@ class ParallelRun:
                 for plan in starting:
                     pending.remove(plan)
                     self._start_child(plan)
+                if failure is None and (early := self._early_start(pending)) is not None:
+                    pending.remove(early)
+                    failure = self._run_early(early)
+                    continue
                 if 0 < len(self.running) < self.workers:  # a core is idle: the later stages' code, meanwhile
                     self._import_kernels(pending)
                 if not self.running:
@@ -77,6 +85,47 @@ class ParallelRun:
                 pending.remove(plan)
                 self.store.link(artefact)
                 self._record(StageOutcome(plan.spec.name, plan.key, "cached", 0.0), artefact)
+
+    def _fork_now(self, ready: list[StagePlan], pending: list[StagePlan]) -> bool:
+        """Whether the ready stages go to children although nothing else runs: two or more on free
+        cores, or the one a stage with late inputs waits for last (that stage then starts here)."""
+        if len(ready) == 1 and not any(self._could_start_early(p, running={ready[0].spec.name}) for p in pending
+                                       if p is not ready[0]):  # fmt: skip
+            return False
+        return self._cores_free()
+
+    def _early_start(self, pending: list[StagePlan]) -> StagePlan | None:
+        """The last pending stage, if it can start here before its late inputs (all running) are done."""
+        running = {plan.spec.name for plan, *_ in self.running.values()}
+        if len(pending) == 1 and self._could_start_early(pending[0], running):
+            return pending[0]
+        return None
+
+    def _could_start_early(self, plan: StagePlan, running: set[str]) -> bool:
+        late = set(late_inputs(plan.spec.run))
+        waiting = {name for name in plan.spec.inputs if name not in self.done}
+        return bool(waiting) and waiting <= late and waiting <= running
+
+    def _run_early(self, plan: StagePlan) -> BaseException | None:
+        """Run ``plan`` here now, its late inputs read when they are published (None: success; the
+        failure of a late input's stage otherwise, which the caller raises once the others are done)."""
+        ready = {n.removeprefix(SOURCE_PREFIX): self.done[n] for n in plan.spec.inputs if n in self.done}
+        late = tuple(n for n in plan.spec.inputs if n not in self.done)
+        self._import_kernels([plan])
+        try:
+            self._record(*run_one(self.store, plan, self.sections, self.done, self._forced(plan),
+                                  inputs=LateInputs(ready, late, self._await)))  # fmt: skip
+        except UpstreamFailed as exc:  # the stage's partial folder is gone; the late input's failure decides
+            return exc.error
+        return None
+
+    def _await(self, stage: str) -> Artefact:
+        """Wait for the running ``stage``, publish it and return its artefact (for :class:`LateInputs`)."""
+        conn = next(c for c, (plan, *_) in self.running.items() if plan.spec.name == stage)
+        error = self._finish(conn)
+        if error is not None:
+            raise UpstreamFailed(stage, error)
+        return self.done[stage]
 
     def _start_child(self, plan: StagePlan) -> None:
         spec = plan.spec

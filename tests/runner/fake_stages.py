@@ -62,7 +62,7 @@ BRANCH_SECONDS = 0.4
 FAIL_IN = "CLIMBTIME_TEST_FAIL_IN"
 
 
-def _branch(name: str):
+def _branch(name: str, seconds: float = BRANCH_SECONDS):
     def run(climber, *, inputs, out: Path) -> None:
         start = time.time()
         _log_call(f"{name} start={start:.6f} pid={os.getpid()}")
@@ -76,7 +76,7 @@ def _branch(name: str):
             (out / f"{name}.json").write_text(payload[: len(payload) // 2])
             Path(os.environ["CLIMBTIME_TEST_STARTED"], f"{name}-{os.getpid()}").write_text("started")
             time.sleep(120)
-        time.sleep(BRANCH_SECONDS)
+        time.sleep(seconds)
         (out / f"{name}.json").write_text(payload)
         _log_call(f"{name} end={time.time():.6f} pid={os.getpid()}")
 
@@ -99,4 +99,30 @@ BRANCHED_STAGES = (
     StageSpec("b", inputs=("a",), sections=("climber",), version="1", run=_branch("b")),
     StageSpec("d", inputs=("a",), sections=("climber",), version="1", run=_branch("d")),
     StageSpec("e", inputs=("b", "d"), sections=("report",), version="1", run=_e),
+)
+
+
+# A stage with a late input, for the runner's early start: e reads d at once and b (late) last, and
+# logs when it started, when it had b and in which process. a -> (b, d quick) -> e side by side; and
+# the chain a -> b -> e (e also reads a), where b, the only stage ready, goes to a child so e can start.
+def _e_late(report, *, inputs, out: Path) -> None:
+    start = time.time()
+    early = [json.loads(inputs[n].file(f"{n}.json").read_text())["branch"] for n in ("d",) if n in inputs]
+    late = json.loads(inputs["b"].file("b.json").read_text())["branch"]
+    _log_call(f"e start={start:.6f} got_b={time.time():.6f} pid={os.getpid()}")
+    (out / "e.txt").write_text("+".join([late, *early]) + "\n")
+
+
+_e_late.late_inputs = ("b",)  # type: ignore[attr-defined]
+
+LATE_STAGES = (
+    StageSpec("a", inputs=("source:clip",), sections=("video",), version="1", run=_a_logged),
+    StageSpec("b", inputs=("a",), sections=("climber",), version="1", run=_branch("b")),
+    StageSpec("d", inputs=("a",), sections=("climber",), version="1", run=_branch("d", seconds=0.0)),
+    StageSpec("e", inputs=("b", "d"), sections=("report",), version="1", run=_e_late),
+)
+LATE_CHAIN = (
+    StageSpec("a", inputs=("source:clip",), sections=("video",), version="1", run=_a_logged),
+    StageSpec("b", inputs=("a",), sections=("climber",), version="1", run=_branch("b")),
+    StageSpec("e", inputs=("a", "b"), sections=("report",), version="1", run=_e_late),
 )

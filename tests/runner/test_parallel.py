@@ -182,6 +182,13 @@ def test_the_demo_side_by_side_computes_the_same_data_as_in_turn(tmp_path, monke
         done[workers] = run_data(tmp_path / f"w{workers}")
     assert done[2] == done[1]
     assert any(re.search(r"\.(npz|csv)$", name) for name in done[2])
+    # the report, begun before the timing side by side: its exports, overlay and page too (the date aside)
+    report = {w: tmp_path / f"w{w}" / "report" for w in (2, 1)}
+    names = sorted(str(p.relative_to(report[1])) for p in report[1].rglob("*") if p.is_file())
+    assert names == sorted(str(p.relative_to(report[2])) for p in report[2].rglob("*") if p.is_file())
+    date = re.compile(rb"\d{4}-\d\d-\d\d \d\d:\d\d UTC")
+    for name in (n for n in names if n != "manifest.json"):
+        assert date.sub(b"", (report[2] / name).read_bytes()) == date.sub(b"", (report[1] / name).read_bytes()), name
 
 
 @pytest.mark.parametrize(("free", "side_by_side"), [(2.0, True), (1.0, False), (None, True)])

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import gc
 import logging
 import os
 import sys
@@ -92,3 +93,7 @@ def main() -> None:
         console.quiet = False  # an error is always said
         console.print(f"[bold red]error:[/] {escape(message)}")
         sys.exit(code)
+    finally:
+        # The interpreter's collections at exit then skip the run's objects (every module of every stage):
+        # the demo's process ended 0.17 s after its last line, 0.05 s with this. Exit handlers still run.
+        gc.freeze()

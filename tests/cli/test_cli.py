@@ -186,3 +186,20 @@ def test_quiet_says_nothing_but_errors(demo_run):
     assert quiet.returncode == 0 and quiet.stderr.strip() == "" and quiet.stdout.strip() == ""
     failed = _climbtime("-q", "status", str(out / "nowhere"))
     assert failed.returncode == 3 and "not a run folder" in failed.stderr
+
+
+@pytest.mark.parametrize("argv", [["--version"], ["stage", "nosuchstage", "--run", "nowhere"]], ids=["ok", "error"])
+def test_main_freezes_the_collector_before_the_interpreter_exits(argv, monkeypatch):
+    """So the collections at exit skip every object of the run (0.12 s of the demo's 3 s)."""
+    import gc
+
+    from pipeline.cli import main
+
+    monkeypatch.setattr(sys, "argv", ["climbtime", *argv])
+    gc.unfreeze()
+    try:
+        with pytest.raises(SystemExit):
+            main()
+        assert gc.get_freeze_count() > 0
+    finally:
+        gc.unfreeze()

@@ -34,7 +34,10 @@ __all__ = ["STAGES", "stage_named"]
 STAGES: tuple[StageSpec, ...] = (
     StageSpec("video", inputs=("source:clip",), sections=("video",), version="2", run=_kernel("video")),
     StageSpec("pose2d", inputs=("video",), sections=("pose2d",), version="3", run=_kernel("pose2d")),
-    StageSpec("wall", inputs=("video", "pose2d"), sections=("wall", "climber"), version="7", run=_kernel("wall")),
+    # the wall reads the pose (a fronto-parallel wall's scale only) after scanning the video: it runs beside pose2d
+    StageSpec(
+        "wall", inputs=("video", "pose2d"), sections=("wall", "climber"), version="7", run=_kernel("wall", ("pose2d",))
+    ),
     # the shipped contact model is part of the stage's code: refitting it recomputes contacts
     StageSpec(
         "contacts",

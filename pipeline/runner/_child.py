@@ -27,9 +27,11 @@ from pathlib import Path
 from pipeline import errors
 from pipeline.cache import Artefact, StageSpec
 
-__all__ = ["StageChild", "start_child"]
+__all__ = ["QUIET_ENV", "StageChild", "start_child"]
 
 _PR_SET_PDEATHSIG = 1
+#: No progress bars (``pipeline.progress``).
+QUIET_ENV = "CLIMBTIME_QUIET"
 
 
 @dataclass
@@ -65,12 +67,13 @@ class StageChild:
 
 
 def start_child(spec: StageSpec, sections: Mapping[str, object], inputs: Mapping[str, Artefact],
-                out: Path) -> StageChild:  # fmt: skip
+                out: Path, *, quiet: bool = True) -> StageChild:  # fmt: skip
     """Fork a child that runs ``spec``'s kernel into ``out`` (fork: the kernel is a closure, and
-    the child inherits the parent's imports and thread limits: the same numbers, no start-up)."""
+    the child inherits the parent's imports and thread limits: the same numbers, no start-up).
+    ``quiet``: no progress bar (two from two processes would garble the terminal)."""
     context = multiprocessing.get_context("fork")
     receive, send = context.Pipe(duplex=False)
-    process = context.Process(target=_child_main, args=(spec, sections, inputs, out, send, os.getpid()),
+    process = context.Process(target=_child_main, args=(spec, sections, inputs, out, send, os.getpid(), quiet),
                               name=f"climbtime-{spec.name}", daemon=True)  # fmt: skip
     gc.freeze()  # the child's collector then leaves the parent's objects (and their pages) alone
     try:
@@ -81,10 +84,11 @@ def start_child(spec: StageSpec, sections: Mapping[str, object], inputs: Mapping
     return StageChild(spec.name, process, receive)
 
 
-def _child_main(spec: StageSpec, sections, inputs, out: Path, conn: Connection, parent: int) -> None:
+def _child_main(spec: StageSpec, sections, inputs, out: Path, conn: Connection, parent: int, quiet: bool) -> None:
     _die_with(parent)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    os.environ["CLIMBTIME_QUIET"] = "1"  # two progress bars from two processes would garble the terminal
+    if quiet:
+        os.environ[QUIET_ENV] = "1"
     start = time.perf_counter()
     try:
         spec.call(sections, inputs, out)

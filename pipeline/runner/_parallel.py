@@ -2,19 +2,33 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
-from contextlib import ExitStack
+import os
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import ExitStack, contextmanager
 from multiprocessing.connection import wait
 from pathlib import Path
 
 from pipeline.cache import Artefact, ArtefactStore
-from pipeline.runner._child import StageChild, start_child
+from pipeline.runner._child import QUIET_ENV, StageChild, start_child
 from pipeline.runner._cores import FreeCores
 from pipeline.runner._execute import StageOutcome, run_one, stage_manifest
 from pipeline.runner._late import LateInputs, UpstreamFailed, late_inputs
 from pipeline.runner._plan import SOURCE_PREFIX, StagePlan
 
 __all__ = ["ParallelRun"]
+
+
+@contextmanager
+def _quiet(on: bool) -> Iterator[None]:
+    """No progress bars from this process while the block runs (``on``): a child shows its own."""
+    before = os.environ.get(QUIET_ENV)
+    if on:
+        os.environ[QUIET_ENV] = "1"
+    try:
+        yield
+    finally:
+        if on and before is None:
+            os.environ.pop(QUIET_ENV, None)
 
 
 class ParallelRun:
@@ -36,6 +50,7 @@ class ParallelRun:
         self.outcomes: dict[str, StageOutcome] = {}
         self.running: dict[object, tuple[StagePlan, StageChild, ExitStack, Path]] = {}
         self.imported: set[str] = set()
+        self.solo: str | None = None  # a child started alone for an early start: it shows its progress
 
     def run(self, plans: Sequence[StagePlan]) -> list[StageOutcome]:
         pending, failure = list(plans), None
@@ -50,7 +65,7 @@ class ParallelRun:
                 self._import_kernels(starting)  # before the fork: the children share the import
                 for plan in starting:
                     pending.remove(plan)
-                    self._start_child(plan)
+                    self._start_child(plan, quiet=plan.spec.name != self.solo)
                 if failure is None and (early := self._early_start(pending)) is not None:
                     pending.remove(early)
                     failure = self._run_early(early)
@@ -88,23 +103,31 @@ class ParallelRun:
 
     def _fork_now(self, ready: list[StagePlan], pending: list[StagePlan]) -> bool:
         """Whether the ready stages go to children although nothing else runs: two or more on free
-        cores, or the one a stage with late inputs waits for last (that stage then starts here)."""
-        if len(ready) == 1 and not any(self._could_start_early(p, running={ready[0].spec.name}) for p in pending
-                                       if p is not ready[0]):  # fmt: skip
+        cores, or the only one if a stage with late inputs can then start here beside it (that
+        child, alone, shows its progress: ``solo``)."""
+        self.solo = None
+        if len(ready) > 1:
+            return self._cores_free()
+        others = [p for p in pending if p is not ready[0]]
+        if not any(self._can_start_early(p, others, {ready[0].spec.name}) for p in others) or not self._cores_free():
             return False
-        return self._cores_free()
+        self.solo = ready[0].spec.name
+        return True
 
     def _early_start(self, pending: list[StagePlan]) -> StagePlan | None:
-        """The last pending stage, if it can start here before its late inputs (all running) are done."""
+        """A pending stage that can start here now, before its late inputs (running) are done."""
         running = {plan.spec.name for plan, *_ in self.running.values()}
-        if len(pending) == 1 and self._could_start_early(pending[0], running):
-            return pending[0]
-        return None
+        return next((p for p in pending if self._can_start_early(p, pending, running)), None)
 
-    def _could_start_early(self, plan: StagePlan, running: set[str]) -> bool:
-        late = set(late_inputs(plan.spec.run))
+    def _can_start_early(self, plan: StagePlan, pending: list[StagePlan], running: set[str]) -> bool:
+        """Whether ``plan`` waits only for late inputs that are ``running``, and every other
+        pending stage for a stage not yet started (``plan`` or another): running ``plan`` here then
+        holds none of them back."""
         waiting = {name for name in plan.spec.inputs if name not in self.done}
-        return bool(waiting) and waiting <= late and waiting <= running
+        if not waiting or not waiting <= set(late_inputs(plan.spec.run)) & running:
+            return False
+        started = set(self.done) | running
+        return all(any(i not in started for i in q.spec.inputs) for q in pending if q is not plan)
 
     def _run_early(self, plan: StagePlan) -> BaseException | None:
         """Run ``plan`` here now, its late inputs read when they are published (None: success; the
@@ -113,8 +136,9 @@ class ParallelRun:
         late = tuple(n for n in plan.spec.inputs if n not in self.done)
         self._import_kernels([plan])
         try:
-            self._record(*run_one(self.store, plan, self.sections, self.done, self._forced(plan),
-                                  inputs=LateInputs(ready, late, self._await)))  # fmt: skip
+            with _quiet(self.solo in {p.spec.name for p, *_ in self.running.values()}):  # one progress bar
+                self._record(*run_one(self.store, plan, self.sections, self.done, self._forced(plan),
+                                      inputs=LateInputs(ready, late, self._await)))  # fmt: skip
         except UpstreamFailed as exc:  # the stage's partial folder is gone; the late input's failure decides
             return exc.error
         return None
@@ -127,7 +151,7 @@ class ParallelRun:
             raise UpstreamFailed(stage, error)
         return self.done[stage]
 
-    def _start_child(self, plan: StagePlan) -> None:
+    def _start_child(self, plan: StagePlan, *, quiet: bool = True) -> None:
         spec = plan.spec
         if not spec.available:
             run_one(self.store, plan, self.sections, self.done, False)  # raises, as in a sequential run
@@ -135,7 +159,7 @@ class ParallelRun:
         stack = ExitStack()
         try:
             tmp = stack.enter_context(self.store.writing(spec.name, plan.key))
-            child = start_child(spec, self.sections, inputs, tmp)
+            child = start_child(spec, self.sections, inputs, tmp, quiet=quiet)
         except BaseException:
             stack.close()
             raise

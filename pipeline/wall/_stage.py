@@ -82,9 +82,11 @@ def run_stage(config: WallConfig, climber: ClimberConfig, *, inputs: Mapping[str
         run_sfm(config.sfm.photos or clip, out, config.sfm, clip=clip)
         return
     refs = point_references(config, info.timestamps_s, (info.width, info.height))
-    scale = _fronto_scale(config, climber, inputs) if config.type == "fronto_parallel" else None
     with _single_threaded():
         refs, track = _scan(config, info, refs)
+    # the pose is read after the scan: a run side by side scans the video while pose2d is still computing
+    scale = _fronto_scale(config, climber, inputs) if config.type == "fronto_parallel" else None
+    with _single_threaded():
         mapping = _solve(config, info, refs, track, scale)
     if not mapping.mapped.any():
         raise EstimationError(f"wall: no frame could be mapped: {mapping.reason[0]}; check wall.yaml references")

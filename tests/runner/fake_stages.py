@@ -65,7 +65,7 @@ FAIL_IN = "CLIMBTIME_TEST_FAIL_IN"
 def _branch(name: str, seconds: float = BRANCH_SECONDS):
     def run(climber, *, inputs, out: Path) -> None:
         start = time.time()
-        _log_call(f"{name} start={start:.6f} pid={os.getpid()}")
+        _log_call(f"{name} start={start:.6f} pid={os.getpid()} quiet={int(bool(os.environ.get('CLIMBTIME_QUIET')))}")
         if os.environ.get(FAIL_IN) == name:
             from pipeline.errors import EstimationError
 
@@ -109,11 +109,22 @@ def _e_late(report, *, inputs, out: Path) -> None:
     start = time.time()
     early = [json.loads(inputs[n].file(f"{n}.json").read_text())["branch"] for n in ("d",) if n in inputs]
     late = json.loads(inputs["b"].file("b.json").read_text())["branch"]
-    _log_call(f"e start={start:.6f} got_b={time.time():.6f} pid={os.getpid()}")
+    quiet = int(bool(os.environ.get("CLIMBTIME_QUIET")))
+    _log_call(f"e start={start:.6f} got_b={time.time():.6f} pid={os.getpid()} quiet={quiet}")
     (out / "e.txt").write_text("+".join([late, *early]) + "\n")
 
 
 _e_late.late_inputs = ("b",)  # type: ignore[attr-defined]
+
+
+def _f(report, *, inputs, out: Path) -> None:
+    (out / "f.txt").write_text(inputs["e"].file("e.txt").read_text())
+
+
+def _g(report, *, inputs, out: Path) -> None:
+    _log_call(f"g start={time.time():.6f} pid={os.getpid()}")
+    (out / "g.txt").write_text(inputs["b"].file("b.json").read_text())
+
 
 LATE_STAGES = (
     StageSpec("a", inputs=("source:clip",), sections=("video",), version="1", run=_a_logged),
@@ -125,4 +136,7 @@ LATE_CHAIN = (
     StageSpec("a", inputs=("source:clip",), sections=("video",), version="1", run=_a_logged),
     StageSpec("b", inputs=("a",), sections=("climber",), version="1", run=_branch("b")),
     StageSpec("e", inputs=("a", "b"), sections=("report",), version="1", run=_e_late),
+    StageSpec("f", inputs=("b", "e"), sections=("report",), version="1", run=_f),  # after e: e holds it back not
 )
+# g needs only b: e, started early here, would hold g back once b is done, so e must wait for b.
+LATE_CHAIN_AND_G = (*LATE_CHAIN, StageSpec("g", inputs=("b",), sections=("report",), version="1", run=_g))

@@ -9,7 +9,7 @@ import time
 from pathlib import Path
 
 import pytest
-from fake_stages import BRANCH_SECONDS, FAIL_IN, LATE_CHAIN, LATE_STAGES
+from fake_stages import BRANCH_SECONDS, FAIL_IN, LATE_CHAIN, LATE_CHAIN_AND_G, LATE_STAGES
 
 from pipeline.config import PipelineConfig
 from pipeline.errors import EstimationError
@@ -40,6 +40,26 @@ def test_a_stage_starts_here_before_its_late_input_and_waits_for_it(tmp_path, cl
     assert seen.index("b") < seen.index("e") and {o.action for o in outcomes} == {"computed"}
     e = next(o for o in outcomes if o.name == "e")
     assert e.wall_time_s < BRANCH_SECONDS / 2  # the wait for b is not e's own time
+
+
+@pytest.mark.parametrize(("stages", "b_shows_progress"), [(LATE_STAGES, False), (LATE_CHAIN, True)],
+                         ids=["beside-a-branch", "after-a-lone-stage"])  # fmt: skip
+def test_one_progress_bar_the_lone_child_or_the_stage_here(tmp_path, clip, calls, monkeypatch, stages,
+                                                           b_shows_progress):  # fmt: skip
+    monkeypatch.delenv("CLIMBTIME_QUIET", raising=False)
+    _run(tmp_path / "run", clip, stages, workers=2)
+    log = _log(calls)
+    assert log["b"]["quiet"] == (not b_shows_progress) and log["e"]["quiet"] == b_shows_progress
+    assert "CLIMBTIME_QUIET" not in os.environ  # this process's setting is back as it was
+
+
+def test_no_early_start_that_would_hold_back_another_stage(tmp_path, clip, calls):
+    """g needs only b: had e started here beside b, g would have waited for e once b was done."""
+    _, outcomes = _run(tmp_path / "run", clip, LATE_CHAIN_AND_G, workers=2)
+    log = _log(calls)
+    assert log["e"]["start"] >= log["b"]["end"] and log["g"]["start"] >= log["b"]["end"]
+    assert len({log["e"]["pid"], log["g"]["pid"]}) == 2  # e and g side by side after b
+    assert {o.action for o in outcomes} == {"computed"} and len(outcomes) == 5
 
 
 @pytest.mark.parametrize("stages", [LATE_STAGES, LATE_CHAIN], ids=["beside-a-branch", "after-a-lone-stage"])
@@ -92,9 +112,9 @@ def test_late_inputs_wait_only_when_read_and_count_the_wait(tmp_path):
 
 
 def test_the_report_reads_the_timing_last():
-    """The report is declared with a late timing input; the stages in turn are unaffected."""
+    """The wall reads the pose last (it scans the video beside pose2d), the report the timing."""
     from pipeline.runner._late import late_inputs
     from pipeline.stages import STAGES
 
     declared = {s.name: late_inputs(s.run) for s in STAGES if late_inputs(s.run)}
-    assert declared == {"report": ("timing",)}
+    assert declared == {"wall": ("pose2d",), "report": ("timing",)}

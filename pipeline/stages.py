@@ -9,7 +9,7 @@ from __future__ import annotations
 import importlib
 
 from pipeline.cache import StageSpec
-from pipeline.contacts._model import model_digest
+from pipeline.contacts._model_file import model_digest  # the model file, not the contact code
 
 
 def _kernel(stage: str, late: tuple[str, ...] = ()):

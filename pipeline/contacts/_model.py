@@ -14,7 +14,6 @@ and shipped in ``contact_model.json``.
 
 from __future__ import annotations
 
-import hashlib
 import json
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -23,6 +22,7 @@ import numpy as np
 
 from pipeline.contacts._hmm import MOVING, ON
 from pipeline.contacts._intervals import runs_of
+from pipeline.contacts._model_file import DEFAULT_MODEL_PATH, model_digest
 from pipeline.errors import ConfigError
 
 __all__ = [
@@ -34,7 +34,6 @@ __all__ = [
     "model_digest",
 ]
 
-DEFAULT_MODEL_PATH = Path(__file__).with_name("contact_model.json")
 #: Floor of an emission's standard deviation (log10 m/s): a feature never becomes certain.
 MIN_SD = 0.05
 
@@ -97,11 +96,6 @@ def load_contact_model(path: Path | None = None) -> ContactModel:
     except (OSError, ValueError, KeyError, TypeError) as e:
         raise ConfigError(f"contacts: cannot read the contact model {path}: {e}; refit it with "
                          "scripts/fit_contact_model.py or set contacts.model to a valid file") from e  # fmt: skip
-
-
-def model_digest(path: Path | None = None) -> str:
-    """First 12 hex digits of the SHA-256 of the model file (default: the shipped one)."""
-    return hashlib.sha256((DEFAULT_MODEL_PATH if path is None else Path(path)).read_bytes()).hexdigest()[:12]
 
 
 @dataclass(frozen=True)

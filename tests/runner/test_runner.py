@@ -128,3 +128,12 @@ def test_sigkill_mid_stage_then_rerun_equals_uninterrupted_run(tmp_path, clip, c
     for stage, name in (("a", "a.json"), ("b", "b.json"), ("c", "c.txt")):
         assert (tmp_path / "killed" / stage / name).read_bytes() == (tmp_path / "clean" / stage / name).read_bytes()
     assert not list((tmp_path / "killed" / ".cache").glob("*/.partial-*"))
+
+
+def test_planning_a_run_loads_no_stage_library():
+    """The runner and the stage declarations are imported before any stage runs, by every command:
+    the stages' libraries load when their stage first runs (or ahead, beside another stage)."""
+    heavy = ("scipy", "cv2", "av", "onnxruntime", "pinocchio", "plotly")
+    code = f"import sys, pipeline.runner, pipeline.stages\nprint([m for m in {heavy!r} if m in sys.modules])"
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert done.stdout.strip() == "[]", done.stdout

@@ -130,8 +130,9 @@ class ParallelRun:
         return all(any(i not in started for i in q.spec.inputs) for q in pending if q is not plan)
 
     def _run_early(self, plan: StagePlan) -> BaseException | None:
-        """Run ``plan`` here now, its late inputs read when they are published (None: success; the
-        failure of a late input's stage otherwise, which the caller raises once the others are done)."""
+        """Run ``plan`` here now, its late inputs read when they are published. None: success; else
+        its failure, or that of a late input's stage, which the caller raises once the stages still
+        running are done and published (a wall that fails must not cost the pose computed beside it)."""
         ready = {n.removeprefix(SOURCE_PREFIX): self.done[n] for n in plan.spec.inputs if n in self.done}
         late = tuple(n for n in plan.spec.inputs if n not in self.done)
         self._import_kernels([plan])
@@ -141,6 +142,8 @@ class ParallelRun:
                                       inputs=LateInputs(ready, late, self._await)))  # fmt: skip
         except UpstreamFailed as exc:  # the stage's partial folder is gone; the late input's failure decides
             return exc.error
+        except Exception as exc:  # raised by the caller, once the children are published
+            return exc
         return None
 
     def _await(self, stage: str) -> Artefact:

@@ -107,6 +107,10 @@ BRANCHED_STAGES = (
 # the chain a -> b -> e (e also reads a), where b, the only stage ready, goes to a child so e can start.
 def _e_late(report, *, inputs, out: Path) -> None:
     start = time.time()
+    if os.environ.get(FAIL_IN) == "e":
+        from pipeline.errors import EstimationError
+
+        raise EstimationError("stage e cannot estimate this clip (a test)")
     early = [json.loads(inputs[n].file(f"{n}.json").read_text())["branch"] for n in ("d",) if n in inputs]
     late = json.loads(inputs["b"].file("b.json").read_text())["branch"]
     quiet = int(bool(os.environ.get("CLIMBTIME_QUIET")))

@@ -85,6 +85,17 @@ def test_a_failing_late_input_fails_the_run_and_the_waiting_stage_leaves_nothing
     assert {o.name: o.action for o in outcomes} == {"a": "cached", "b": "computed", "d": "cached", "e": "computed"}
 
 
+def test_a_stage_started_early_that_fails_lets_its_late_input_finish_and_be_published(tmp_path, clip, calls,
+                                                                                     monkeypatch):  # fmt: skip
+    """As a run in turn would have: the wall failing must not cost the pose computed beside it."""
+    monkeypatch.setenv(FAIL_IN, "e")
+    seen = []
+    with pytest.raises(EstimationError, match="stage e cannot estimate"):
+        _run(tmp_path / "run", clip, LATE_CHAIN, workers=2, on_stage=lambda o: seen.append(o.name))
+    assert seen == ["a", "b"] and (tmp_path / "run" / "b" / "b.json").is_file()
+    assert not (tmp_path / "run" / "e").exists() and not list((tmp_path / "run" / ".cache").glob("*/.partial-*"))
+
+
 def test_late_inputs_wait_only_when_read_and_count_the_wait(tmp_path):
     from pipeline.cache import Artefact
 

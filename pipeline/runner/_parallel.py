@@ -5,7 +5,7 @@ from __future__ import annotations
 import os
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import ExitStack, contextmanager
-from multiprocessing.connection import wait
+from multiprocessing.connection import Connection, wait
 from pathlib import Path
 
 from pipeline.cache import Artefact, ArtefactStore
@@ -51,9 +51,11 @@ class ParallelRun:
         self.running: dict[object, tuple[StagePlan, StageChild, ExitStack, Path]] = {}
         self.imported: set[str] = set()
         self.solo: str | None = None  # a child started alone for an early start: it shows its progress
+        self.pending: list[StagePlan] = []  # the stages not started yet (``run``'s list)
 
     def run(self, plans: Sequence[StagePlan]) -> list[StageOutcome]:
         pending, failure = list(plans), None
+        self.pending = pending
         try:
             while pending or self.running:
                 ready = self._start_ready(pending) if failure is None else []
@@ -147,8 +149,10 @@ class ParallelRun:
         return None
 
     def _await(self, stage: str) -> Artefact:
-        """Wait for the running ``stage``, publish it and return its artefact (for :class:`LateInputs`)."""
+        """Wait for the running ``stage``, publish it and return its artefact (for :class:`LateInputs`);
+        meanwhile, the later stages' code is imported (until the stage has answered)."""
         conn = next(c for c, (plan, *_) in self.running.items() if plan.spec.name == stage)
+        self._import_kernels(self.pending, until=conn)
         error = self._finish(conn)
         if error is not None:
             raise UpstreamFailed(stage, error)
@@ -180,10 +184,13 @@ class ParallelRun:
         self._record(StageOutcome(plan.spec.name, plan.key, "computed", wall), artefact)
         return None
 
-    def _import_kernels(self, plans: Sequence[StagePlan]) -> None:
+    def _import_kernels(self, plans: Sequence[StagePlan], *, until: Connection | None = None) -> None:
         """Import these stages' code here, once: children forked later inherit it instead of each
-        importing it again (about 0.3 s a stage), and so does a stage that runs here."""
+        importing it again (about 0.3 s a stage), and so does a stage that runs here. ``until``:
+        stop, between two stages, once that child has answered (a stage is waiting for it)."""
         for plan in plans:
+            if until is not None and until.poll():
+                return
             load = getattr(plan.spec.run, "import_kernel", None)
             if load is not None and plan.spec.name not in self.imported:
                 load()

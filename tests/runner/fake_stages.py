@@ -125,6 +125,10 @@ def _f(report, *, inputs, out: Path) -> None:
     (out / "f.txt").write_text(inputs["e"].file("e.txt").read_text())
 
 
+# f's code "imported" ahead, as the real stages' is (pipeline.stages): it logs when and where
+_f.import_kernel = lambda: _log_call(f"import_f at={time.time():.6f} pid={os.getpid()}")  # type: ignore[attr-defined]
+
+
 def _g(report, *, inputs, out: Path) -> None:
     _log_call(f"g start={time.time():.6f} pid={os.getpid()}")
     (out / "g.txt").write_text(inputs["b"].file("b.json").read_text())

@@ -53,6 +53,12 @@ def test_one_progress_bar_the_lone_child_or_the_stage_here(tmp_path, clip, calls
     assert "CLIMBTIME_QUIET" not in os.environ  # this process's setting is back as it was
 
 
+def test_while_a_stage_waits_for_its_late_input_the_later_stages_code_is_imported(tmp_path, clip, calls):
+    _run(tmp_path / "run", clip, LATE_CHAIN, workers=2)
+    log = _log(calls)
+    assert log["import_f"]["pid"] == os.getpid() and log["import_f"]["at"] < log["b"]["end"]
+
+
 def test_no_early_start_that_would_hold_back_another_stage(tmp_path, clip, calls):
     """g needs only b: had e started here beside b, g would have waited for e once b was done."""
     _, outcomes = _run(tmp_path / "run", clip, LATE_CHAIN_AND_G, workers=2)

@@ -5,15 +5,15 @@ Usage: .venv/bin/python scripts/bench_end_to_end.py [--clips gym_bouldering demo
 
 Each clip runs as ``climbtime run`` (the demo as ``climbtime demo``) into a fresh temporary run
 folder, start-up included. Prints one JSON object per clip and mode on its own line:
-``{clip, mode, clip_s, wall_s, ratio, stages_s: {...}, stages_sum_s, load_1min, others_cores}``; ``ratio`` is
+``{clip, mode, clip_s, wall_s, ratio, cpu_s, stages_s: {...}, stages_sum_s, load_1min, others_cores}``; ``ratio`` is
 wall time over the clip's duration (the target is <= 1: the report is ready before the clip would
 have finished playing). ``mode``: ``auto`` (``climbtime run`` as it is: independent stages side by
 side while other processes leave the cores free), ``parallel`` (side by side whatever the load,
 ``CLIMBTIME_STAGE_WORKERS=2``) or ``sequential`` (``CLIMBTIME_STAGE_WORKERS=1``); with several,
 each repeat runs them one after the other, so that they are compared under the same load. ``--trees``:
 source trees to compare (``git archive main | tar -x -C DIR`` gives one), each run with this Python and
-its packages, in turn within each repeat (A/B interleaved); ``tree`` names the one run and ``cpu_s`` is
-the CPU time the run used (user + system, children included). ``startup_and_io_s``
+its packages, in turn within each repeat (A/B interleaved; ``tree`` names the one run, when not
+this one). ``cpu_s``: the CPU time the run used (user + system, its children included). ``startup_and_io_s``
 (wall time not spent in a stage) is given for sequential runs only: side by side, stage times
 overlap. Real clips come from ``../shared/data/clips/`` (skipped when absent).
 """

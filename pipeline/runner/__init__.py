@@ -1,7 +1,8 @@
 """Planning and executing pipeline stages on a run folder, with cached artefacts.
 
 Independent stages run side by side in forked child processes (``_execute``, ``_parallel``,
-``_child``), the artefacts made and published by this process as in a run in turn; ``workers=1``
+``_child``), and a stage may start before an input it reads last (``_late``), the artefacts made
+and published by this process as in a run in turn; ``workers=1``
 or ``CLIMBTIME_STAGE_WORKERS=1`` runs them in turn, and with no count given they go side by side
 only while other processes leave the cores free (``_cores``).
 """

@@ -17,6 +17,7 @@ import json
 import multiprocessing
 import os
 import signal
+import sys
 import time
 import traceback
 from collections.abc import Mapping
@@ -32,6 +33,7 @@ __all__ = ["QUIET_ENV", "StageChild", "start_child"]
 _PR_SET_PDEATHSIG = 1
 #: No progress bars (``pipeline.progress``).
 QUIET_ENV = "CLIMBTIME_QUIET"
+_INHERITED: list[object] = []  # what a child must never free (see _fresh_thread_state)
 
 
 @dataclass
@@ -89,6 +91,7 @@ def _child_main(spec: StageSpec, sections, inputs, out: Path, conn: Connection, 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     if quiet:
         os.environ[QUIET_ENV] = "1"
+    _fresh_thread_state()
     start = time.perf_counter()
     try:
         spec.call(sections, inputs, out)
@@ -100,6 +103,19 @@ def _child_main(spec: StageSpec, sections, inputs, out: Path, conn: Connection, 
         _answer(conn, "ok", start, None)
     finally:
         conn.close()
+
+
+def _fresh_thread_state() -> None:
+    """Drop what this thread inherited that needs the parent's other threads. PyAV keeps one frame
+    reformatter per thread; once the parent has converted a frame, its FFmpeg scaler runs slice
+    threads, which a fork does not copy: the child's first frame conversion (``pose2d`` decodes in
+    a child) would wait for them forever, and so would freeing it. So the child makes a new one and
+    keeps the inherited one, never freed, until it exits."""
+    frame = sys.modules.get("av.video.frame")
+    local = getattr(frame, "_thread_local", None)
+    if getattr(local, "reformatter", None) is not None:
+        _INHERITED.append(local.reformatter)
+        local.reformatter = None
 
 
 def _die_with(parent: int) -> None:

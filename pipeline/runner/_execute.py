@@ -3,7 +3,9 @@
 Stages whose inputs are ready and that do not depend on each other (after ``keyposes``: the
 ``trajectory -> timing`` and ``bodyfit -> dynamics`` branches) run side by side, each in a forked
 child process (:mod:`pipeline.runner._child`), up to ``workers`` at a time; a stage that is the only
-one able to run runs in this process, as in a sequential run. Either way this process makes each
+one able to run runs in this process, as in a sequential run, unless a stage that reads it last can
+then start here beside it (:mod:`pipeline.runner._late`: the wall beside ``pose2d``, the report
+beside the timing). Either way this process makes each
 stage's partial folder and seals and publishes it (``ArtefactStore.commit``), one at a time, so the
 artefacts, their keys and their bytes are those of a sequential run. ``workers=1`` (or
 ``CLIMBTIME_STAGE_WORKERS=1``) runs every stage in turn in this process.

@@ -35,11 +35,13 @@ class ParallelRun:
     """The side-by-side schedule: cached stages are linked at once, a stage alone runs here, two
     or more ready ones each in a child (``adaptive``: only while other processes leave the cores
     free, :class:`FreeCores`; else in turn, here). A stage with late inputs (:mod:`._late`: the
-    report, which reads the timing last) starts here as soon as its other inputs are published,
-    while those late ones are computed in children; for that, the last of them goes to a child even
-    when it is the only stage ready. A failure starts nothing new; the stages already running
-    finish and are published, then the first failure is raised. Anything that interrupts this
-    process (Ctrl-C) kills the children before their partial folders are removed."""
+    wall reads the pose last, the report the timing) starts here as soon as its other inputs are
+    published, while those late ones are computed in children, if that holds no other stage back;
+    for that, the input it waits for goes to a child even when it is the only stage ready (and
+    shows its progress, the stage here none). Whenever this process would wait, it imports the
+    later stages' code. A failure starts nothing new; the stages already running finish and are
+    published, then the first failure is raised. Anything that interrupts this process (Ctrl-C)
+    kills the children before their partial folders are removed."""
 
     def __init__(self, store: ArtefactStore, sections, done: dict[str, Artefact], force: frozenset[str],
                  on_stage: Callable[[StageOutcome], None] | None, workers: int, *,

@@ -237,3 +237,39 @@ def test_a_childs_failure_comes_back_as_plain_json_and_is_raised_as_the_same_kin
     assert isinstance(disk, OSError) and disk.errno == errno.ENOSPC and disk.filename == "/tmp/x"
     other = round_trip(ValueError("bad shape"))
     assert type(other) is RuntimeError and "ValueError: bad shape" in str(other)
+
+
+_DECODING_CHILDREN = """
+import sys
+from pathlib import Path
+from pipeline.cache import StageSpec
+from pipeline.config import PipelineConfig
+from pipeline.runner import create_run_folder, run_stages
+from pipeline.video import iter_frames, probe_video
+
+clip = Path({clip!r})
+for _ in iter_frames(probe_video(clip)):  # this thread's PyAV reformatter, with FFmpeg's slice threads
+    pass
+
+def decode(name):
+    def run(climber, *, inputs, out):
+        n = sum(1 for _ in iter_frames(probe_video(inputs["clip"].path)))
+        (out / f"{{name}}.txt").write_text(str(n))
+    return run
+
+stages = tuple(StageSpec(n, inputs=("source:clip",), sections=("climber",), version="1", run=decode(n)) for n in "bd")
+folder = create_run_folder(Path({run!r}), PipelineConfig(), {{"clip": clip}})
+run_stages(folder, stages=stages, workers=2)
+print((folder.path / "b" / "b.txt").read_text(), (folder.path / "d" / "d.txt").read_text())
+"""
+
+
+def test_children_decode_video_after_this_process_has(tmp_path):
+    """A fork copies no thread: a child converting frames with the reformatter its parent's thread
+    had used (and FFmpeg's slice threads) waited for them forever; it makes its own."""
+    from pipeline.cli._pipeline_cmds import DEMO_DIR
+
+    code = _DECODING_CHILDREN.format(clip=str(DEMO_DIR / "clip.mp4"), run=str(tmp_path / "run"))
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert done.stdout.split() == ["75", "75"]  # every frame of the demo, in each child

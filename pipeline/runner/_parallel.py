@@ -75,7 +75,7 @@ class ParallelRun:
                     failure = self._run_early(early)
                     continue
                 if 0 < len(self.running) < self.workers:  # a core is idle: the later stages' code, meanwhile
-                    self._import_kernels(pending)
+                    self._import_kernels(pending, until=list(self.running))
                 if not self.running:
                     if pending and failure is None:  # a bug in the plans, never a user's mistake
                         raise RuntimeError(f"stages {[p.spec.name for p in pending]} need inputs that are not planned")
@@ -154,7 +154,7 @@ class ParallelRun:
         """Wait for the running ``stage``, publish it and return its artefact (for :class:`LateInputs`);
         meanwhile, the later stages' code is imported (until the stage has answered)."""
         conn = next(c for c, (plan, *_) in self.running.items() if plan.spec.name == stage)
-        self._import_kernels(self.pending, until=conn)
+        self._import_kernels(self.pending, until=[conn])
         error = self._finish(conn)
         if error is not None:
             raise UpstreamFailed(stage, error)
@@ -186,12 +186,13 @@ class ParallelRun:
         self._record(StageOutcome(plan.spec.name, plan.key, "computed", wall), artefact)
         return None
 
-    def _import_kernels(self, plans: Sequence[StagePlan], *, until: Connection | None = None) -> None:
+    def _import_kernels(self, plans: Sequence[StagePlan], *, until: Sequence[Connection] = ()) -> None:
         """Import these stages' code here, once: children forked later inherit it instead of each
         importing it again (about 0.3 s a stage), and so does a stage that runs here. ``until``:
-        stop, between two stages, once that child has answered (a stage is waiting for it)."""
+        stop, between two stages, once one of these children has answered (the next stage may be
+        waiting for it; the rest is imported when it is needed)."""
         for plan in plans:
-            if until is not None and until.poll():
+            if any(conn.poll() for conn in until):
                 return
             load = getattr(plan.spec.run, "import_kernel", None)
             if load is not None and plan.spec.name not in self.imported:

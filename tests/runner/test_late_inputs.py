@@ -135,3 +135,32 @@ def test_the_report_reads_the_timing_last():
 
     declared = {s.name: late_inputs(s.run) for s in STAGES if late_inputs(s.run)}
     assert declared == {"wall": ("pose2d",), "report": ("timing",)}
+
+
+def test_importing_ahead_stops_once_a_child_has_answered(tmp_path):
+    """Between two stages' imports: the stage waiting for that child must not wait for the imports."""
+    from pipeline.cache import ArtefactStore, StageSpec
+    from pipeline.runner._parallel import ParallelRun
+    from pipeline.runner._plan import StagePlan
+
+    imported, answered = [], []
+
+    def kernel(name: str):
+        def run(report, *, inputs, out: Path) -> None:
+            raise AssertionError("not run")
+
+        run.import_kernel = lambda: (imported.append(name), answered.append(len(imported) >= 2))  # type: ignore[attr-defined]
+        return run
+
+    plans = [StagePlan(spec=StageSpec(n, inputs=(), sections=("report",), version="1", run=kernel(n)), key=n,
+                       input_keys={}, config={}, runnable=True) for n in "xyz"]  # fmt: skip
+
+    class Child:  # answers once two stages' code is imported
+        def poll(self) -> bool:
+            return bool(answered) and answered[-1]
+
+    run = ParallelRun(ArtefactStore(tmp_path), {}, {}, frozenset(), None, 2)
+    run._import_kernels(plans, until=[Child()])
+    assert imported == ["x", "y"]
+    run._import_kernels(plans)
+    assert imported == ["x", "y", "z"]  # the rest when it is needed, each once

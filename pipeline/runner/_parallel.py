@@ -66,7 +66,9 @@ class ParallelRun:
                     self._record(*run_one(self.store, ready[0], self.sections, self.done, self._forced(ready[0])))
                     continue
                 starting = ready[: self.workers - len(self.running)]
-                self._import_kernels(starting)  # before the fork: the children share the import
+                # before the fork, the children share the import; a child alone imports its own (pose2d's
+                # onnxruntime, which nothing else needs), while this process goes on beside it
+                self._import_kernels([p for p in starting if p.spec.name != self.solo])
                 for plan in starting:
                     pending.remove(plan)
                     self._start_child(plan, quiet=plan.spec.name != self.solo)

@@ -149,7 +149,11 @@ def test_importing_ahead_stops_once_a_child_has_answered(tmp_path):
         def run(report, *, inputs, out: Path) -> None:
             raise AssertionError("not run")
 
-        run.import_kernel = lambda: (imported.append(name), answered.append(len(imported) >= 2))  # type: ignore[attr-defined]
+        def load() -> None:
+            imported.append(name)
+            answered.append(len(imported) >= 2)
+
+        run.import_kernel = load  # type: ignore[attr-defined]
         return run
 
     plans = [StagePlan(spec=StageSpec(n, inputs=(), sections=("report",), version="1", run=kernel(n)), key=n,

@@ -54,6 +54,7 @@ class ParallelRun:
         self.imported: set[str] = set()
         self.solo: str | None = None  # a child started alone for an early start: it shows its progress
         self.pending: list[StagePlan] = []  # the stages not started yet (``run``'s list)
+        self.held: list[StageOutcome] = []  # told once the child showing its progress is done
 
     def run(self, plans: Sequence[StagePlan]) -> list[StageOutcome]:
         pending, failure = list(plans), None
@@ -181,6 +182,8 @@ class ParallelRun:
         plan, child, stack, tmp = self.running.pop(conn)
         with stack:  # the partial folder goes, whatever happens
             wall, error = child.result()
+            if plan.spec.name == self.solo:  # its progress bar is gone: the lines held back meanwhile
+                self._say_held()
             if error is not None:
                 return error
             artefact = self.store.commit(tmp, stage_manifest(plan, wall), replace=self._forced(plan))
@@ -210,5 +213,13 @@ class ParallelRun:
     def _record(self, outcome: StageOutcome, artefact: Artefact) -> None:
         self.done[outcome.name] = artefact
         self.outcomes[outcome.name] = outcome
-        if self.on_stage is not None:
+        if self.solo in {p.spec.name for p, *_ in self.running.values()}:  # the child's bar would erase it
+            self.held.append(outcome)
+        elif self.on_stage is not None:
             self.on_stage(outcome)
+
+    def _say_held(self) -> None:
+        for outcome in self.held:
+            if self.on_stage is not None:
+                self.on_stage(outcome)
+        self.held.clear()

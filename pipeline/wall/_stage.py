@@ -15,13 +15,13 @@ from pathlib import Path
 
 import cv2
 import numpy as np
-from rich.progress import track as progress
 from threadpoolctl import threadpool_limits
 
 from pipeline.body._config import ClimberConfig
 from pipeline.cache import Artefact
 from pipeline.errors import ConfigError, EstimationError
 from pipeline.pose2d import load_pose2d
+from pipeline.progress import track
 from pipeline.video import iter_frames, load_video
 from pipeline.video._probe import VideoInfo
 from pipeline.wall._body_scale import body_scale, reference_lengths
@@ -101,7 +101,7 @@ def _scan(config: WallConfig, info: VideoInfo, refs: Correspondences) -> tuple[C
         return refs, None
     chain = ChainBuilder(config.tracking, info.frames)
     refs = {t: (px.copy(), uv.copy()) for t, (px, uv) in refs.items()}
-    for t, _, image in progress(iter_frames(info), total=info.frames, description="wall: frames", transient=True):
+    for t, _, image in track(iter_frames(info), total=info.frames, description="wall: frames"):
         for detect in detectors:
             _add(refs, t, *detect(image))
         if moving:

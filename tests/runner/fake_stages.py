@@ -146,5 +146,16 @@ LATE_CHAIN = (
     StageSpec("e", inputs=("a", "b"), sections=("report",), version="1", run=_e_late),
     StageSpec("f", inputs=("b", "e"), sections=("report",), version="1", run=_f),  # after e: e holds it back not
 )
+
+
+# e2 needs b only in some cases (a wall with references reads no pose): here it never reads it.
+def _e_not_reading_b(report, *, inputs, out: Path) -> None:
+    (out / "e2.txt").write_text(inputs["a"].file("a.json").read_text())
+    _log_call(f"e2 end={time.time():.6f} pid={os.getpid()}")
+
+
+_e_not_reading_b.late_inputs = ("b",)  # type: ignore[attr-defined]
+LATE_UNREAD = (*LATE_CHAIN[:2], StageSpec("e2", inputs=("a", "b"), sections=("report",), version="1",
+                                          run=_e_not_reading_b))  # fmt: skip
 # g needs only b: e, started early here, would hold g back once b is done, so e must wait for b.
 LATE_CHAIN_AND_G = (*LATE_CHAIN, StageSpec("g", inputs=("b",), sections=("report",), version="1", run=_g))

@@ -9,7 +9,7 @@ import time
 from pathlib import Path
 
 import pytest
-from fake_stages import BRANCH_SECONDS, FAIL_IN, LATE_CHAIN, LATE_CHAIN_AND_G, LATE_STAGES
+from fake_stages import BRANCH_SECONDS, FAIL_IN, LATE_CHAIN, LATE_CHAIN_AND_G, LATE_STAGES, LATE_UNREAD
 
 from pipeline.config import PipelineConfig
 from pipeline.errors import EstimationError
@@ -57,6 +57,15 @@ def test_while_a_stage_waits_for_its_late_input_the_later_stages_code_is_importe
     _run(tmp_path / "run", clip, LATE_CHAIN, workers=2)
     log = _log(calls)
     assert log["import_f"]["pid"] == os.getpid() and log["import_f"]["at"] < log["b"]["end"]
+
+
+def test_what_is_done_while_the_lone_child_shows_its_progress_is_told_after_it(tmp_path, clip, calls):
+    """Its progress bar would erase a line printed meanwhile (e2, which never reads b, ends first)."""
+    told = {}
+    _run(tmp_path / "run", clip, LATE_UNREAD, workers=2, on_stage=lambda o: told.setdefault(o.name, time.time()))
+    log = _log(calls)
+    assert log["e2"]["pid"] == os.getpid() and log["e2"]["end"] < log["b"]["end"]
+    assert told["e2"] >= log["b"]["end"] and set(told) == {"a", "b", "e2"}
 
 
 def test_no_early_start_that_would_hold_back_another_stage(tmp_path, clip, calls):

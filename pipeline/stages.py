@@ -9,12 +9,14 @@ from __future__ import annotations
 import importlib
 
 from pipeline.cache import StageSpec
-from pipeline.contacts._model import model_digest
+from pipeline.contacts._model_file import model_digest  # the model file, not the contact code
 
 
-def _kernel(stage: str):
+def _kernel(stage: str, late: tuple[str, ...] = ()):
     """The ``run_stage`` of the package ``pipeline.<stage>``, imported when the stage first runs:
-    planning a run (and a fully cached one) loads no stage's libraries."""
+    planning a run (and a fully cached one) loads no stage's libraries. ``late``: inputs the kernel
+    reads only after its other work, so a run side by side may start it before they are computed
+    (``pipeline.runner._late``)."""
     package = f"pipeline.{stage}"
 
     def run(*sections, inputs, out) -> None:
@@ -23,6 +25,7 @@ def _kernel(stage: str):
     run.__qualname__ = f"{package}.run_stage"
     # the runner imports it before it forks stages side by side: the children share one import
     run.import_kernel = lambda: importlib.import_module(package).run_stage  # type: ignore[attr-defined]
+    run.late_inputs = late  # type: ignore[attr-defined]
     return run
 
 
@@ -31,7 +34,10 @@ __all__ = ["STAGES", "stage_named"]
 STAGES: tuple[StageSpec, ...] = (
     StageSpec("video", inputs=("source:clip",), sections=("video",), version="2", run=_kernel("video")),
     StageSpec("pose2d", inputs=("video",), sections=("pose2d",), version="3", run=_kernel("pose2d")),
-    StageSpec("wall", inputs=("video", "pose2d"), sections=("wall", "climber"), version="7", run=_kernel("wall")),
+    # the wall reads the pose (a fronto-parallel wall's scale only) after scanning the video: it runs beside pose2d
+    StageSpec(
+        "wall", inputs=("video", "pose2d"), sections=("wall", "climber"), version="7", run=_kernel("wall", ("pose2d",))
+    ),
     # the shipped contact model is part of the stage's code: refitting it recomputes contacts
     StageSpec(
         "contacts",
@@ -69,7 +75,7 @@ STAGES: tuple[StageSpec, ...] = (
         inputs=("video", "wall", "pose2d", "contacts", "keyposes", "trajectory", "bodyfit", "dynamics", "timing"),
         sections=("report", "dynamics", "climber"),
         version="11",
-        run=_kernel("report"),
+        run=_kernel("report", late=("timing",)),  # the timing-free half of the report runs beside the timing
     ),
 )
 

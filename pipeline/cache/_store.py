@@ -18,6 +18,12 @@ With a shared cache (:class:`~pipeline.cache.SharedCache`, ``--cache DIR``) an a
 here is taken from the cache (linked or copied into ``RUN/.cache``, verified), and one computed
 here is published to it; a miss in both takes the key's claim, so that another process needing
 the same artefact waits for this one instead of computing it too.
+
+A run folder's files are not fsynced before the rename (the shared cache's entries are, for
+the other machines that read them): that check on read is what makes an artefact trusted,
+so one whose data a power cut lost (empty or stale files under a published name) fails it and is
+recomputed. An fsync per artefact cost 8-40 ms per stage and 80-100 ms for the report (5 MB, with
+plotly.js) on the 2-core machine's disk, ~0.25 s of the demo's 3 s run, all of it on the critical path.
 """
 
 from __future__ import annotations
@@ -141,7 +147,6 @@ class ArtefactStore:
         }
         sealed = manifest.model_copy(update={"files": files})
         sealed.write(tmp)
-        _fsync_tree(tmp)
         final = self.folder(manifest.stage, manifest.key)
         if replace:
             _remove(final)
@@ -218,11 +223,3 @@ def _remove(path: Path) -> None:
         path.unlink(missing_ok=True)
     else:
         shutil.rmtree(path, ignore_errors=True)
-
-
-def _fsync_tree(folder: Path) -> None:
-    # Data must reach the disk before the rename publishes the artefact.
-    for path in folder.rglob("*"):
-        if path.is_file():
-            with open(path, "rb") as handle:
-                os.fsync(handle.fileno())

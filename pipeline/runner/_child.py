@@ -17,6 +17,7 @@ import json
 import multiprocessing
 import os
 import signal
+import sys
 import time
 import traceback
 from collections.abc import Mapping
@@ -27,9 +28,12 @@ from pathlib import Path
 from pipeline import errors
 from pipeline.cache import Artefact, StageSpec
 
-__all__ = ["StageChild", "start_child"]
+__all__ = ["QUIET_ENV", "StageChild", "start_child"]
 
 _PR_SET_PDEATHSIG = 1
+#: No progress bars (``pipeline.progress``).
+QUIET_ENV = "CLIMBTIME_QUIET"
+_INHERITED: list[object] = []  # what a child must never free (see _fresh_thread_state)
 
 
 @dataclass
@@ -65,12 +69,13 @@ class StageChild:
 
 
 def start_child(spec: StageSpec, sections: Mapping[str, object], inputs: Mapping[str, Artefact],
-                out: Path) -> StageChild:  # fmt: skip
+                out: Path, *, quiet: bool = True) -> StageChild:  # fmt: skip
     """Fork a child that runs ``spec``'s kernel into ``out`` (fork: the kernel is a closure, and
-    the child inherits the parent's imports and thread limits: the same numbers, no start-up)."""
+    the child inherits the parent's imports and thread limits: the same numbers, no start-up).
+    ``quiet``: no progress bar (two from two processes would garble the terminal)."""
     context = multiprocessing.get_context("fork")
     receive, send = context.Pipe(duplex=False)
-    process = context.Process(target=_child_main, args=(spec, sections, inputs, out, send, os.getpid()),
+    process = context.Process(target=_child_main, args=(spec, sections, inputs, out, send, os.getpid(), quiet),
                               name=f"climbtime-{spec.name}", daemon=True)  # fmt: skip
     gc.freeze()  # the child's collector then leaves the parent's objects (and their pages) alone
     try:
@@ -81,10 +86,12 @@ def start_child(spec: StageSpec, sections: Mapping[str, object], inputs: Mapping
     return StageChild(spec.name, process, receive)
 
 
-def _child_main(spec: StageSpec, sections, inputs, out: Path, conn: Connection, parent: int) -> None:
+def _child_main(spec: StageSpec, sections, inputs, out: Path, conn: Connection, parent: int, quiet: bool) -> None:
     _die_with(parent)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    os.environ["CLIMBTIME_QUIET"] = "1"  # two progress bars from two processes would garble the terminal
+    if quiet:
+        os.environ[QUIET_ENV] = "1"
+    _fresh_thread_state()
     start = time.perf_counter()
     try:
         spec.call(sections, inputs, out)
@@ -96,6 +103,19 @@ def _child_main(spec: StageSpec, sections, inputs, out: Path, conn: Connection, 
         _answer(conn, "ok", start, None)
     finally:
         conn.close()
+
+
+def _fresh_thread_state() -> None:
+    """Drop what this thread inherited that needs the parent's other threads. PyAV keeps one frame
+    reformatter per thread; once the parent has converted a frame, its FFmpeg scaler runs slice
+    threads, which a fork does not copy: the child's first frame conversion (``pose2d`` decodes in
+    a child) would wait for them forever, and so would freeing it. So the child makes a new one and
+    keeps the inherited one, never freed, until it exits."""
+    frame = sys.modules.get("av.video.frame")
+    local = getattr(frame, "_thread_local", None)
+    if getattr(local, "reformatter", None) is not None:
+        _INHERITED.append(local.reformatter)
+        local.reformatter = None
 
 
 def _die_with(parent: int) -> None:

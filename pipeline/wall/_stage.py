@@ -15,13 +15,13 @@ from pathlib import Path
 
 import cv2
 import numpy as np
-from rich.progress import track as progress
 from threadpoolctl import threadpool_limits
 
 from pipeline.body._config import ClimberConfig
 from pipeline.cache import Artefact
 from pipeline.errors import ConfigError, EstimationError
 from pipeline.pose2d import load_pose2d
+from pipeline.progress import track
 from pipeline.video import iter_frames, load_video
 from pipeline.video._probe import VideoInfo
 from pipeline.wall._body_scale import body_scale, reference_lengths
@@ -82,9 +82,11 @@ def run_stage(config: WallConfig, climber: ClimberConfig, *, inputs: Mapping[str
         run_sfm(config.sfm.photos or clip, out, config.sfm, clip=clip)
         return
     refs = point_references(config, info.timestamps_s, (info.width, info.height))
-    scale = _fronto_scale(config, climber, inputs) if config.type == "fronto_parallel" else None
     with _single_threaded():
         refs, track = _scan(config, info, refs)
+    # the pose is read after the scan: a run side by side scans the video while pose2d is still computing
+    scale = _fronto_scale(config, climber, inputs) if config.type == "fronto_parallel" else None
+    with _single_threaded():
         mapping = _solve(config, info, refs, track, scale)
     if not mapping.mapped.any():
         raise EstimationError(f"wall: no frame could be mapped: {mapping.reason[0]}; check wall.yaml references")
@@ -99,7 +101,7 @@ def _scan(config: WallConfig, info: VideoInfo, refs: Correspondences) -> tuple[C
         return refs, None
     chain = ChainBuilder(config.tracking, info.frames)
     refs = {t: (px.copy(), uv.copy()) for t, (px, uv) in refs.items()}
-    for t, _, image in progress(iter_frames(info), total=info.frames, description="wall: frames", transient=True):
+    for t, _, image in track(iter_frames(info), total=info.frames, description="wall: frames"):
         for detect in detectors:
             _add(refs, t, *detect(image))
         if moving:

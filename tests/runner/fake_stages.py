@@ -62,10 +62,10 @@ BRANCH_SECONDS = 0.4
 FAIL_IN = "CLIMBTIME_TEST_FAIL_IN"
 
 
-def _branch(name: str):
+def _branch(name: str, seconds: float = BRANCH_SECONDS):
     def run(climber, *, inputs, out: Path) -> None:
         start = time.time()
-        _log_call(f"{name} start={start:.6f} pid={os.getpid()}")
+        _log_call(f"{name} start={start:.6f} pid={os.getpid()} quiet={int(bool(os.environ.get('CLIMBTIME_QUIET')))}")
         if os.environ.get(FAIL_IN) == name:
             from pipeline.errors import EstimationError
 
@@ -76,7 +76,7 @@ def _branch(name: str):
             (out / f"{name}.json").write_text(payload[: len(payload) // 2])
             Path(os.environ["CLIMBTIME_TEST_STARTED"], f"{name}-{os.getpid()}").write_text("started")
             time.sleep(120)
-        time.sleep(BRANCH_SECONDS)
+        time.sleep(seconds)
         (out / f"{name}.json").write_text(payload)
         _log_call(f"{name} end={time.time():.6f} pid={os.getpid()}")
 
@@ -100,3 +100,62 @@ BRANCHED_STAGES = (
     StageSpec("d", inputs=("a",), sections=("climber",), version="1", run=_branch("d")),
     StageSpec("e", inputs=("b", "d"), sections=("report",), version="1", run=_e),
 )
+
+
+# A stage with a late input, for the runner's early start: e reads d at once and b (late) last, and
+# logs when it started, when it had b and in which process. a -> (b, d quick) -> e side by side; and
+# the chain a -> b -> e (e also reads a), where b, the only stage ready, goes to a child so e can start.
+def _e_late(report, *, inputs, out: Path) -> None:
+    start = time.time()
+    if os.environ.get(FAIL_IN) == "e":
+        from pipeline.errors import EstimationError
+
+        raise EstimationError("stage e cannot estimate this clip (a test)")
+    early = [json.loads(inputs[n].file(f"{n}.json").read_text())["branch"] for n in ("d",) if n in inputs]
+    late = json.loads(inputs["b"].file("b.json").read_text())["branch"]
+    quiet = int(bool(os.environ.get("CLIMBTIME_QUIET")))
+    _log_call(f"e start={start:.6f} got_b={time.time():.6f} pid={os.getpid()} quiet={quiet}")
+    (out / "e.txt").write_text("+".join([late, *early]) + "\n")
+
+
+_e_late.late_inputs = ("b",)  # type: ignore[attr-defined]
+
+
+def _f(report, *, inputs, out: Path) -> None:
+    (out / "f.txt").write_text(inputs["e"].file("e.txt").read_text())
+
+
+# f's code "imported" ahead, as the real stages' is (pipeline.stages): it logs when and where
+_f.import_kernel = lambda: _log_call(f"import_f at={time.time():.6f} pid={os.getpid()}")  # type: ignore[attr-defined]
+
+
+def _g(report, *, inputs, out: Path) -> None:
+    _log_call(f"g start={time.time():.6f} pid={os.getpid()}")
+    (out / "g.txt").write_text(inputs["b"].file("b.json").read_text())
+
+
+LATE_STAGES = (
+    StageSpec("a", inputs=("source:clip",), sections=("video",), version="1", run=_a_logged),
+    StageSpec("b", inputs=("a",), sections=("climber",), version="1", run=_branch("b")),
+    StageSpec("d", inputs=("a",), sections=("climber",), version="1", run=_branch("d", seconds=0.0)),
+    StageSpec("e", inputs=("b", "d"), sections=("report",), version="1", run=_e_late),
+)
+LATE_CHAIN = (
+    StageSpec("a", inputs=("source:clip",), sections=("video",), version="1", run=_a_logged),
+    StageSpec("b", inputs=("a",), sections=("climber",), version="1", run=_branch("b")),
+    StageSpec("e", inputs=("a", "b"), sections=("report",), version="1", run=_e_late),
+    StageSpec("f", inputs=("b", "e"), sections=("report",), version="1", run=_f),  # after e: e holds it back not
+)
+
+
+# e2 needs b only in some cases (a wall with references reads no pose): here it never reads it.
+def _e_not_reading_b(report, *, inputs, out: Path) -> None:
+    (out / "e2.txt").write_text(inputs["a"].file("a.json").read_text())
+    _log_call(f"e2 end={time.time():.6f} pid={os.getpid()}")
+
+
+_e_not_reading_b.late_inputs = ("b",)  # type: ignore[attr-defined]
+LATE_UNREAD = (*LATE_CHAIN[:2], StageSpec("e2", inputs=("a", "b"), sections=("report",), version="1",
+                                          run=_e_not_reading_b))  # fmt: skip
+# g needs only b: e, started early here, would hold g back once b is done, so e must wait for b.
+LATE_CHAIN_AND_G = (*LATE_CHAIN, StageSpec("g", inputs=("b",), sections=("report",), version="1", run=_g))

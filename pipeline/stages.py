@@ -50,7 +50,7 @@ STAGES: tuple[StageSpec, ...] = (
         "bodyfit",
         inputs=("pose2d", "wall", "contacts", "keyposes"),
         sections=("bodyfit",),
-        version="2",
+        version="3",
         run=_kernel("bodyfit"),
     ),
     # the observed motion is the body fitted to the video (bodyfit), not the keypose path retimed

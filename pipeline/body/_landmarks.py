@@ -2,10 +2,16 @@
 
 BlazePose (33 landmarks, MediaPipe's topology) marks joint centres (shoulders, elbows, wrists,
 hips, knees, ankles), the hand's index and pinky knuckles, the heel, the toe tip, the ears and the
-nose. Each is placed on one body of the model: joint centres at the joint's origin, the hand
-points at the knuckles (de Leva's hand ends at the third metacarpal head), heel and toe on the
-sole, the face points from average head proportions. Offsets are fractions of the climber's own
-segment lengths, so they scale with ``ClimberConfig``.
+nose. Each is placed on one body of the model: joint centres at the joint's origin, on the body
+the joint hangs from (the shoulder on the clavicle, the elbow at the upper arm's end, the hip on
+the pelvis, ...: where a skin point near the joint moves with it), the hand points at the knuckles
+(de Leva's hand ends at the third metacarpal head), heel and toe on the sole, the face points from
+average head proportions. Offsets are fractions of the climber's own segment lengths, so they
+scale with ``ClimberConfig``.
+
+Where the pose model marks a point on a given climber is not where these put it (BlazePose's
+shoulder is above the joint centre, its knuckles nearer the wrist, ...): the ``bodyfit`` stage
+estimates each landmark's offset from its point per clip (``pipeline/bodyfit/_calibrate.py``).
 """
 
 from __future__ import annotations
@@ -14,7 +20,15 @@ import numpy as np
 
 from pipeline.body._config import ClimberConfig
 from pipeline.body._marker_ik import MarkerSet
-from pipeline.body._skeleton import ANKLE_HEIGHT, HEEL_BEHIND_ANKLE, segment_lengths
+from pipeline.body._skeleton import (
+    ANKLE_HEIGHT,
+    HEEL_BEHIND_ANKLE,
+    HIP_HALF_WIDTH,
+    SC_FORWARD,
+    SC_HALF_WIDTH,
+    SHOULDER_HALF_WIDTH,
+    segment_lengths,
+)
 
 __all__ = ["POSE_LANDMARK_NAMES", "pose_landmark_markers"]
 
@@ -42,7 +56,8 @@ def pose_landmark_markers(climber: ClimberConfig) -> tuple[MarkerSet, np.ndarray
     climber faces -z, so the face and the toes are at -z.
     """
     L = segment_lengths(climber)
-    sole, heel = ANKLE_HEIGHT * climber.height_m, HEEL_BEHIND_ANKLE * L["foot"]
+    h = climber.height_m
+    sole, heel = ANKLE_HEIGHT * h, HEEL_BEHIND_ANKLE * L["foot"]
     hand, head = L["hand"], L["head"]
     rows: dict[int, tuple[str, tuple[float, float, float]]] = {
         0: ("head", (0.0, _NOSE[0] * head, _NOSE[1] * head)),
@@ -51,20 +66,17 @@ def pose_landmark_markers(climber: ClimberConfig) -> tuple[MarkerSet, np.ndarray
     }
     for side, first in (("l", 11), ("r", 12)):
         out = 1.0 if side == "r" else -1.0  # lateral direction of this side
-        rows[first] = (f"{side}_upper_arm", (0.0, 0.0, 0.0))
-        rows[first + 2] = (f"{side}_forearm", (0.0, 0.0, 0.0))
-        rows[first + 4] = (f"{side}_hand", (0.0, 0.0, 0.0))
+        rows[first] = (f"{side}_clavicle", (out * (SHOULDER_HALF_WIDTH - SC_HALF_WIDTH) * h, 0.0, SC_FORWARD * h))
+        rows[first + 2] = (f"{side}_upper_arm", (0.0, -L["upper_arm"], 0.0))
+        rows[first + 4] = (f"{side}_forearm", (0.0, -L["forearm"], 0.0))
         rows[first + 6] = (f"{side}_hand", (-out * _KNUCKLE_SPREAD * hand, -hand, 0.0))  # pinky
         rows[first + 8] = (f"{side}_hand", (out * _KNUCKLE_SPREAD * hand, -hand, 0.0))  # index
-        rows[first + 12] = (f"{side}_thigh", (0.0, 0.0, 0.0))
-        rows[first + 14] = (f"{side}_shank", (0.0, 0.0, 0.0))
-        rows[first + 16] = (f"{side}_foot", (0.0, 0.0, 0.0))
+        rows[first + 12] = ("lower_trunk", (out * HIP_HALF_WIDTH * h, 0.0, 0.0))
+        rows[first + 14] = (f"{side}_thigh", (0.0, -L["thigh"], 0.0))
+        rows[first + 16] = (f"{side}_shank", (0.0, -L["shank"], 0.0))
         rows[first + 18] = (f"{side}_foot", (0.0, -sole, heel))
         rows[first + 20] = (f"{side}_foot", (0.0, -sole, heel - 0.95 * L["foot"]))  # the toe tip, as contact_RF
     index = np.array(sorted(rows))
-    markers = MarkerSet(
-        tuple(POSE_LANDMARK_NAMES[i] for i in index),
-        tuple(rows[i][0] for i in index),
-        np.array([rows[i][1] for i in index], float),
-    )
+    offsets = np.array([rows[i][1] for i in index], float)
+    markers = MarkerSet(tuple(POSE_LANDMARK_NAMES[i] for i in index), tuple(rows[i][0] for i in index), offsets)
     return markers, index

@@ -106,6 +106,25 @@ class BodyFitConfig(StrictModel):
         description="A window is solved when a step lowers its cost by less than this "
         "fraction. 1e-3 against 1e-4: the same scores, gym_bouldering 2.2x faster.",
     )
+    calibration_passes: int = Field(
+        1,
+        ge=0,
+        le=5,
+        description="Fits of the clip that estimate where the pose model marks each landmark on this climber "
+        "(_calibrate.py) before the fit that is kept; 0: the body model's points. See the stage README's table.",
+    )
+    calibration_stride: int = Field(
+        2,
+        ge=1,
+        le=10,
+        description="A calibration pass fits every this-many-th frame (the offsets are constant over the clip; "
+        "their poses need not be every frame).",
+    )
+    landmark_offset_sigma_m: float = Field(
+        0.03,
+        gt=0.0,
+        description="Prior on a landmark's offset from its body-model point, m (each axis).",
+    )
     min_landmarks: int = Field(
         8,
         ge=1,

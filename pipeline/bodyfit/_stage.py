@@ -10,6 +10,8 @@ Files written:
   worst pinned limb's distance from its hold, m (NaN: none pinned); ``penetration_m`` (N,) the
   deepest landmark behind the wall, m (0: none); ``camera_K`` (N, 3, 3), ``camera_R_world`` (N, 3, 3),
   ``camera_t_world`` (N, 3) the camera the fit saw each frame through (NaN: none);
+  ``landmark_index`` (M,) the BlazePose landmarks fitted, ``landmark_offsets_m`` (M, 3) where the
+  pose model marks each on this climber, from its body-model point in its body's frame (m);
 - ``trajectory.npz`` — the observed motion for the dynamics stage: ``t``, ``q`` over the climb
   proper (the keyposes' first contact set's start to the last one's end), resampled to a regular
   step (the video's median frame step), and ``observed`` (bool, both frames around it of status 0);
@@ -27,14 +29,15 @@ from pathlib import Path
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from pipeline.body import build_body_model
+from pipeline.body import BodyModel, build_body_model
+from pipeline.bodyfit._calibrate import landmark_offsets
 from pipeline.bodyfit._config import BodyFitConfig
 from pipeline.bodyfit._evidence import frame_evidence, torso_scale
 from pipeline.bodyfit._fit import fit_body
 from pipeline.bodyfit._quality import fit_quality
 from pipeline.bodyfit._resample import regular_motion
 from pipeline.bodyfit._start import start_poses
-from pipeline.bodyfit._terms import make_fit_model
+from pipeline.bodyfit._terms import FitModel, make_fit_model
 from pipeline.cache import Artefact
 from pipeline.contacts import load_contacts
 from pipeline.errors import EstimationError
@@ -69,12 +72,14 @@ def run_stage(bodyfit: BodyFitConfig, *, inputs: Mapping[str, Artefact], out: Pa
                                     bodyfit)  # fmt: skip
     q_start = start_poses(route, keyposes.q, pose.t)
     with threadpool_limits(1):  # small dense blocks: BLAS threads only contend for the cores
+        fm, offsets = _calibrated_model(fm, body, pose.t, evidence, q_start, bodyfit)
         fit = fit_body(fm, pose.t, evidence, q_start, progress=True)
     status = np.where(~cameras.valid, 2, np.where(seen < bodyfit.min_landmarks, 1, 0)).astype(np.int8)
     quality = fit_quality(fm, fit.q, evidence, torso_scale(landmarks, bodyfit.min_visibility))
     out.mkdir(parents=True, exist_ok=True)
     np.savez(out / BODYFIT_NPZ, t=pose.t, q=fit.q, status=status, landmarks_seen=seen, camera_K=cameras.K,
-             camera_R_world=cameras.camera_R_world, camera_t_world=cameras.camera_t_world, **quality)  # fmt: skip
+             camera_R_world=cameras.camera_R_world, camera_t_world=cameras.camera_t_world,
+             landmark_index=fm.landmark_index, landmark_offsets_m=offsets, **quality)  # fmt: skip
     climb = _climb_span(route, pose.t)
     t_reg, q_reg, observed = regular_motion(body, pose.t[climb], fit.q[climb], status[climb] == 0)
     np.savez(out / TRAJECTORY_NPZ, t=t_reg, q=q_reg, observed=observed)
@@ -88,6 +93,7 @@ def run_stage(bodyfit: BodyFitConfig, *, inputs: Mapping[str, Artefact], out: Pa
         "reprojection_px_median": _stat(quality["reprojection_px"][status == 0], 50),
         "pin_error_m_median": _stat(quality["pin_error_m"], 50),
         "penetration_m_max": float(np.nanmax(quality["penetration_m"])),
+        "landmark_offset_m_max": round(float(np.linalg.norm(offsets, axis=1).max()), 4),
         "solver_evaluations": int(sum(fit.nfev)), "wall_s": round(time.perf_counter() - t0, 3),
     }  # fmt: skip
     (out / "bodyfit.json").write_text(json.dumps(summary, indent=1) + "\n")
@@ -129,6 +135,23 @@ def load_bodyfit(artefact: Artefact) -> BodyFitArtefact:
         fit["t"], fit["q"], fit["status"], fit["camera_K"], fit["camera_R_world"], fit["camera_t_world"],
         {k: fit[k] for k in _QUALITY}, motion["t"], motion["q"], motion["observed"],
     )  # fmt: skip
+
+
+def _calibrated_model(fm: FitModel, body: BodyModel, t: np.ndarray, evidence: list, q_start: np.ndarray,
+                      config: BodyFitConfig) -> tuple[FitModel, np.ndarray]:  # fmt: skip
+    """The fit model with each landmark where the pose model marks it on this climber, and those
+    offsets (M, 3): ``calibration_passes`` fits of every ``calibration_stride``-th frame, each followed
+    by the offsets that best explain its pixels (:func:`landmark_offsets`)."""
+    offsets = np.zeros((fm.n_landmarks, 3))
+    frames = np.arange(0, len(t), config.calibration_stride)
+    if len(frames) < 3:
+        return fm, offsets
+    for _ in range(config.calibration_passes):
+        sub = [evidence[k] for k in frames]
+        q = fit_body(fm, t[frames], sub, q_start[frames]).q
+        offsets = landmark_offsets(fm, q, sub, offsets)
+        fm = make_fit_model(body, config, offsets)
+    return fm, offsets
 
 
 def _climb_span(route, t: np.ndarray) -> slice:

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from pipeline.body import HINGE_RANGES, BodyModel, default_pose, pose_landmark_markers, with_contact_points
+from pipeline.body import HINGE_RANGES, BodyModel, MarkerSet, default_pose, pose_landmark_markers, with_contact_points
 from pipeline.bodyfit._config import BodyFitConfig
 
 __all__ = ["FitModel", "FrameEvidence", "frame_terms", "make_fit_model", "point_jacobians", "point_positions"]
@@ -60,9 +60,15 @@ class FitModel:
         return len(self.landmark_frames)
 
 
-def make_fit_model(body: BodyModel, config: BodyFitConfig) -> FitModel:
-    """The fit's carrier model: ``body`` plus frames for the pose model's landmarks and the pelvis."""
+def make_fit_model(body: BodyModel, config: BodyFitConfig, landmark_offsets: np.ndarray | None = None) -> FitModel:
+    """The fit's carrier model: ``body`` plus frames for the pose model's landmarks and the pelvis.
+
+    ``landmark_offsets`` (M, 3) m move each landmark from its body-model point, in its body's frame
+    (where the pose model marks it on this climber, :mod:`pipeline.bodyfit._calibrate`).
+    """
     markers, index = pose_landmark_markers(body.climber)
+    if landmark_offsets is not None:
+        markers = MarkerSet(markers.names, markers.bodies, markers.offsets + landmark_offsets)
     contact_points = {n: _contact_spec(body, n) for n in body.contact_names}
     points = {
         **{f"lm_{n}": (b, o) for n, b, o in zip(markers.names, markers.bodies, markers.offsets, strict=True)},

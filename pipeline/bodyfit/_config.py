@@ -111,7 +111,10 @@ class BodyFitConfig(StrictModel):
         ge=0,
         le=5,
         description="Fits of the clip that estimate where the pose model marks each landmark on this climber "
-        "(_calibrate.py) before the fit that is kept; 0: the body model's points. See the stage README's table.",
+        "(_calibrate.py) before the fit that is kept; 0: the body model's points. Benchmark (synthetic MPJPE "
+        "static_vertical / pan_tall; real reprojection gym / cypher / moonboard, % of the torso): 0: 4.43 / 4.18 cm, "
+        "4.6 / 5.2 / 3.4 %; 1: 4.15 / 4.04 cm, 3.5 / 4.3 / 2.7 %; 2: 4.18 / 3.97 cm, 3.3 / 4.0 / 2.4 % for ~1.5x "
+        "the time of 1.",
     )
     calibration_stride: int = Field(
         2,
@@ -123,7 +126,8 @@ class BodyFitConfig(StrictModel):
     landmark_offset_sigma_m: float = Field(
         0.03,
         gt=0.0,
-        description="Prior on a landmark's offset from its body-model point, m (each axis).",
+        description="Prior on a landmark's offset from its body-model point, m (each axis): the offsets found on "
+        "the benchmark clips are 1-5 cm; 0.05 instead of 0.03 gave the same scores (2 passes, to 0.01 cm and 0.02 %).",
     )
     min_landmarks: int = Field(
         8,

@@ -1,0 +1,135 @@
+"""Why the observed dynamics call a frame unsupported: per clip, each unsupported frame of the body
+fit's motion (the bodyfit stage with the given settings, the dynamics kernel with its defaults)
+put in one class, by the limb carrying most of the force it should not. Prints text.
+
+    .venv/bin/python scripts/bench_body_fit_support.py [--work DIR] [--clips gym_bouldering cypher ...]
+        [--bodyfit '{"calibration_passes": 0}']
+
+Classes, tried in this order:
+
+- ``contacts``: that limb is off in the contacts stage's intervals but on in the hand labels
+  (``fixtures/labels/<clip>_intervals.csv``, a hold, the floor or "unknown": any touch);
+- ``accelerations``: the same poses held still (velocities and accelerations zero) are supported,
+  so it is the fitted motion's second differences that need the limb;
+- ``static pose``: even held still, the pose needs force at a limb the labels also have off (the
+  QP's torque-weighted choice, or a centre of mass the limbs in contact cannot hold).
+
+Also: the share with the hand labels as contacts (moving and held still).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "scripts"))
+
+from bench_body_fit import clip_config, upstream  # noqa: E402
+
+from pipeline.body import LIMBS, BodyModel, body_data, build_body_model  # noqa: E402
+from pipeline.bodyfit import BodyFitConfig  # noqa: E402
+from pipeline.bodyfit import run_stage as run_bodyfit  # noqa: E402
+from pipeline.contacts._labels import read_interval_labels  # noqa: E402
+from pipeline.dynamics import DynamicsConfig  # noqa: E402
+from pipeline.dynamics._derivatives import finite_differences  # noqa: E402
+from pipeline.dynamics._inverse import IDResult  # noqa: E402
+from pipeline.dynamics._io import hook_frames, read_intervals, read_trajectory  # noqa: E402
+from pipeline.dynamics._terms import dynamics_terms  # noqa: E402
+from pipeline.dynamics._trajectory import configured_contacts, regular_dt, solve_configured  # noqa: E402
+from pipeline.dynamics._weights import analysis_availability  # noqa: E402
+from pipeline.pose2d import load_pose2d  # noqa: E402
+from pipeline.wall import load_wall  # noqa: E402
+
+LABELS = ROOT / "fixtures" / "labels"
+UNSUPPORTED = 2
+
+
+def labelled_intervals(states: np.ndarray, t: np.ndarray, out: Path) -> None:
+    """Write the labels' touches (any state but off) as a dynamics intervals CSV (limb, t_start, t_end)."""
+    with open(out, "w", newline="") as f:
+        writer = csv.writer(f)
+        writer.writerow(["limb", "t_start", "t_end"])
+        for j, limb in enumerate(LIMBS):
+            on = np.r_[False, states[:, j] != 0, False]
+            starts, ends = np.flatnonzero(np.diff(on.astype(int)) == 1), np.flatnonzero(np.diff(on.astype(int)) == -1)
+            for a, b in zip(starts, ends - 1, strict=True):
+                writer.writerow([limb, f"{t[a]:.4f}", f"{t[b]:.4f}"])
+
+
+def dynamics(body: BodyModel, trajectory: Path, intervals: Path, normal: np.ndarray, still: bool) -> IDResult:
+    """The dynamics kernel's result on ``trajectory``; ``still``: velocities and accelerations set to zero."""
+    config = DynamicsConfig()
+    t, q = read_trajectory(trajectory, body.nq)
+    alpha = analysis_availability(t, read_intervals(intervals), config.transition_s)
+    contacts = configured_contacts(alpha, config, normal, hook_frames(intervals, t))
+    v, a = finite_differences(body, q, regular_dt(t))
+    if still:
+        v, a = np.zeros_like(v), np.zeros_like(a)
+    return solve_configured(body, dynamics_terms(body, body_data(body), q, v, a), contacts, config)
+
+
+def breakdown(name: str, work: Path, settings: BodyFitConfig) -> str:
+    config, clip, _ = clip_config(name)
+    config = config.model_copy(update={"bodyfit": settings})
+    arts = upstream(clip, config, work / name)
+    body, normal = build_body_model(config.climber), load_wall(arts["wall"]).normal
+    video_t = load_pose2d(arts["pose2d"]).t
+    with tempfile.TemporaryDirectory() as tmp:
+        run_bodyfit(settings, inputs=arts, out=Path(tmp) / "bodyfit")
+        trajectory, intervals = Path(tmp) / "bodyfit" / "trajectory.npz", arts["contacts"].file("intervals.csv")
+        t = np.load(trajectory)["t"]
+        moving, still = (dynamics(body, trajectory, intervals, normal, s) for s in (False, True))
+        label_file = LABELS / f"{name}_intervals.csv"
+        states = read_interval_labels(label_file, len(video_t)) if label_file.is_file() else None
+        if states is not None:
+            labelled = Path(tmp) / "labels.csv"
+            labelled_intervals(states, video_t, labelled)
+            by_labels = [dynamics(body, trajectory, labelled, normal, s) for s in (False, True)]
+    alpha = analysis_availability(t, read_intervals(intervals), DynamicsConfig().transition_s)
+    frames = np.clip(np.searchsorted(video_t, t - 1e-6), 0, len(video_t) - 1)
+    off_force = np.linalg.norm(np.nan_to_num(moving.f), axis=2) * (alpha <= 0)
+    unsupported = np.flatnonzero(moving.status == UNSUPPORTED)
+    classes: dict[str, list[str]] = {"contacts": [], "accelerations": [], "static pose": []}
+    for k in unsupported:
+        limb = int(off_force[k].argmax())
+        if states is not None and states[frames[k], limb] != 0:
+            classes["contacts"].append(LIMBS[limb])
+        elif still.status[k] != UNSUPPORTED:
+            classes["accelerations"].append(LIMBS[limb])
+        else:
+            classes["static pose"].append(LIMBS[limb])
+    n = len(t)
+    lines = [f"{name}: {n} frames of the climb proper, unsupported {len(unsupported) / n:.1%} "
+             f"(held still: {(still.status == UNSUPPORTED).mean():.1%})"]  # fmt: skip
+    for label, limbs in classes.items():
+        per_limb = ", ".join(f"{limb} {limbs.count(limb)}" for limb in LIMBS if limbs.count(limb))
+        lines.append(f"  {label:14s} {len(limbs):4d} frames ({len(limbs) / n:5.1%})  {per_limb}")
+    available = (alpha > 0).sum(axis=1)[unsupported]
+    lines.append("  limbs in contact in the unsupported frames: "
+                 + ", ".join(f"{c}: {int((available == c).sum())}" for c in range(5)))  # fmt: skip
+    if states is not None:
+        share = [float((r.status == UNSUPPORTED).mean()) for r in by_labels]
+        lines.append(f"  with the hand labels as contacts: unsupported {share[0]:.1%} (held still: {share[1]:.1%})")
+    return "\n".join(lines)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--work", type=Path, default=Path(tempfile.gettempdir()) / "climbtime_bench_body_fit")
+    parser.add_argument("--clips", nargs="*", default=["gym_bouldering", "cypher", "moonboard_bluebird"])
+    parser.add_argument("--bodyfit", type=json.loads, default={}, help="BodyFitConfig fields to override, JSON")
+    args = parser.parse_args()
+    settings = BodyFitConfig(**args.bodyfit)
+    for name in args.clips:
+        print(breakdown(name, args.work, settings), flush=True)
+
+
+if __name__ == "__main__":
+    main()

@@ -107,14 +107,14 @@ class BodyFitConfig(StrictModel):
         "fraction. 1e-3 against 1e-4: the same scores, gym_bouldering 2.2x faster.",
     )
     calibration_passes: int = Field(
-        1,
+        2,
         ge=0,
         le=5,
         description="Fits of the clip that estimate where the pose model marks each landmark on this climber "
         "(_calibrate.py) before the fit that is kept; 0: the body model's points. Benchmark (synthetic MPJPE "
         "static_vertical / pan_tall; real reprojection gym / cypher / moonboard, % of the torso): 0: 4.43 / 4.18 cm, "
-        "4.6 / 5.2 / 3.4 %; 1: 4.15 / 4.04 cm, 3.5 / 4.3 / 2.7 %; 2: 4.18 / 3.97 cm, 3.3 / 4.0 / 2.4 % for ~1.5x "
-        "the time of 1.",
+        "4.6 / 5.2 / 3.4 %; 1: 4.15 / 4.04 cm, 3.5 / 4.3 / 2.7 %; 2: 4.18 / 3.97 cm, 3.3 / 4.0 / 2.4 % (and the "
+        "synthetic contact error 0.57 / 0.73 against 0.68 / 0.83 cm) for 1.2-1.6x the CPU time of 1.",
     )
     calibration_stride: int = Field(
         2,

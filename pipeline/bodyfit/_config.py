@@ -88,7 +88,10 @@ class BodyFitConfig(StrictModel):
     )
     clearance_sigma_m: float = Field(0.01, gt=0.0, description="Penetration of the wall counted as one sigma, m.")
     hinge_sigma_rad: float = Field(
-        0.05, gt=0.0, description="Elbow/knee angle beyond its range (body.HINGE_RANGES), counted as one sigma, rad."
+        0.05,
+        gt=0.0,
+        description="Elbow/knee angle beyond its range (body.HINGE_RANGES), and an upper arm's or thigh's angle "
+        "inside its limit cone (body.LIMIT_CONES), counted as one sigma, rad.",
     )
     window: int = Field(20, ge=4, le=200, description="Frames solved together (0.67 s at 30 fps).")
     stride: int = Field(

@@ -11,7 +11,8 @@ sum of squares. Rows, per frame, in this order (a fixed count; rows that do not 
 - ``M`` clearance rows: how far a landmark is behind the surface it must stay in front of;
 - ``1`` depth row: the pelvis's distance out from the wall against its prior;
 - ``nv - 6`` posture rows: the joints' distance from the default pose;
-- ``4`` hinge rows: elbow and knee angles beyond their range.
+- ``4`` hinge rows: elbow and knee angles beyond their range;
+- ``4`` cone rows: the upper arms and thighs inside their forbidden limit cones (``LIMIT_CONES``).
 """
 
 from __future__ import annotations
@@ -21,12 +22,21 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from pipeline.body import HINGE_RANGES, BodyModel, MarkerSet, default_pose, pose_landmark_markers, with_contact_points
+from pipeline.body import (
+    HINGE_RANGES,
+    LIMIT_CONES,
+    BodyModel,
+    MarkerSet,
+    default_pose,
+    pose_landmark_markers,
+    with_contact_points,
+)
 from pipeline.bodyfit._config import BodyFitConfig
 
 __all__ = ["FitModel", "FrameEvidence", "frame_terms", "make_fit_model", "point_jacobians", "point_positions"]
 
 _HINGES = ("r_elbow", "l_elbow", "r_knee", "l_knee")
+_LIMB_AXIS = np.array([0.0, -1.0, 0.0])  # upper arm / thigh direction in its own frame (body._limits)
 #: Segments (BlazePose index pairs) whose depth difference the pose model's 3D landmarks inform.
 DEPTH_PAIRS = ((11, 13), (13, 15), (12, 14), (14, 16), (23, 25), (25, 27), (24, 26), (26, 28), (11, 12), (23, 24),
                (11, 23), (12, 24))  # fmt: skip
@@ -54,6 +64,10 @@ class FitModel:
     hinge_lo: np.ndarray  # (4,) rad
     hinge_hi: np.ndarray  # (4,) rad
     config: BodyFitConfig
+    cone_q: np.ndarray  # (C, 4) q indices of each cone joint's quaternion (x, y, z, w)
+    cone_v: np.ndarray  # (C, 3) its v indices
+    cone_axis: np.ndarray  # (C, 3) forbidden cone axes, parent frame
+    cone_half_angle: np.ndarray  # (C,) rad
 
     @property
     def n_landmarks(self) -> int:
@@ -93,6 +107,9 @@ def make_fit_model(body: BodyModel, config: BodyFitConfig, landmark_offsets: np.
         default_pose(body), np.array([body.idx_q[j].start for j in _HINGES]),
         np.array([body.idx_v[j].start for j in _HINGES]), np.array([HINGE_RANGES[j][0] for j in _HINGES]),
         np.array([HINGE_RANGES[j][1] for j in _HINGES]), config,
+        np.array([np.arange(body.idx_q[j].start, body.idx_q[j].stop) for j in LIMIT_CONES]),
+        np.array([np.arange(body.idx_v[j].start, body.idx_v[j].stop) for j in LIMIT_CONES]),
+        np.array([c.axis for c in LIMIT_CONES.values()]), np.array([c.half_angle for c in LIMIT_CONES.values()]),
     )  # fmt: skip
 
 
@@ -219,4 +236,19 @@ def frame_terms(fm: FitModel, data: pin.Data, q: np.ndarray, ev: FrameEvidence) 
     J_h = np.zeros((len(_HINGES), model.nv))
     J_h[np.arange(len(_HINGES)), fm.hinge_v] = np.where(over, 1.0, np.where(under, -1.0, 0.0)) / cfg.hinge_sigma_rad
     jac.append(J_h)
+
+    # limit cones: the limb's long axis l = R l0 (R the ball joint's rotation) at least the half angle
+    # from the cone axis a; a tangent step w turns l by R (w x l0), so d angle = (a . R [l0]x w) / sin
+    r_cone, J_cone = np.zeros(len(fm.cone_half_angle)), np.zeros((len(fm.cone_half_angle), model.nv))
+    for c, (iq, iv) in enumerate(zip(fm.cone_q, fm.cone_v, strict=True)):
+        R = pin.Quaternion(q[iq]).toRotationMatrix()
+        limb = R @ _LIMB_AXIS
+        cos = float(np.clip(limb @ fm.cone_axis[c], -1.0, 1.0))
+        angle = np.arccos(cos)
+        if angle < fm.cone_half_angle[c]:
+            r_cone[c] = (fm.cone_half_angle[c] - angle) / cfg.hinge_sigma_rad
+            d_angle = fm.cone_axis[c] @ R @ pin.skew(_LIMB_AXIS) / max(np.sqrt(1.0 - cos**2), 1e-6)
+            J_cone[c, iv] = -d_angle / cfg.hinge_sigma_rad
+    rows.append(r_cone)
+    jac.append(J_cone)
     return np.concatenate(rows), np.vstack(jac)

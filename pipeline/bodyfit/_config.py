@@ -110,14 +110,15 @@ class BodyFitConfig(StrictModel):
         "fraction. 1e-3 against 1e-4: the same scores, gym_bouldering 2.2x faster.",
     )
     calibration_passes: int = Field(
-        2,
+        3,
         ge=0,
         le=5,
         description="Fits of the clip that estimate where the pose model marks each landmark on this climber "
-        "(_calibrate.py) before the fit that is kept; 0: the body model's points. Benchmark (synthetic MPJPE "
-        "static_vertical / pan_tall; real reprojection gym / cypher / moonboard, % of the torso): 0: 4.43 / 4.18 cm, "
-        "4.6 / 5.2 / 3.4 %; 1: 4.15 / 4.04 cm, 3.5 / 4.3 / 2.7 %; 2: 4.18 / 3.97 cm, 3.3 / 4.0 / 2.4 % (and the "
-        "synthetic contact error 0.57 / 0.73 against 0.68 / 0.83 cm) for 1.2-1.6x the CPU time of 1.",
+        "(_calibrate.py) before the fit that is kept; 0: the body model's points. Each pass refines the same "
+        "offsets from better poses. Benchmark (synthetic MPJPE static_vertical / pan_tall; real reprojection gym / "
+        "cypher / moonboard, % of the torso; frames per CPU second): 0: 4.43 / 4.18 cm, 4.6 / 5.2 / 3.4 %, 133-315; "
+        "1: 4.15 / 4.04 cm, 3.5 / 4.3 / 2.7 %, 84-211; 2: 4.18 / 3.97 cm, 3.5 / 4.0 / 2.3 %, 80-145; 3: 4.18 / "
+        "3.92 cm, 3.0 / 3.9 / 2.3 %, 64-107 (1 and 0 measured before the limit cones).",
     )
     calibration_stride: int = Field(
         2,

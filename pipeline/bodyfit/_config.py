@@ -88,7 +88,10 @@ class BodyFitConfig(StrictModel):
     )
     clearance_sigma_m: float = Field(0.01, gt=0.0, description="Penetration of the wall counted as one sigma, m.")
     hinge_sigma_rad: float = Field(
-        0.05, gt=0.0, description="Elbow/knee angle beyond its range (body.HINGE_RANGES), counted as one sigma, rad."
+        0.05,
+        gt=0.0,
+        description="Elbow/knee angle beyond its range (body.HINGE_RANGES), and an upper arm's or thigh's angle "
+        "inside its limit cone (body.LIMIT_CONES), counted as one sigma, rad.",
     )
     window: int = Field(20, ge=4, le=200, description="Frames solved together (0.67 s at 30 fps).")
     stride: int = Field(
@@ -105,6 +108,30 @@ class BodyFitConfig(StrictModel):
         lt=1.0,
         description="A window is solved when a step lowers its cost by less than this "
         "fraction. 1e-3 against 1e-4: the same scores, gym_bouldering 2.2x faster.",
+    )
+    calibration_passes: int = Field(
+        3,
+        ge=0,
+        le=5,
+        description="Fits of the clip that estimate where the pose model marks each landmark on this climber "
+        "(_calibrate.py) before the fit that is kept; 0: the body model's points. Each pass refines the same "
+        "offsets from better poses. Benchmark (synthetic MPJPE static_vertical / pan_tall; real reprojection gym / "
+        "cypher / moonboard, % of the torso; frames per CPU second): 0: 4.43 / 4.18 cm, 4.6 / 5.2 / 3.4 %, 133-315; "
+        "1: 4.15 / 4.04 cm, 3.5 / 4.3 / 2.7 %, 84-211; 2: 4.18 / 3.97 cm, 3.5 / 4.0 / 2.3 %, 80-145; 3: 4.18 / "
+        "3.92 cm, 3.0 / 3.9 / 2.3 %, 64-107 (1 and 0 measured before the limit cones).",
+    )
+    calibration_stride: int = Field(
+        2,
+        ge=1,
+        le=10,
+        description="A calibration pass fits every this-many-th frame (the offsets are constant over the clip; "
+        "their poses need not be every frame).",
+    )
+    landmark_offset_sigma_m: float = Field(
+        0.03,
+        gt=0.0,
+        description="Prior on a landmark's offset from its body-model point, m (each axis): the offsets found on "
+        "the benchmark clips are 1-5 cm; 0.05 instead of 0.03 gave the same scores (2 passes, to 0.01 cm and 0.02 %).",
     )
     min_landmarks: int = Field(
         8,

@@ -29,9 +29,9 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests" / "wall"))
 
 from test_moonboard import CLIP, WALL_YAML, _held_out  # noqa: E402
-from test_sfm import SCENE, _axis_distance, _umeyama  # noqa: E402
+from test_sfm import SCENE, _axis_distance  # noqa: E402
 from test_synth_scenes import SCENES, _overhang_config, _truth, _visible_grid  # noqa: E402
-from wall_helpers import MARKERS, SIZE, exact_pixels, render_clip, run_wall, wall_errors_m  # noqa: E402
+from wall_helpers import MARKERS, SIZE, exact_pixels, render_clip, run_wall, similarity, wall_errors_m  # noqa: E402
 
 from pipeline.config import load_yaml  # noqa: E402
 from pipeline.synth import look_at_wall, tilted_plane  # noqa: E402
@@ -117,7 +117,7 @@ def sfm(tmp: Path) -> dict:
     meta = json.loads((out / "wall.json").read_text())
     with np.load(out / "cameras.npz") as cams:
         names = json.loads((SCENE / "sweep" / "sweep.json").read_text())["photos"]
-        s, R, t = _umeyama(cams["world_T_camera"][:, :3, 3], centres[[names.index(str(n)) for n in cams["names"]]])
+        s, R, t = similarity(cams["world_T_camera"][:, :3, 3], centres[[names.index(str(n)) for n in cams["names"]]])
     truth = np.load(SCENE / "truth.npz")
     normals = [np.degrees(np.arccos(np.clip(truth["wall_grid_normal"] @ (R @ p["normal_W"]), -1, 1))).min()
                for p in meta["planes"]]  # fmt: skip

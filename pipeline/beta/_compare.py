@@ -4,28 +4,37 @@ what changes, its optimal cost and time; where the two part; each optimised whol
 from __future__ import annotations
 
 import itertools
+import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 from pipeline.beta._moves import BetaState, goal_reached
 from pipeline.beta._physics import MoveCost, MoveEvaluator
+from pipeline.beta._search import Candidate
 from pipeline.route import LIMBS
-from pipeline.trajectory import TrajectoryConfig
 
-__all__ = ["Comparison", "SequenceCost", "compare", "move_label", "sequence_cost"]
+__all__ = ["Comparison", "SequenceCost", "compare", "move_label", "rerank", "sequence_cost"]
 
 
 @dataclass(frozen=True)
 class SequenceCost:
-    """A sequence of sets with the optimal cost of each move (None: out of reach) and of the whole."""
+    """A sequence of sets with the optimal cost of each move (None: out of reach), of the whole, and of
+    the whole up to the first set with both hands on the top (``to_top``; the whole when it ends there)."""
 
     states: tuple[BetaState, ...]
     moves: tuple[MoveCost | None, ...]
     whole: MoveCost | None
+    to_top: MoveCost | None = None
 
     @property
     def total_cost(self) -> float:
         """Sum of the two-set move costs (inf if one is out of reach): the search's objective."""
         return self.cost_of(len(self.moves))
+
+    @property
+    def optimal_cost(self) -> float:
+        """The total optimal cost: the sequence up to the top optimised whole in one go (inf: out of reach)."""
+        return float("inf") if self.to_top is None else self.to_top.cost
 
     def cost_of(self, n_moves: int) -> float:
         """Sum of the costs of the first ``n_moves`` moves (inf if one is out of reach)."""
@@ -69,17 +78,31 @@ def move_label(a: BetaState, b: BetaState) -> str:
     return ", ".join(parts) or "hooks only"
 
 
-def sequence_cost(states: tuple[BetaState, ...], ev: MoveEvaluator, *, whole: bool = True) -> SequenceCost:
+def sequence_cost(states: tuple[BetaState, ...], ev: MoveEvaluator, *, whole: bool = True,
+                  top: tuple[str, str] | None = None) -> SequenceCost:  # fmt: skip
     """Each move's optimal cost (cached in ``ev``) and, if ``whole``, the whole sequence optimised at once
-    with the route's own timing settings and the default path (as ``climbtime optimize`` does)."""
+    with the route's own timing settings and the default path (as ``climbtime optimize`` does), and the
+    same up to the first set with both hands on ``top`` when the sequence goes on after it."""
     moves = tuple(ev.move(a, b) for a, b in itertools.pairwise(states))
-    total = ev.optimise(list(states), ev.route.timing, TrajectoryConfig()) if whole else None
-    return SequenceCost(tuple(states), moves, total)
+    if not whole:
+        return SequenceCost(tuple(states), moves, None, None)
+    total = ev.whole(states)
+    upto = None if top is None else SequenceCost(tuple(states), moves, None).moves_to(top)
+    to_top = ev.whole(states[: upto + 1]) if upto is not None and 0 < upto < len(states) - 1 else total
+    return SequenceCost(tuple(states), moves, total, to_top)
 
 
-def compare(found: tuple[BetaState, ...], given: tuple[BetaState, ...], ev: MoveEvaluator) -> Comparison:
+def rerank(candidates: Sequence[Candidate], ev: MoveEvaluator) -> list[tuple[Candidate, MoveCost | None]]:
+    """The candidates with their whole-route optimal cost, cheapest first (out of reach last; ties keep
+    the search's order): the search's sum of moves priced apart is a proxy, this is what is compared."""
+    priced = [(c, ev.whole(c.states)) for c in candidates]
+    return sorted(priced, key=lambda cw: math.inf if cw[1] is None else cw[1].cost)  # a stable sort keeps ties
+
+
+def compare(found: tuple[BetaState, ...], given: tuple[BetaState, ...], ev: MoveEvaluator,
+            top: tuple[str, str] | None = None) -> Comparison:  # fmt: skip
     """Both sequences priced with the same evaluator (the same cost function)."""
     part = next((k for k, (a, b) in enumerate(zip(found[1:], given[1:], strict=False)) if a != b), None)
     if part is None and len(found) != len(given):
         part = min(len(found), len(given)) - 1
-    return Comparison(sequence_cost(found, ev), sequence_cost(given, ev), part)
+    return Comparison(sequence_cost(found, ev, top=top), sequence_cost(given, ev, top=top), part)

@@ -26,7 +26,9 @@ def _cheap_path() -> TrajectoryConfig:
 class BetaConfig(StrictModel):
     """How the beta search bounds its moves and its time."""
 
-    budget_s: float = Field(55.0, gt=0.0, description="Wall-clock budget of the search, s.")
+    budget_s: float = Field(
+        55.0, gt=0.0, description="Budget of the search, CPU seconds of its process (a loaded machine buys as much)."
+    )
     min_contacts: int = Field(
         3,
         ge=1,
@@ -46,6 +48,46 @@ class BetaConfig(StrictModel):
         1.0,
         ge=0.0,
         description="Weight of the height-to-go heuristic (0: none).",
+    )
+    segment_heuristic_weight: float = Field(
+        3.0,
+        ge=0.0,
+        description="Weight of the heuristic when the route is searched in segments (a greedier search).",
+    )
+    foot_gap: float = Field(
+        1.0,
+        ge=0.0,
+        description="The heuristic's feet: each foot has to rise to this x the climber's height below the top "
+        "(without it a search on a tall route climbs the hands first and leaves the feet out of reach).",
+    )
+    candidates: int = Field(
+        6,
+        ge=1,
+        description="Goals the search keeps (its cheapest sums of moves) to be re-ranked by the whole-route cost.",
+    )
+    candidate_slack: float = Field(
+        0.25,
+        ge=0.0,
+        description="After the first goal, the search goes on while its best priority is within this fraction "
+        "above the cheapest goal's sum of moves (goals dearer than that are not kept).",
+    )
+    candidate_time: float = Field(
+        0.5,
+        ge=0.0,
+        description="After the first goal, the search looks for more candidates at most this fraction of the "
+        "time the first took (0: it stops at the first goal).",
+    )
+    paths_per_set: int = Field(
+        1,
+        ge=1,
+        description="Times one contact set may be expanded (1: plain A*, one path per set; more: other paths "
+        "through the same sets become candidates too, at more moves priced).",
+    )
+    segment_m: float = Field(
+        0.8,
+        ge=0.0,
+        description="A route whose top is more than 1.5x this above the start's lower hand is searched in "
+        "segments of this much hand rise, m (0: one search to the top).",
     )
     timing: TimingConfig = Field(default_factory=_cheap_timing, description="Timing solver of each move's cost.")
     trajectory: TrajectoryConfig = Field(default_factory=_cheap_path, description="Path of each move priced.")

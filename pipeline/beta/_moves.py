@@ -52,16 +52,16 @@ def start_state(route: Route) -> BetaState:
 
 
 def top_holds(route: Route, top: str | None = None) -> tuple[str, str]:
-    """The holds both hands must end on: ``top`` for both (a match), else the last set's hands."""
+    """The holds both hands must end on: ``top`` for both (a match), else the hands of the last set with
+    both hands on holds (a climb seen in video goes on after the top: the climber lets go and drops)."""
     if top is not None:
         if top not in {h.id for h in route.holds}:
             raise ConfigError(f"top hold {top!r} is not a hold of {route.name!r}; use one of its hold ids")
         return (top, top)
-    last = route.contact_sets[-1]
-    if last.RH is None or last.LH is None:
-        raise ConfigError(
-            f"{route.name!r}: the last contact set has a free hand, so it names no top; give --top HOLD_ID"
-        )
+    last = next((cs for cs in reversed(route.contact_sets) if cs.RH is not None and cs.LH is not None), None)
+    if last is None:
+        raise ConfigError(f"{route.name!r}: no contact set has both hands on holds, so none names a top; "
+                          "give --top HOLD_ID")  # fmt: skip
     return (last.RH, last.LH)
 
 

@@ -8,6 +8,7 @@ the static check by ``pipeline.dynamics.inverse_dynamics`` (v = a = 0).
 from __future__ import annotations
 
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -55,6 +56,7 @@ class MoveEvaluator:
     n_moves: int = 0
     static_s: float = 0.0
     moves_s: float = 0.0
+    whole_s: float = 0.0
 
     def __post_init__(self) -> None:
         self.body = build_body_model(self.route.climber)
@@ -63,6 +65,7 @@ class MoveEvaluator:
         self._index = {h.id: i for i, h in enumerate(self.route.holds)}
         self._static: dict[BetaState, bool] = {}
         self._moves: dict[tuple[BetaState, BetaState], MoveCost | None] = {}
+        self._whole: dict[tuple[BetaState, ...], MoveCost | None] = {}
 
     def feasible(self, state: BetaState) -> bool:
         """Reachable (keypose IK within ``reach_tol_m``) and statically feasible (the contact-force QP
@@ -98,6 +101,16 @@ class MoveEvaluator:
             self.n_moves += 1
             self.moves_s += time.perf_counter() - t0
         return self._moves[(a, b)]
+
+    def whole(self, states: Sequence[BetaState]) -> MoveCost | None:
+        """The route through ``states`` optimised whole in one go with the route's own timing settings and
+        the default path, as ``climbtime optimize`` does (cached; None: out of reach)."""
+        key = tuple(states)
+        if key not in self._whole:
+            t0 = time.perf_counter()
+            self._whole[key] = self.optimise(list(key), self.route.timing, TrajectoryConfig())
+            self.whole_s += time.perf_counter() - t0
+        return self._whole[key]
 
     def optimise(self, states: list[BetaState], timing: TimingConfig | None = None,
                  trajectory: TrajectoryConfig | None = None) -> MoveCost | None:  # fmt: skip

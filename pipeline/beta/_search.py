@@ -1,21 +1,40 @@
-"""Lazy weighted A* over contact sets, from the start set to both hands on the top holds.
+"""Lazy weighted A* over contact sets, from the start set to both hands on the top holds, in
+segments of hand rise on a tall route.
 
 A queued entry is a move whose cost is not known yet; it is priced (static check of its new set,
 then the optimal timing of the two-set move) only when it comes off the queue, so most generated
 moves are never optimised. Priority = g + h for a priced move, g + c_min + h for one not priced yet,
-with c_min the cheapest move priced so far and h = w * (height the hands still have to rise) *
-(the lowest cost per metre of hand rise among the moves priced so far). h is not admissible in general
+with c_min the cheapest move priced so far and h = w * (metres the limbs still have to rise: each hand
+to the top, each foot to ``foot_gap`` x the climber's height below it) * (the lowest cost per metre of
+that rise among the moves priced so far). h is not admissible in general
 (a later move may be cheaper per metre), so the sequence found is the cheapest the search saw, not
-a proven optimum; the search goes on after the first goal until the queue's best priority is no
-better than the best goal or the time budget is spent (anytime).
+a proven optimum.
+
+After the first goal the search goes on and keeps every goal it reaches (a distinct path; a set is
+expanded at most ``paths_per_set`` times, so with more than one it also finds other ways through
+the same sets) until it has ``candidates`` goals, the queue's best priority passes the cheapest
+goal by ``candidate_slack``, or the budget is spent. The candidates are re-ranked by the whole-route
+cost elsewhere (``pipeline.beta._compare.rerank``): the sum of the moves priced apart is the
+search's additive, cacheable proxy for it.
+
+A route whose top is more than ``segment_m`` above the start hands is searched in segments: the goal
+of segment k is both hands on holds at least k * ``segment_m`` above the start's lower hand, and the
+next segment starts from the cheapest goal of the one before; the last segment's goal is the top.
+Each segment is a boulder-sized search, so the search reaches the top of a 10 m route; the price is
+that a segment's end is chosen without seeing the rest of the route.
 """
 
 from __future__ import annotations
 
 import heapq
 import itertools
+import logging
+import math
 import time
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
+
+import numpy as np
 
 from pipeline.beta._config import BetaConfig
 from pipeline.beta._moves import BetaState, goal_reached, neighbours
@@ -23,39 +42,119 @@ from pipeline.beta._physics import MoveCost, MoveEvaluator
 from pipeline.errors import EstimationError
 from pipeline.route import Route
 
-__all__ = ["BetaResult", "search_beta"]
+_log = logging.getLogger(__name__)
+#: The search's clock: this process's CPU time, so that a budget buys the same search on a loaded
+#: machine as on a quiet one (the wall time is recorded beside it).
+_clock = time.process_time
+
+__all__ = ["BetaResult", "Candidate", "search_beta", "search_through", "segment_heights"]
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """A sequence of sets from the start to the top with its per-move costs (priced apart)."""
+
+    states: tuple[BetaState, ...]
+    moves: tuple[MoveCost, ...]
+
+    @property
+    def total_cost(self) -> float:
+        """The sum of the two-set move costs: the search's objective."""
+        return float(sum(m.cost for m in self.moves))
 
 
 @dataclass(frozen=True)
 class BetaResult:
-    """The cheapest sequence found: its states, per-move costs, and what the search spent."""
+    """What the search found: its candidates (cheapest sum of moves first) and what it spent (times in
+    CPU seconds of this process, but ``wall_s``)."""
 
-    states: tuple[BetaState, ...]
-    moves: tuple[MoveCost, ...]
-    wall_s: float
+    candidates: tuple[Candidate, ...]
+    cpu_s: float
     n_moves_priced: int
     n_states_checked: int
     n_expanded: int
     first_goal_s: float  # when the search first reached the top, s
-    best_goal_s: float  # when it reached the top by the sequence returned, s
-    complete: bool  # the queue was exhausted or its best priority reached the best goal within the budget
+    best_goal_s: float  # when it reached the top by the cheapest candidate, s
+    complete: bool  # every segment's queue ran out, or its best priority passed the goals kept, in the budget
+    segments: int = 1
+    wall_s: float = 0.0
+
+    @property
+    def states(self) -> tuple[BetaState, ...]:
+        return self.candidates[0].states
+
+    @property
+    def moves(self) -> tuple[MoveCost, ...]:
+        return self.candidates[0].moves
 
     @property
     def total_cost(self) -> float:
-        return float(sum(m.cost for m in self.moves))
+        return self.candidates[0].total_cost
 
 
-def _togo(state: BetaState, heights: dict[str, float], top_y: float) -> float:
-    """Metres the hands still have to rise to the (lower) top hold; a free hand counts as its mate."""
-    ys = [heights[h] for h in state.holds[2:] if h is not None]
-    per_hand = [max(0.0, top_y - heights[h]) if h is not None else None for h in state.holds[2:]]
-    fill = max(0.0, top_y - max(ys)) if ys else 0.0
-    return sum(fill if d is None else d for d in per_hand)
+@dataclass(frozen=True)
+class _Node:
+    """One path of the search, as a linked list back to its segment's start."""
+
+    state: BetaState
+    g: float
+    parent: _Node | None = None
+    move: MoveCost | None = None
+
+    def path(self) -> tuple[tuple[BetaState, ...], tuple[MoveCost, ...]]:
+        states, moves, node = [], [], self
+        while node is not None:
+            states.append(node.state)
+            if node.move is not None:
+                moves.append(node.move)
+            node = node.parent
+        return tuple(reversed(states)), tuple(reversed(moves))
+
+    def visits(self, state: BetaState) -> bool:
+        node = self
+        while node is not None:
+            if node.state == state:
+                return True
+            node = node.parent
+        return False
+
+
+@dataclass
+class _Rates:
+    """What the moves priced so far say, shared by the segments: the estimates of h and c_min."""
+
+    per_metre: float = math.inf  # lowest cost per metre of hand rise
+    cheapest: float = 0.0  # lowest cost of one move (0 until one is priced)
+    n_expanded: int = 0
+
+
+def _togo(state: BetaState, heights: dict[str, float], top_y: float, foot_gap_m: float) -> float:
+    """Metres the limbs still have to rise: each hand to the (lower) top hold (a free hand counts as its
+    mate), and each foot to ``foot_gap_m`` below it (a free foot as its mate; feet free: nothing)."""
+
+    def rise(pair: tuple[str | None, str | None], target: float) -> float:
+        ys = [heights[h] for h in pair if h is not None]
+        fill = max(0.0, target - max(ys)) if ys else 0.0
+        return sum(fill if h is None else max(0.0, target - heights[h]) for h in pair)
+
+    return rise(state.holds[2:], top_y) + rise(state.holds[:2], top_y - foot_gap_m)
+
+
+def segment_heights(start: BetaState, top_y: float, heights: dict[str, float], segment_m: float) -> list[float]:
+    """The heights the lower hand must reach at the end of each segment but the last (whose goal is the
+    top): every ``segment_m`` above the start's lower hand, none within half a segment of the top."""
+    hands = [heights[h] for h in start.holds[2:] if h is not None]
+    if segment_m <= 0 or not hands:
+        return []
+    base, out = min(hands), []
+    while (y := base + segment_m * (len(out) + 1)) < top_y - 0.5 * segment_m:
+        out.append(y)
+    return out
 
 
 def search_beta(route: Route, start: BetaState, top: tuple[str, str], config: BetaConfig,
                 evaluator: MoveEvaluator | None = None) -> BetaResult:  # fmt: skip
-    """The cheapest sequence of contact sets from ``start`` to both hands on ``top`` found in
+    """The cheapest sequences of contact sets from ``start`` to both hands on ``top`` found in
     ``config.budget_s``.
 
     Raises
@@ -64,72 +163,195 @@ def search_beta(route: Route, start: BetaState, top: tuple[str, str], config: Be
         When the start set is not statically feasible or no goal set was reached in the budget.
     """
     ev = evaluator or MoveEvaluator(route, config)
-    t0 = time.perf_counter()
+    t0, wall0 = _clock(), time.perf_counter()
+    deadline = t0 + config.budget_s
     if not ev.feasible(start):
         raise EstimationError(f"{route.name!r}: the start set ({start.describe()}) is out of reach or not static")
     heights = {h.id: h.position[1] for h in route.holds}
     top_y = min(heights[t] for t in top)
-    per_metre = [float("inf")]  # lowest cost per metre of hand rise seen
-    cheapest = [0.0]  # lowest cost of a move priced so far: the estimate of a move not priced yet
+    steps = segment_heights(start, top_y, heights, config.segment_m)
+    rates = _Rates()
+    head: tuple[tuple[BetaState, ...], tuple[MoveCost, ...]] = ((start,), ())
+    complete = True
+    gap = config.foot_gap * route.climber.height_m
+    # a tall route's segments are searched greedier: each has a top of its own, the route's end is beyond
+    weight = config.heuristic_weight if not steps else config.segment_heuristic_weight
+    config = config.model_copy(update={"heuristic_weight": weight})
+    for k, y in enumerate([*steps, top_y]):
+        last = k == len(steps)
+        goal = _Goal(
+            (lambda s: goal_reached(s, top)) if last else _hands_at(y, heights),
+            lambda s, y=y: _togo(s, heights, y, gap),
+        )
+        # a segment may use the budget left until the top is found, but looks for more candidates only
+        # in its share of what is left (the segments still to come need theirs)
+        share = _clock() + (deadline - _clock()) / (len(steps) + 1 - k)
+        goals, done = _astar(route, head[0][-1], goal, config, ev, rates, t0, deadline, share,
+                             config.candidates if last else 1)  # fmt: skip
+        complete &= done
+        if not goals:
+            where = f"both hands on {list(top)}" if last else f"both hands {y:.2f} m up (segment {k + 1})"
+            raise EstimationError(
+                f"{route.name!r}: no sequence of statically feasible sets from the start to {where} found in "
+                f"{config.budget_s:.0f} s ({ev.n_moves} moves priced); raise the budget or check that the top "
+                "is within reach"
+            )
+        _log.info("segment %d/%d (to %.2f m) reached at %.1f s, %d moves priced", k + 1, len(steps) + 1, y,
+                  goals[0][1], ev.n_moves)  # fmt: skip
+        if not last:
+            states, moves = goals[0][0].path()
+            head = (head[0] + states[1:], head[1] + moves)
+    found = sorted(((Candidate(head[0] + s[1:], head[1] + m), t) for (s, m), t in ((g.path(), t) for g, t in goals)),
+                   key=lambda ct: ct[0].total_cost)  # fmt: skip
+    return BetaResult(tuple(c for c, _ in found), _clock() - t0, ev.n_moves, ev.n_static, rates.n_expanded,
+                      goals[0][1], found[0][1], complete, len(steps) + 1, time.perf_counter() - wall0)  # fmt: skip
+
+
+def search_through(route: Route, waypoints: Sequence[BetaState], config: BetaConfig,
+                   evaluator: MoveEvaluator | None = None) -> BetaResult:  # fmt: skip
+    """The cheapest way found from each of ``waypoints`` to the next (a run's observed sets up to the
+    top): the observed move itself (which may change several limbs at once) or a sequence of one-limb
+    moves, in ``config.budget_s`` shared by the moves. Two candidates: these joined, and the waypoints
+    themselves (the observed beta), for re-ranking by the whole-route cost.
+
+    Raises
+    ------
+    EstimationError
+        When a waypoint is out of reach of the one before, by its own move and by the search.
+    """
+    ev = evaluator or MoveEvaluator(route, config)
+    t0, wall0 = _clock(), time.perf_counter()
+    deadline = t0 + config.budget_s
+    positions = {h.id: np.asarray(h.position, float) for h in route.holds}
+    rates, complete = _Rates(), True
+    states, moves = [waypoints[0]], []
+    for k, (a, b) in enumerate(itertools.pairwise(waypoints)):
+        share = _clock() + (deadline - _clock()) / (len(waypoints) - 1 - k)
+        goal = _Goal(lambda s, b=b: s == b, lambda s, b=b: _distance(s, b, positions))
+        goals, done = _astar(route, a, goal, config, ev, rates, t0, share, share, 1, extra={a: (b,)})
+        complete &= done
+        if not goals:
+            raise EstimationError(
+                f"{route.name!r}: set {k + 2} ({b.describe()}) was not reached from set {k + 1} in "
+                f"{config.budget_s:.0f} s, by its own move or by one-limb moves: a keypose out of reach"
+            )
+        path, costs = goals[0][0].path()
+        states += path[1:]
+        moves += costs
+    joined = Candidate(tuple(states), tuple(moves))
+    cands = [joined]
+    given = [ev.move(a, b) for a, b in itertools.pairwise(waypoints)]
+    if tuple(waypoints) != joined.states and None not in given:
+        cands.append(Candidate(tuple(waypoints), tuple(given)))
+    cpu = _clock() - t0
+    return BetaResult(tuple(cands), cpu, ev.n_moves, ev.n_static, rates.n_expanded, cpu, cpu, complete,
+                      len(waypoints) - 1, time.perf_counter() - wall0)  # fmt: skip
+
+
+def _distance(state: BetaState, target: BetaState, positions: Mapping[str, np.ndarray]) -> float:
+    """Metres between two sets, limb by limb (a limb free in one only: 0.25 m, a guess at a move)."""
+    total = 0.0
+    for h, t in zip(state.holds, target.holds, strict=True):
+        if h is not None and t is not None:
+            total += float(np.linalg.norm(positions[h] - positions[t]))
+        elif (h is None) != (t is None):
+            total += 0.25
+    return total
+
+
+def _hands_at(y: float, heights: dict[str, float]) -> Callable[[BetaState], bool]:
+    def reached(state: BetaState) -> bool:
+        hands = state.holds[2:]
+        return None not in hands and min(heights[h] for h in hands) >= y - 1e-9
+
+    return reached
+
+
+@dataclass(frozen=True)
+class _Goal:
+    """What ends a segment, and the metres still to go to it (the heuristic's measure of progress)."""
+
+    reached: Callable[[BetaState], bool]
+    togo: Callable[[BetaState], float]
+
+
+def _astar(route: Route, start: BetaState, goal: _Goal, config: BetaConfig, ev: MoveEvaluator, rates: _Rates,
+           t0: float, deadline: float, share: float, n_goals: int,
+           extra: Mapping[BetaState, Sequence[BetaState]] | None = None
+           ) -> tuple[list[tuple[_Node, float]], bool]:  # fmt: skip
+    """One lazy A* from ``start`` until ``goal``: the goals kept, each with when it was found (s since
+    ``t0``), in the order found, and whether it ended on its own (queue exhausted, or its best priority
+    past the goals kept) rather than on the clock. ``extra``: moves out of a set beyond the one-limb
+    moves (a run's observed move, which may change several limbs at once). When the clock stops it before
+    a goal came off the queue, the cheapest goal priced so far is returned."""
+    togo, is_goal, extra = goal.togo, goal.reached, extra or {}
 
     def h(state: BetaState) -> float:
-        rate = per_metre[0]
-        return 0.0 if rate == float("inf") else config.heuristic_weight * rate * _togo(state, heights, top_y)
+        rate = rates.per_metre
+        return 0.0 if rate == math.inf else config.heuristic_weight * rate * togo(state)
 
     tie = itertools.count()
-    # entries: (priority, tie, g, state, parent, priced)
-    queue: list = [(h(start), next(tie), 0.0, start, None, True)]
-    parent: dict[BetaState, tuple[BetaState | None, MoveCost | None]] = {}
+    # entries: (priority, tie, g, state, node, priced): a priced entry's node is its own path, an
+    # unpriced one's the path it extends
+    queue: list = [(h(start), next(tie), 0.0, start, _Node(start, 0.0), True)]
+    expanded: dict[BetaState, int] = {}
+    # with one path per set (plain A*), a path no cheaper than the best priced one to its set is dropped
     best_g: dict[BetaState, float] = {start: 0.0}
-    goal, goal_g, n_expanded, complete = None, float("inf"), 0, False
-    found_at: list[float] = []
+    single = config.paths_per_set == 1
+    goals: list[tuple[_Node, float]] = []
+    bound = math.inf  # the cheapest goal's g x (1 + slack): past it, no goal worth keeping is left
+    begun = _clock()
+    priced_goal: _Node | None = None  # the cheapest goal priced, if none has come off the queue yet
     while queue:
-        if time.perf_counter() - t0 > config.budget_s:
-            break
-        f, _, g, state, prev, priced = heapq.heappop(queue)
-        if f >= goal_g:
-            complete = True
-            break
-        if not priced:  # price the move prev -> state now that it is the most promising
+        now = _clock()
+        if now > deadline or (goals and now > share):
+            return goals or ([(priced_goal, now - t0)] if priced_goal else []), False
+        f, _, g, state, node, priced = heapq.heappop(queue)
+        if f >= bound:
+            return goals, True
+        if _dropped(state, g, priced, single, best_g, expanded, config.paths_per_set):
+            continue
+        if not priced:  # price the move node.state -> state now that it is the most promising
             if not ev.feasible(state):
                 continue
-            cost = ev.move(prev, state)
+            cost = ev.move(node.state, state)
             if cost is None:
                 continue
-            rise = _togo(prev, heights, top_y) - _togo(state, heights, top_y)
+            rise = togo(node.state) - togo(state)
             if rise > 1e-6:
-                per_metre[0] = min(per_metre[0], cost.cost / rise)
-            cheapest[0] = cost.cost if cheapest[0] == 0.0 else min(cheapest[0], cost.cost)
-            g = g + cost.cost
-            if g < best_g.get(state, float("inf")):
-                best_g[state] = g
-                parent[state] = (prev, cost)
-                heapq.heappush(queue, (g + h(state), next(tie), g, state, None, True))
+                rates.per_metre = min(rates.per_metre, cost.cost / rise)
+            rates.cheapest = cost.cost if rates.cheapest == 0.0 else min(rates.cheapest, cost.cost)
+            child = _Node(state, g + cost.cost, node, cost)
+            if single and child.g >= best_g.get(state, math.inf):
+                continue
+            best_g[state] = min(child.g, best_g.get(state, math.inf))
+            if is_goal(state) and (priced_goal is None or child.g < priced_goal.g):
+                priced_goal = child
+            heapq.heappush(queue, (child.g + h(state), next(tie), child.g, state, child, True))
             continue
-        if g > best_g[state]:
-            continue  # a cheaper way here was found after this entry was queued
-        if goal_reached(state, top):
-            if g < goal_g:
-                goal, goal_g = state, g
-                found_at.append(time.perf_counter() - t0)
+        expanded[state] = expanded.get(state, 0) + 1
+        if is_goal(state):
+            now = _clock()
+            if not goals:  # look for more candidates only a fraction of the time the first one took
+                share = min(share, now + config.candidate_time * (now - begun))
+            goals.append((node, now - t0))
+            bound = min(bound, g * (1.0 + config.candidate_slack))
+            if len(goals) >= n_goals:
+                return goals, True
             continue
-        n_expanded += 1
-        for nxt in neighbours(state, route, config):
-            if g < best_g.get(nxt, float("inf")):
-                heapq.heappush(queue, (g + cheapest[0] + h(nxt), next(tie), g, nxt, state, False))
-    else:
-        complete = True
-    if goal is None:
-        raise EstimationError(
-            f"{route.name!r}: no sequence of statically feasible sets from the start to both hands on "
-            f"{list(top)} found in {config.budget_s:.0f} s ({ev.n_moves} moves priced); raise the budget or "
-            "check that the top is within reach"
-        )
-    states, moves = [goal], []
-    while (link := parent.get(states[-1])) is not None:
-        states.append(link[0])
-        moves.append(link[1])
-    states.reverse()
-    moves.reverse()
-    return BetaResult(tuple(states), tuple(moves), time.perf_counter() - t0, ev.n_moves, ev.n_static, n_expanded,
-                      found_at[0], found_at[-1], complete)  # fmt: skip
+        rates.n_expanded += 1
+        for nxt in itertools.chain(neighbours(state, route, config), extra.get(state, ())):
+            if not _dropped(nxt, g, False, single, best_g, expanded, config.paths_per_set) and not node.visits(nxt):
+                heapq.heappush(queue, (g + rates.cheapest + h(nxt), next(tie), g, nxt, node, False))
+    return goals, True
+
+
+def _dropped(state: BetaState, g: float, priced: bool, single: bool, best_g: dict[BetaState, float],
+             expanded: dict[BetaState, int], paths_per_set: int) -> bool:  # fmt: skip
+    """Whether a queue entry can go without pricing or expanding it. One path per set: a cheaper path
+    to its set is known (an unpriced move's g is its parent's, and every move costs more than 0); more:
+    its set was expanded as many times as paths are kept."""
+    if single:
+        known = best_g.get(state, math.inf)
+        return g > known if priced else g >= known
+    return expanded.get(state, 0) >= paths_per_set

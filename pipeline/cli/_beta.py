@@ -16,43 +16,90 @@ def beta(
     route: Annotated[
         Path,
         typer.Argument(
-            help="route.yaml, or a run folder (its climb: keyposes/route.json): the first set is the start, "
-            "the last set's hands the top."
+            help="route.yaml (the first set is the start, the last set's hands the top), or a run folder: its "
+            "climb as seen in the video, the top the hands of its last set with both hands on holds.",
         ),
     ],
-    out: Annotated[Path, typer.Option("--out", help="Output folder: beta.yaml, beta.json.")],
+    out: Annotated[
+        Optional[Path],
+        typer.Option("--out", help="Output folder: beta.yaml, beta.json (a run folder: RUN/beta, copied here)."),
+    ] = None,
     top: Annotated[
         Optional[str], typer.Option("--top", help="Top hold id for both hands (default: last set's hands).")
     ] = None,
-    budget_s: Annotated[float, typer.Option("--budget", help="Search time budget, s.")] = 55.0,
+    budget_s: Annotated[float, typer.Option("--budget", help="Search budget, CPU s.")] = 55.0,
 ) -> None:
-    """Search the cheapest beta of ROUTE (A* over contact sets, each move priced by its optimal timing) and
-    compare it with ROUTE's own (a run's: the beta observed in its video)."""
-    from pipeline.beta import BetaConfig, BetaState, MoveEvaluator, search_beta, start_state, top_holds
-    from pipeline.beta._compare import compare
-    from pipeline.beta._io import load_beta_route, write_beta
+    """Search the cheapest beta of ROUTE (A* over contact sets, each move priced by its optimal timing, the
+    candidates re-ranked by the whole route's) and compare it with ROUTE's own. On a run folder the search is
+    the run's ``beta`` stage (cached) and the report is built again with "Your beta and the cheapest found"."""
+    from pipeline.beta import BetaConfig
     from pipeline.errors import InputError
-    from pipeline.keyposes import KeyposesConfig
-    from pipeline.runner import output_folder
 
     if budget_s <= 0:
         raise InputError(f"--budget must be positive seconds, got {budget_s}")
-    r, from_video = load_beta_route(route)
     config = BetaConfig(budget_s=budget_s)
+    if (route / "run.json").is_file():
+        if top is not None:
+            raise InputError("--top is for a route.yaml; a run's top is the last set with both hands on holds")
+        summary = _on_run(route, config)
+        where = route / "beta"
+        if out is not None:
+            _copy_into(where, out)
+            where = out
+    else:
+        if out is None:
+            raise InputError(f"{route}: give --out DIR for the beta of a route.yaml (a run folder writes RUN/beta)")
+        summary = _on_route(route, config, top, out)
+        where = out
+    _print(summary)
+    console.print(f"-> {where / 'beta.yaml'}, {where / 'beta.json'}")
+    if (route / "run.json").is_file():
+        console.print(f"-> {route / 'report' / 'index.html'} (section: Your beta and the cheapest found)")
+
+
+def _on_route(route: Path, config, top: str | None, out: Path) -> dict:
+    from pipeline.beta import MoveEvaluator, top_holds
+    from pipeline.beta._find import find_beta
+    from pipeline.beta._io import load_beta_route, write_beta
+    from pipeline.keyposes import KeyposesConfig
+    from pipeline.runner import output_folder
+
+    r, from_video = load_beta_route(route)
     keyposes = KeyposesConfig()
     # Holds found in video carry the contacts stage's error: a hold counts as reached as the keyposes
     # stage counts it for video sets (video_reach_tol_m), or the observed beta itself is "out of reach".
     ev = MoveEvaluator(r, config, keyposes=keyposes.model_copy(update={"reach_tol_m": keyposes.video_reach_tol_m})
                        if from_video else keyposes)  # fmt: skip
     goal = top_holds(r, top)
-    with console.status(f"searching ({budget_s:.0f} s budget)..."):
-        result = search_beta(r, start_state(r), goal, config, ev)
-    given = tuple(BetaState.of(cs) for cs in r.contact_sets)
-    with console.status("pricing the route's own sequence and both routes whole..."):
-        comparison = compare(result.states, given, ev)
-    summary = write_beta(r, result, comparison, goal, output_folder(out))
-    _print(summary)
-    console.print(f"-> {out / 'beta.yaml'}, {out / 'beta.json'}")
+    with console.status(f"searching ({config.budget_s:.0f} s budget), then re-ranking by the whole route..."):
+        found = find_beta(r, goal, config, ev, through_given=from_video)
+    return write_beta(r, found, goal, output_folder(out))
+
+
+def _on_run(run_dir: Path, config) -> dict:
+    """The run's stages with ``beta`` and the report reading it (``pipeline.beta.stages_with_beta``)."""
+    import json
+
+    from pipeline.beta._stage import stages_with_beta
+    from pipeline.cli._pipeline_cmds import _reporter, _wait
+    from pipeline.runner import open_run_folder, run_folder_lock, run_stages, upstream_of
+
+    stages = stages_with_beta(config)
+    open_run_folder(run_dir, read_only=True)  # a run folder at all, before anything is locked or written
+    with run_folder_lock(run_dir, _wait):
+        folder = open_run_folder(run_dir)
+        run_stages(folder, only=upstream_of("report", stages), stages=stages, on_stage=_reporter(folder.path))
+    return json.loads((run_dir / "beta" / "beta.json").read_text())
+
+
+def _copy_into(folder: Path, out: Path) -> None:
+    import shutil
+
+    from pipeline.runner import output_folder
+
+    output_folder(out)
+    for name in ("beta.yaml", "beta.json"):
+        shutil.copyfile(folder / name, out / name)
 
 
 def _print(summary: dict) -> None:
@@ -75,8 +122,16 @@ def _print(summary: dict) -> None:
         if seq["moves_to_top"] is not None and seq["moves_to_top"] < len(seq["sets"]) - 1:
             total += f" ({fmt(seq['sum_of_move_costs_to_top'], '.4g')} in its {seq['moves_to_top']} moves to the top)"
         console.print(f"{label}: {len(seq['sets']) - 1} moves, sum of move costs {total}; "
-                      f"whole route optimised: cost {fmt(seq['whole_route_cost'], '.4g')}, "
-                      f"T {fmt(seq['whole_route_T_s'], '.2f')} s")  # fmt: skip
-    console.print(f"search: {s['wall_s']:.1f} s (the top first reached at {s['first_goal_s']:.1f} s, this beta "
-                  f"at {s['best_goal_s']:.1f} s), {s['moves_priced']} moves priced, {s['sets_checked']} sets checked"
+                      f"optimised whole up to the top: cost {fmt(seq['optimal_cost'], '.4g')}, "
+                      f"T {fmt(seq['optimal_T_s'], '.2f')} s")  # fmt: skip
+    cands = ", ".join(f"{fmt(c['optimal_cost'], '.4g')} ({fmt(c['sum_of_move_costs'], '.4g')})"
+                      for c in summary["candidates"])  # fmt: skip
+    console.print(f"candidates, whole-route cost (sum of moves): {cands}")
+    through = " between the route's own sets" if s["mode"] == "through given" else ""
+    console.print(f"search{through}: {s['cpu_s']:.1f} CPU s ({s['wall_s']:.1f} s wall) in {s['segments']} "
+                  f"segment(s) (the top first reached at {s['first_goal_s']:.1f} CPU s, the cheapest by sum at "
+                  f"{s['best_goal_s']:.1f}), re-ranking {s['rerank_s']:.1f} CPU s, {s['moves_priced']} moves "
+                  f"priced, {s['sets_checked']} sets checked"
                   f"{'' if s['complete'] else ' (budget spent before the search finished)'}")  # fmt: skip
+    if s["free_search_failed"]:
+        console.print(f"[yellow]the search from the start to the top failed:[/] {s['free_search_failed']}")

@@ -12,6 +12,7 @@ import numpy as np
 import plotly.graph_objects as go
 
 from pipeline.body import BodyModel
+from pipeline.report._beta import BETA_PLOT_ID, BetaView, beta_html, plot_beta_map, write_beta_files
 from pipeline.report._cautions import Caution
 from pipeline.report._config import ReportConfig
 from pipeline.report._exports import write_motion_exports
@@ -61,6 +62,7 @@ class ReportData:
     cautions: tuple[Caution, ...] = field(default_factory=tuple)
     climb: dict | None = None
     hold_names: dict[str, str] = field(default_factory=dict)
+    beta: BetaView | None = None  # climbtime beta RUN: the section "Your beta and the cheapest found"
 
 
 def build_report(out: Path, data: ReportData, config: ReportConfig) -> list[MoveRow]:
@@ -82,6 +84,7 @@ def build_report(out: Path, data: ReportData, config: ReportConfig) -> list[Move
     _exports(out / "exports", data)
     files = [out / "report.json", out / "moves.csv", *([] if video is None else [video])]
     files += sorted(p for p in (out / "exports").rglob("*") if p.is_file())  # every export, whatever its kind
+    files += [] if data.beta is None else write_beta_files(out, data.beta)
     copy_plotly_js(out)
     write_index(
         out,
@@ -95,6 +98,7 @@ def build_report(out: Path, data: ReportData, config: ReportConfig) -> list[Move
         paired=("Hold map", "Centre of mass"),
         video=None if video is None else video.relative_to(out).as_posix(),
         files=files,
+        sections=_beta_section(data),
         latency_s=config.latency_threshold_s,
         hesitation_s=config.hesitation_threshold_s,
     )
@@ -127,6 +131,13 @@ def _figures(assets: Path, data: ReportData, rows: list[MoveRow]) -> dict[str, g
         paths["observed"], times["observed"] = data.observed_motion.com, data.observed_motion.t
     figs["Centre of mass"] = plot_com_path(paths, times, data.holds)
     return figs
+
+
+def _beta_section(data: ReportData) -> list[tuple[str, dict[str, go.Figure]]]:
+    if data.beta is None:
+        return []
+    figure = plot_beta_map(data.holds, data.beta, data.hold_names)
+    return [(beta_html(data.beta, data.hold_names), {BETA_PLOT_ID: figure})]
 
 
 def _overlay(assets: Path, data: ReportData, config: ReportConfig) -> Path | None:

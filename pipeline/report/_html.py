@@ -104,12 +104,16 @@ def write_index(
     files: Sequence[Path],
     latency_s: float,
     hesitation_s: float,
+    sections: Sequence[tuple[str, Mapping[str, go.Figure]]] = (),
 ) -> Path:
     """Write ``folder/index.html``; ``video`` is a path relative to ``folder``; ``files`` (inside
-    ``folder``) are linked; the ``paired`` figures are drawn side by side, the others full width."""
+    ``folder``) are linked; the ``paired`` figures are drawn side by side, the others full width.
+    ``sections``: more sections after the moves, each its HTML and the figures drawn into it (by the id
+    of the ``<div>`` it holds for each)."""
     ids = {name: f"plot-{k}" for k, name in enumerate(figures)}
     wide = [name for name in figures if name not in paired]
-    specs = "{" + ",".join(f'"{ids[n]}":{figures[n].to_json()}' for n in figures) + "}"
+    drawn = {ids[n]: figures[n] for n in figures} | {i: f for _, figs in sections for i, f in figs.items()}
+    specs = "{" + ",".join(f'"{i}":{f.to_json()}' for i, f in drawn.items()) + "}"
     specs = specs.replace("</", "<\\/")  # no "</script>" inside the JSON block
     parts = [
         "<!doctype html><html lang='en'><head><meta charset='utf-8'>",
@@ -117,7 +121,7 @@ def write_index(
         f"<title>{html.escape(title)}</title><style>{_STYLE}</style>",
         f"<script src='{PLOTLY_JS}'></script></head><body>",
         f"<h1>{html.escape(title)}</h1>",
-        _nav(bool(cautions), video is not None),
+        _nav(bool(cautions), video is not None, beta=bool(sections)),
         header_html(header),
         f"<p class='sub'>{html.escape(subtitle)}</p>",
         warnings_html(cautions),
@@ -125,6 +129,7 @@ def write_index(
         _video_html(video),
         "<h2>Moves</h2>",
         table_html(rows, latency_s, hesitation_s),
+        *(text for text, _ in sections),
         "<h2 id='plots'>Plots</h2><p class='sub'>Hover for values; drag to zoom, double-click to reset.</p>",
         *(f"<div class='plot' id='{ids[n]}'></div>" for n in wide),
         "<div class='grid'>",
@@ -139,12 +144,13 @@ def write_index(
     return target
 
 
-def _nav(warnings: bool, video: bool) -> str:
+def _nav(warnings: bool, video: bool, beta: bool = False) -> str:
     sections = (
         ("warnings", "Warnings", warnings),
         ("totals", "Total time", True),
         ("overlay", "Overlay", video),
         ("moves", "Moves", True),
+        ("beta", "Your beta and the cheapest found", beta),
         ("plots", "Plots", True),
         ("files", "Files (exports, JSON)", True),
     )

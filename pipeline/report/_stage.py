@@ -24,6 +24,7 @@ from pipeline.dynamics import DynamicsConfig, load_dynamics, torque_bounds
 from pipeline.keyposes import load_climb
 from pipeline.pose2d import load_pose2d
 from pipeline.report import _cautions as cautions
+from pipeline.report._beta import BetaView
 from pipeline.report._build import Motion, ReportData, build_report
 from pipeline.report._config import ReportConfig
 from pipeline.report._header import ReportHeader, report_header
@@ -88,6 +89,7 @@ def run_stage(
         ),
         climb=climb,
         hold_names=_hold_names(inputs["contacts"]),
+        beta=BetaView.from_artefact(inputs["beta"]) if "beta" in inputs else None,  # climbtime beta RUN
         **_video_parts(inputs, observed, holds, seen, optimal, body, config),
     )
     build_report(out, data, config)

@@ -62,7 +62,7 @@ def test_where_two_betas_part():
         def move(self, a, b):
             return MoveCost(1.0, 0.1)
 
-        def optimise(self, states, *args):
+        def whole(self, states):
             return None
 
     a = BetaState(("f1", "f2", "h1", "h2"))

@@ -58,7 +58,7 @@ def write_beta(route: Route, found: BetaFound, top: tuple[str, str], out: Path) 
             "sets_checked": result.n_states_checked,
             "sets_expanded": result.n_expanded,
             "segments": result.segments,
-            "complete": result.complete,
+            "within_budget": result.within_budget,
             "mode": found.mode,
             "free_search_failed": found.free_failed or None,
         },

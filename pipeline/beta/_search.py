@@ -75,7 +75,7 @@ class BetaResult:
     n_expanded: int
     first_goal_s: float  # when the search first reached the top, s
     best_goal_s: float  # when it reached the top by the cheapest candidate, s
-    complete: bool  # every segment's queue ran out, or its best priority passed the goals kept, in the budget
+    within_budget: bool  # no segment was stopped by the budget (they ended on their own or with their candidates)
     segments: int = 1
     wall_s: float = 0.0
 
@@ -172,7 +172,7 @@ def search_beta(route: Route, start: BetaState, top: tuple[str, str], config: Be
     steps = segment_heights(start, top_y, heights, config.segment_m)
     rates = _Rates()
     head: tuple[tuple[BetaState, ...], tuple[MoveCost, ...]] = ((start,), ())
-    complete = True
+    within = True
     gap = config.foot_gap * route.climber.height_m
     # a tall route's segments are searched greedier: each has a top of its own, the route's end is beyond
     weight = config.heuristic_weight if not steps else config.segment_heuristic_weight
@@ -188,7 +188,7 @@ def search_beta(route: Route, start: BetaState, top: tuple[str, str], config: Be
         share = _clock() + (deadline - _clock()) / (len(steps) + 1 - k)
         goals, done = _astar(route, head[0][-1], goal, config, ev, rates, t0, deadline, share,
                              config.candidates if last else 1)  # fmt: skip
-        complete &= done
+        within &= done
         if not goals:
             where = f"both hands on {list(top)}" if last else f"both hands {y:.2f} m up (segment {k + 1})"
             raise EstimationError(
@@ -204,7 +204,7 @@ def search_beta(route: Route, start: BetaState, top: tuple[str, str], config: Be
     found = sorted(((Candidate(head[0] + s[1:], head[1] + m), t) for (s, m), t in ((g.path(), t) for g, t in goals)),
                    key=lambda ct: ct[0].total_cost)  # fmt: skip
     return BetaResult(tuple(c for c, _ in found), _clock() - t0, ev.n_moves, ev.n_static, rates.n_expanded,
-                      goals[0][1], found[0][1], complete, len(steps) + 1, time.perf_counter() - wall0)  # fmt: skip
+                      goals[0][1], found[0][1], within, len(steps) + 1, time.perf_counter() - wall0)  # fmt: skip
 
 
 def search_through(route: Route, waypoints: Sequence[BetaState], config: BetaConfig,
@@ -223,13 +223,13 @@ def search_through(route: Route, waypoints: Sequence[BetaState], config: BetaCon
     t0, wall0 = _clock(), time.perf_counter()
     deadline = t0 + config.budget_s
     positions = {h.id: np.asarray(h.position, float) for h in route.holds}
-    rates, complete = _Rates(), True
+    rates, within = _Rates(), True
     states, moves = [waypoints[0]], []
     for k, (a, b) in enumerate(itertools.pairwise(waypoints)):
         share = _clock() + (deadline - _clock()) / (len(waypoints) - 1 - k)
         goal = _Goal(lambda s, b=b: s == b, lambda s, b=b: _distance(s, b, positions))
         goals, done = _astar(route, a, goal, config, ev, rates, t0, share, share, 1, extra={a: (b,)})
-        complete &= done
+        within &= done
         if not goals:
             raise EstimationError(
                 f"{route.name!r}: set {k + 2} ({b.describe()}) was not reached from set {k + 1} in "
@@ -244,7 +244,7 @@ def search_through(route: Route, waypoints: Sequence[BetaState], config: BetaCon
     if tuple(waypoints) != joined.states and None not in given:
         cands.append(Candidate(tuple(waypoints), tuple(given)))
     cpu = _clock() - t0
-    return BetaResult(tuple(cands), cpu, ev.n_moves, ev.n_static, rates.n_expanded, cpu, cpu, complete,
+    return BetaResult(tuple(cands), cpu, ev.n_moves, ev.n_static, rates.n_expanded, cpu, cpu, within,
                       len(waypoints) - 1, time.perf_counter() - wall0)  # fmt: skip
 
 
@@ -280,10 +280,11 @@ def _astar(route: Route, start: BetaState, goal: _Goal, config: BetaConfig, ev: 
            extra: Mapping[BetaState, Sequence[BetaState]] | None = None
            ) -> tuple[list[tuple[_Node, float]], bool]:  # fmt: skip
     """One lazy A* from ``start`` until ``goal``: the goals kept, each with when it was found (s since
-    ``t0``), in the order found, and whether it ended on its own (queue exhausted, or its best priority
-    past the goals kept) rather than on the clock. ``extra``: moves out of a set beyond the one-limb
-    moves (a run's observed move, which may change several limbs at once). When the clock stops it before
-    a goal came off the queue, the cheapest goal priced so far is returned."""
+    ``t0``), in the order found, and whether it ended before ``deadline`` (its queue exhausted, its best
+    priority past the goals kept, its candidates found, or its ``share`` of time for them spent).
+    ``extra``: moves out of a set beyond the one-limb moves (a run's observed move, which may change
+    several limbs at once). When the clock stops it before a goal came off the queue, the cheapest goal
+    priced so far is returned."""
     togo, is_goal, extra = goal.togo, goal.reached, extra or {}
 
     def h(state: BetaState) -> float:
@@ -304,7 +305,9 @@ def _astar(route: Route, start: BetaState, goal: _Goal, config: BetaConfig, ev: 
     priced_goal: _Node | None = None  # the cheapest goal priced, if none has come off the queue yet
     while queue:
         now = _clock()
-        if now > deadline or (goals and now > share):
+        if goals and now > share:
+            return goals, True
+        if now > deadline:
             return goals or ([(priced_goal, now - t0)] if priced_goal else []), False
         f, _, g, state, node, priced = heapq.heappop(queue)
         if f >= bound:

@@ -132,6 +132,6 @@ def _print(summary: dict) -> None:
                   f"segment(s) (the top first reached at {s['first_goal_s']:.1f} CPU s, the cheapest by sum at "
                   f"{s['best_goal_s']:.1f}), re-ranking {s['rerank_s']:.1f} CPU s, {s['moves_priced']} moves "
                   f"priced, {s['sets_checked']} sets checked"
-                  f"{'' if s['complete'] else ' (budget spent before the search finished)'}")  # fmt: skip
+                  f"{'' if s['within_budget'] else ' (the budget stopped it)'}")  # fmt: skip
     if s["free_search_failed"]:
         console.print(f"[yellow]the search from the start to the top failed:[/] {s['free_search_failed']}")

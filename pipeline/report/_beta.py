@@ -45,9 +45,15 @@ class BetaView:
         return move_changes(seq["holds"], seq["hooks"])
 
     def differs(self) -> list[bool]:
-        """Per move index (the longer sequence's), whether the two betas' moves differ there."""
+        """Per move index (the longer sequence's), whether the two betas' moves differ there; the moves of
+        yours after the top (the search stops there) are not compared."""
         found, given = self.changes("found"), self.changes("given")
-        return [k >= len(found) or k >= len(given) or found[k] != given[k] for k in range(max(len(found), len(given)))]
+        top = self.summary["given"]["moves_to_top"]
+        return [
+            False if k >= len(found) and top is not None and k >= top else (
+                k >= len(found) or k >= len(given) or found[k] != given[k])
+            for k in range(max(len(found), len(given)))
+        ]  # fmt: skip
 
 
 def move_changes(holds: Holds, hooks: Sequence[Sequence[str]]) -> list[tuple[Change, ...]]:
@@ -204,9 +210,10 @@ def beta_html(beta: BetaView, names: Mapping[str, str]) -> str:
     rows = []
     for k, row in enumerate(s["moves"]):
         after_top = to_top is not None and k >= to_top
-        mark = "they part here" if s["part_at_move"] == k + 1 else ("differs" if differs[k] else "same")
-        if after_top:
-            mark += "; yours, after the top (not compared)"
+        if after_top and k >= len(f_changes):
+            mark = "yours, after the top (not compared)"
+        else:
+            mark = ("they part here" if s["part_at_move"] == k + 1 else "differs") if differs[k] else "same"
         cells = (
             str(k + 1),
             _change_text(g_changes[k], names) if k < len(g_changes) else "",

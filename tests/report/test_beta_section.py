@@ -79,3 +79,16 @@ def test_the_hold_map_draws_the_moves_that_differ_strong(view):
     assert len(arrows) == 3 + 2  # yours: three one-limb moves; the found: two
     assert len(strong) == 2 + 1  # yours: moves 2 and 3; the found: move 2
     assert {a.xref for a in arrows} == {"x", "x2"}
+
+
+def test_your_moves_after_the_top_are_listed_but_not_marked(view):
+    found = view.summary["found"]
+    given = _seq([*found["holds"], ["f1", None, "h3", "h4"]])  # the same to the top, then the left foot off
+    given["moves_to_top"] = 2
+    rows = [dict(r) for r in view.summary["moves"]]
+    summary = view.summary | {"given": given, "part_at_move": 3, "moves": rows}
+    same = BetaView(summary, "")
+    assert same.differs() == [False, False, False]
+    page = beta_html(same, {})
+    assert re.findall(r"<tr class='(\w*)'>", page) == ["", "", ""]
+    assert "yours, after the top (not compared)" in page and "they part here" not in page

@@ -93,6 +93,19 @@ class MoveEvaluator:
         )
         return bool(result.success[0])
 
+    def has_priced(self, a: BetaState, b: BetaState) -> bool:
+        """Whether the move a -> b is known: b found not feasible, or the move priced."""
+        return self._static.get(b) is False or (a, b) in self._moves
+
+    def learn(self, a: BetaState, b: BetaState, feasible: bool, cost: MoveCost | None) -> None:
+        """Keep what a worker found for the move a -> b (``pipeline.beta._pool``), counted as if priced here."""
+        if b not in self._static:
+            self._static[b] = feasible
+            self.n_static += 1
+        if feasible and (a, b) not in self._moves:
+            self._moves[(a, b)] = cost
+            self.n_moves += 1
+
     def move(self, a: BetaState, b: BetaState) -> MoveCost | None:
         """The optimal timing of the move a -> b (None: its keyposes are out of reach)."""
         if (a, b) not in self._moves:

@@ -39,6 +39,7 @@ import numpy as np
 from pipeline.beta._config import BetaConfig
 from pipeline.beta._moves import BetaState, goal_reached, neighbours
 from pipeline.beta._physics import MoveCost, MoveEvaluator
+from pipeline.beta._pool import PricingPool
 from pipeline.errors import EstimationError
 from pipeline.route import Route
 
@@ -123,21 +124,23 @@ class _Node:
 class _Rates:
     """What the moves priced so far say, shared by the segments: the estimates of h and c_min."""
 
-    per_metre: float = math.inf  # lowest cost per metre of hand rise
+    # lowest cost per metre of progress, per part of the metres to go (hands, feet; or one distance)
+    per_metre: tuple[float, ...] = (math.inf, math.inf)
     cheapest: float = 0.0  # lowest cost of one move (0 until one is priced)
     n_expanded: int = 0
 
 
-def _togo(state: BetaState, heights: dict[str, float], top_y: float, foot_gap_m: float) -> float:
-    """Metres the limbs still have to rise: each hand to the (lower) top hold (a free hand counts as its
-    mate), and each foot to ``foot_gap_m`` below it (a free foot as its mate; feet free: nothing)."""
+def _togo(state: BetaState, heights: dict[str, float], top_y: float, foot_gap_m: float) -> tuple[float, float]:
+    """Metres the hands and the feet still have to rise: each hand to the (lower) top hold (a free hand
+    counts as its mate), and each foot to ``foot_gap_m`` below it (a free foot as its mate; feet free:
+    nothing)."""
 
     def rise(pair: tuple[str | None, str | None], target: float) -> float:
         ys = [heights[h] for h in pair if h is not None]
         fill = max(0.0, target - max(ys)) if ys else 0.0
         return sum(fill if h is None else max(0.0, target - heights[h]) for h in pair)
 
-    return rise(state.holds[2:], top_y) + rise(state.holds[:2], top_y - foot_gap_m)
+    return rise(state.holds[2:], top_y), rise(state.holds[:2], top_y - foot_gap_m)
 
 
 def segment_heights(start: BetaState, top_y: float, heights: dict[str, float], segment_m: float) -> list[float]:
@@ -153,9 +156,9 @@ def segment_heights(start: BetaState, top_y: float, heights: dict[str, float], s
 
 
 def search_beta(route: Route, start: BetaState, top: tuple[str, str], config: BetaConfig,
-                evaluator: MoveEvaluator | None = None) -> BetaResult:  # fmt: skip
+                evaluator: MoveEvaluator | None = None, pool: PricingPool | None = None) -> BetaResult:  # fmt: skip
     """The cheapest sequences of contact sets from ``start`` to both hands on ``top`` found in
-    ``config.budget_s``.
+    ``config.budget_s`` (``pool``: its moves priced on Dask workers, a batch at a time).
 
     Raises
     ------
@@ -187,7 +190,7 @@ def search_beta(route: Route, start: BetaState, top: tuple[str, str], config: Be
         # in its share of what is left (the segments still to come need theirs)
         share = _clock() + (deadline - _clock()) / (len(steps) + 1 - k)
         goals, done = _astar(route, head[0][-1], goal, config, ev, rates, t0, deadline, share,
-                             config.candidates if last else 1)  # fmt: skip
+                             config.candidates if last else 1, pool=pool)  # fmt: skip
         within &= done
         if not goals:
             where = f"both hands on {list(top)}" if last else f"both hands {y:.2f} m up (segment {k + 1})"
@@ -248,7 +251,7 @@ def search_through(route: Route, waypoints: Sequence[BetaState], config: BetaCon
                       len(waypoints) - 1, time.perf_counter() - wall0)  # fmt: skip
 
 
-def _distance(state: BetaState, target: BetaState, positions: Mapping[str, np.ndarray]) -> float:
+def _distance(state: BetaState, target: BetaState, positions: Mapping[str, np.ndarray]) -> tuple[float]:
     """Metres between two sets, limb by limb (a limb free in one only: 0.25 m, a guess at a move)."""
     total = 0.0
     for h, t in zip(state.holds, target.holds, strict=True):
@@ -256,7 +259,7 @@ def _distance(state: BetaState, target: BetaState, positions: Mapping[str, np.nd
             total += float(np.linalg.norm(positions[h] - positions[t]))
         elif (h is None) != (t is None):
             total += 0.25
-    return total
+    return (total,)
 
 
 def _hands_at(y: float, heights: dict[str, float]) -> Callable[[BetaState], bool]:
@@ -272,24 +275,24 @@ class _Goal:
     """What ends a segment, and the metres still to go to it (the heuristic's measure of progress)."""
 
     reached: Callable[[BetaState], bool]
-    togo: Callable[[BetaState], float]
+    togo: Callable[[BetaState], tuple[float, ...]]
 
 
 def _astar(route: Route, start: BetaState, goal: _Goal, config: BetaConfig, ev: MoveEvaluator, rates: _Rates,
            t0: float, deadline: float, share: float, n_goals: int,
-           extra: Mapping[BetaState, Sequence[BetaState]] | None = None
+           extra: Mapping[BetaState, Sequence[BetaState]] | None = None, pool: PricingPool | None = None
            ) -> tuple[list[tuple[_Node, float]], bool]:  # fmt: skip
     """One lazy A* from ``start`` until ``goal``: the goals kept, each with when it was found (s since
     ``t0``), in the order found, and whether it ended before ``deadline`` (its queue exhausted, its best
     priority past the goals kept, its candidates found, or its ``share`` of time for them spent).
-    ``extra``: moves out of a set beyond the one-limb moves (a run's observed move, which may change
-    several limbs at once). When the clock stops it before a goal came off the queue, the cheapest goal
-    priced so far is returned."""
+    ``pool``: moves priced a batch at a time on Dask workers. ``extra``: moves out of a set beyond the
+    one-limb moves (a run's observed move, which may change several limbs at once). When the clock
+    stops it before a goal came off the queue, the cheapest goal priced so far is returned."""
     togo, is_goal, extra = goal.togo, goal.reached, extra or {}
 
     def h(state: BetaState) -> float:
-        rate = rates.per_metre
-        return 0.0 if rate == math.inf else config.heuristic_weight * rate * togo(state)
+        parts = zip(rates.per_metre, togo(state), strict=False)
+        return config.heuristic_weight * sum(rate * m for rate, m in parts if rate < math.inf)
 
     tie = itertools.count()
     # entries: (priority, tie, g, state, node, priced): a priced entry's node is its own path, an
@@ -315,14 +318,24 @@ def _astar(route: Route, start: BetaState, goal: _Goal, config: BetaConfig, ev: 
         if _dropped(state, g, priced, single, best_g, expanded, config.paths_per_set):
             continue
         if not priced:  # price the move node.state -> state now that it is the most promising
+            if pool is not None:  # and, side by side on the workers, the next unpriced moves in the queue
+                batch = [(node.state, state)]
+                waiting = (
+                    e
+                    for e in queue
+                    if not e[5]
+                    and e[3] != state
+                    and not _dropped(e[3], e[2], False, single, best_g, expanded, config.paths_per_set)
+                )
+                ahead = heapq.nsmallest(pool.size - 1, waiting)  # fmt: skip
+                batch += [(e[4].state, e[3]) for e in ahead]
+                pool.prefetch(batch)
             if not ev.feasible(state):
                 continue
             cost = ev.move(node.state, state)
             if cost is None:
                 continue
-            rise = togo(node.state) - togo(state)
-            if rise > 1e-6:
-                rates.per_metre = min(rates.per_metre, cost.cost / rise)
+            rates.per_metre = _learn_rates(rates.per_metre, togo(node.state), togo(state), cost.cost)
             rates.cheapest = cost.cost if rates.cheapest == 0.0 else min(rates.cheapest, cost.cost)
             child = _Node(state, g + cost.cost, node, cost)
             if single and child.g >= best_g.get(state, math.inf):
@@ -347,6 +360,20 @@ def _astar(route: Route, start: BetaState, goal: _Goal, config: BetaConfig, ev: 
             if not _dropped(nxt, g, False, single, best_g, expanded, config.paths_per_set) and not node.visits(nxt):
                 heapq.heappush(queue, (g + rates.cheapest + h(nxt), next(tie), g, nxt, node, False))
     return goals, True
+
+
+def _learn_rates(rates: tuple[float, ...], before: tuple[float, ...], after: tuple[float, ...],
+                 cost: float) -> tuple[float, ...]:  # fmt: skip
+    """The lowest cost per metre of each part of the progress, with a move of ``cost`` that made
+    progress in one part alone, losing none in another (a hand move up for the hands, a foot move up
+    for the feet)."""
+    rise = [b - a for b, a in zip(before, after, strict=True)]
+    moved = [k for k, r in enumerate(rise) if r > 1e-6]
+    if len(moved) != 1 or min(rise) < -1e-6:
+        return rates
+    out = list(rates)
+    out[moved[0]] = min(out[moved[0]], cost / rise[moved[0]])
+    return tuple(out)
 
 
 def _dropped(state: BetaState, g: float, priced: bool, single: bool, best_g: dict[BetaState, float],

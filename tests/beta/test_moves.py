@@ -72,14 +72,19 @@ def test_goal_and_top(deadpoint):
 
 
 def test_height_to_go_counts_both_hands_a_free_limb_as_its_mate_and_feet_left_far_below(deadpoint):
-    from pipeline.beta._search import _togo
+    from pipeline.beta._search import _learn_rates, _togo
 
     heights = {h.id: h.position[1] for h in deadpoint.holds}
     top_y = 2.15  # h3, the lower top hold
     start = BetaState(("f1", "f2", "h1", "h2"))
-    assert _togo(start, heights, top_y, 1.75) == pytest.approx(0.40 + 0.35)  # feet within 1.75 m of the top
-    assert _togo(BetaState(("f1", "f2", None, "h2")), heights, top_y, 1.75) == pytest.approx(0.35 + 0.35)
-    assert _togo(BetaState(("f1", "f2", "h4", "h3")), heights, top_y, 1.75) == 0.0  # above the top counts as there
+    assert _togo(start, heights, top_y, 1.75) == pytest.approx((0.40 + 0.35, 0.0))  # feet within 1.75 m of it
+    assert _togo(BetaState(("f1", "f2", None, "h2")), heights, top_y, 1.75) == pytest.approx((0.35 + 0.35, 0.0))
+    assert _togo(BetaState(("f1", "f2", "h4", "h3")), heights, top_y, 1.75) == (0.0, 0.0)  # above the top: there
     # a foot has to come up to 1.2 m below the top: f1 at 0.55 m by 0.40, f2 at 0.45 m by 0.50
-    assert _togo(start, heights, top_y, 1.2) == pytest.approx(0.75 + 0.40 + 0.50)
-    assert _togo(BetaState((None, "f2", "h1", "h2")), heights, top_y, 1.2) == pytest.approx(0.75 + 0.50 + 0.50)
+    assert _togo(start, heights, top_y, 1.2) == pytest.approx((0.75, 0.40 + 0.50))
+    assert _togo(BetaState((None, "f2", "h1", "h2")), heights, top_y, 1.2) == pytest.approx((0.75, 0.50 + 0.50))
+    # a hand move up teaches the hands' cost per metre, a foot move up the feet's; a mixed one neither
+    inf = float("inf")
+    assert _learn_rates((inf, inf), (0.75, 0.9), (0.25, 0.9), 1e5) == pytest.approx((2e5, inf))
+    assert _learn_rates((2e5, inf), (0.75, 0.9), (0.75, 0.4), 2e4) == pytest.approx((2e5, 4e4))
+    assert _learn_rates((2e5, 4e4), (0.75, 0.9), (0.5, 1.0), 1.0) == (2e5, 4e4)

@@ -10,6 +10,7 @@ from pipeline.beta._compare import Comparison, compare, rerank
 from pipeline.beta._config import BetaConfig
 from pipeline.beta._moves import BetaState, goal_reached, start_state
 from pipeline.beta._physics import MoveCost, MoveEvaluator
+from pipeline.beta._pool import PricingPool
 from pipeline.beta._search import BetaResult, Candidate, search_beta, search_through
 from pipeline.errors import EstimationError
 from pipeline.route import Route
@@ -34,14 +35,16 @@ class BetaFound:
 
 
 def find_beta(route: Route, top: tuple[str, str], config: BetaConfig, ev: MoveEvaluator,
-              given: tuple[BetaState, ...] | None = None, *, through_given: bool = False) -> BetaFound:  # fmt: skip
+              given: tuple[BetaState, ...] | None = None, *, through_given: bool = False,
+              pool: PricingPool | None = None) -> BetaFound:  # fmt: skip
     """Search ``route`` from its first set to both hands on ``top``; ``given`` defaults to the route's own
     sets. ``through_given``: if that search does not reach the top in its budget, search again (with a
-    budget as large) between the given sets up to the top (``search_through``) instead of failing."""
+    budget as large) between the given sets up to the top (``search_through``) instead of failing.
+    ``pool``: the search's moves priced on Dask workers."""
     given = given if given is not None else tuple(BetaState.of(cs) for cs in route.contact_sets)
     mode, failed = "free", ""
     try:
-        result = search_beta(route, start_state(route), top, config, ev)
+        result = search_beta(route, start_state(route), top, config, ev, pool)
     except EstimationError as exc:
         upto = next((k for k, s in enumerate(given) if goal_reached(s, top)), None)
         if not through_given or upto is None:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Annotated, Optional
 
@@ -28,6 +30,10 @@ def beta(
         Optional[str], typer.Option("--top", help="Top hold id for both hands (default: last set's hands).")
     ] = None,
     budget_s: Annotated[float, typer.Option("--budget", help="Search budget, CPU s.")] = 55.0,
+    workers: Annotated[
+        int,
+        typer.Option("--workers", help="Price the moves on a Dask LocalCluster of this many processes (0: here)."),
+    ] = 0,
 ) -> None:
     """Search the cheapest beta of ROUTE (A* over contact sets, each move priced by its optimal timing, the
     candidates re-ranked by the whole route's) and compare it with ROUTE's own. On a run folder the search is
@@ -38,9 +44,12 @@ def beta(
     if budget_s <= 0:
         raise InputError(f"--budget must be positive seconds, got {budget_s}")
     config = BetaConfig(budget_s=budget_s)
+    if workers < 0:
+        raise InputError(f"--workers must be 0 or more, got {workers}")
     if (route / "run.json").is_file():
-        if top is not None:
-            raise InputError("--top is for a route.yaml; a run's top is the last set with both hands on holds")
+        if top is not None or workers:
+            raise InputError("--top and --workers are for a route.yaml; a run's top is the last set with both "
+                             "hands on holds, and its beta stage prices its moves itself")  # fmt: skip
         summary = _on_run(route, config)
         where = route / "beta"
         if out is not None:
@@ -49,7 +58,7 @@ def beta(
     else:
         if out is None:
             raise InputError(f"{route}: give --out DIR for the beta of a route.yaml (a run folder writes RUN/beta)")
-        summary = _on_route(route, config, top, out)
+        summary = _on_route(route, config, top, out, workers)
         where = out
     _print(summary)
     console.print(f"-> {where / 'beta.yaml'}, {where / 'beta.json'}")
@@ -57,7 +66,7 @@ def beta(
         console.print(f"-> {route / 'report' / 'index.html'} (section: Your beta and the cheapest found)")
 
 
-def _on_route(route: Path, config, top: str | None, out: Path) -> dict:
+def _on_route(route: Path, config, top: str | None, out: Path, workers: int) -> dict:
     from pipeline.beta import MoveEvaluator, top_holds
     from pipeline.beta._find import find_beta
     from pipeline.beta._io import load_beta_route, write_beta
@@ -71,9 +80,25 @@ def _on_route(route: Path, config, top: str | None, out: Path) -> dict:
     ev = MoveEvaluator(r, config, keyposes=keyposes.model_copy(update={"reach_tol_m": keyposes.video_reach_tol_m})
                        if from_video else keyposes)  # fmt: skip
     goal = top_holds(r, top)
-    with console.status(f"searching ({config.budget_s:.0f} s budget), then re-ranking by the whole route..."):
-        found = find_beta(r, goal, config, ev, through_given=from_video)
+    with (
+        _pool(ev, workers) as pool,
+        console.status(f"searching ({config.budget_s:.0f} CPU s budget), then re-ranking by the whole route..."),
+    ):
+        found = find_beta(r, goal, config, ev, through_given=from_video, pool=pool)
     return write_beta(r, found, goal, output_folder(out))
+
+
+@contextmanager
+def _pool(ev, workers: int) -> Iterator:
+    """A Dask LocalCluster of ``workers`` processes pricing the search's moves (None: 0 workers)."""
+    if not workers:
+        yield None
+        return
+    from pipeline.batch._cluster import open_client
+    from pipeline.beta._pool import PricingPool
+
+    with open_client(workers=workers) as client:
+        yield PricingPool(client, ev, size=workers)
 
 
 def _on_run(run_dir: Path, config) -> dict:

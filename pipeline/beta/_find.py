@@ -36,21 +36,26 @@ class BetaFound:
 
 def find_beta(route: Route, top: tuple[str, str], config: BetaConfig, ev: MoveEvaluator,
               given: tuple[BetaState, ...] | None = None, *, through_given: bool = False,
-              pool: PricingPool | None = None) -> BetaFound:  # fmt: skip
+              pool: PricingPool | None = None, through_stride: int = 0) -> BetaFound:  # fmt: skip
     """Search ``route`` from its first set to both hands on ``top``; ``given`` defaults to the route's own
     sets. ``through_given``: if that search does not reach the top in its budget, search again (with a
     budget as large) between the given sets up to the top (``search_through``) instead of failing.
-    ``pool``: the search's moves priced on Dask workers."""
+    ``pool``: the search's moves priced on Dask workers. ``through_stride``: search through every so
+    many of the given sets at once, without the free search."""
     given = given if given is not None else tuple(BetaState.of(cs) for cs in route.contact_sets)
     mode, failed = "free", ""
-    try:
-        result = search_beta(route, start_state(route), top, config, ev, pool)
-    except EstimationError as exc:
-        upto = next((k for k, s in enumerate(given) if goal_reached(s, top)), None)
-        if not through_given or upto is None:
-            raise
-        mode, failed = "through given", str(exc)
-        result = search_through(route, given[: upto + 1], config, ev)
+    upto = next((k for k, s in enumerate(given) if goal_reached(s, top)), None)
+    if through_stride and upto is not None:  # asked for: through every so many of the given sets
+        mode = "through given"
+        result = search_through(route, given[: upto + 1], config, ev, through_stride)
+    else:
+        try:
+            result = search_beta(route, start_state(route), top, config, ev, pool)
+        except EstimationError as exc:
+            if not through_given or upto is None:
+                raise
+            mode, failed = "through given", str(exc)
+            result = search_through(route, given[: upto + 1], config, ev)
     t0 = time.process_time()
     ranked = tuple(rerank(result.candidates, ev))
     t1 = time.process_time()

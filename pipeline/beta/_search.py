@@ -210,45 +210,51 @@ def search_beta(route: Route, start: BetaState, top: tuple[str, str], config: Be
                       goals[0][1], found[0][1], within, len(steps) + 1, time.perf_counter() - wall0)  # fmt: skip
 
 
-def search_through(route: Route, waypoints: Sequence[BetaState], config: BetaConfig,
-                   evaluator: MoveEvaluator | None = None) -> BetaResult:  # fmt: skip
-    """The cheapest way found from each of ``waypoints`` to the next (a run's observed sets up to the
-    top): the observed move itself (which may change several limbs at once) or a sequence of one-limb
-    moves, in ``config.budget_s`` shared by the moves. Two candidates: these joined, and the waypoints
-    themselves (the observed beta), for re-ranking by the whole-route cost.
+def search_through(route: Route, given: Sequence[BetaState], config: BetaConfig,
+                   evaluator: MoveEvaluator | None = None, stride: int = 1) -> BetaResult:  # fmt: skip
+    """The cheapest way found through every ``stride``-th set of ``given`` (a run's observed sets, or a
+    route's own, up to the top), from each of them to the next: by the given moves (a run's may change
+    several limbs at once) or by one-limb moves through other sets, in ``config.budget_s`` shared by
+    the segments. Two candidates: these joined, and ``given`` itself, for re-ranking by the whole-route
+    cost.
 
     Raises
     ------
     EstimationError
-        When a waypoint is out of reach of the one before, by its own move and by the search.
+        When a waypoint is out of reach of the one before, by the given moves and by the search.
     """
     ev = evaluator or MoveEvaluator(route, config)
     t0, wall0 = _clock(), time.perf_counter()
     deadline = t0 + config.budget_s
     positions = {h.id: np.asarray(h.position, float) for h in route.holds}
+    marks = sorted({*range(0, len(given), max(1, stride)), len(given) - 1})
+    extra: dict[BetaState, list[BetaState]] = {}
+    for a, b in itertools.pairwise(given):
+        extra.setdefault(a, []).append(b)
     rates, within = _Rates(), True
-    states, moves = [waypoints[0]], []
-    for k, (a, b) in enumerate(itertools.pairwise(waypoints)):
-        share = _clock() + (deadline - _clock()) / (len(waypoints) - 1 - k)
+    states, moves = [given[0]], []
+    for k, (i, j) in enumerate(itertools.pairwise(marks)):
+        a, b = given[i], given[j]
+        share = _clock() + (deadline - _clock()) / (len(marks) - 1 - k)
         goal = _Goal(lambda s, b=b: s == b, lambda s, b=b: _distance(s, b, positions))
-        goals, done = _astar(route, a, goal, config, ev, rates, t0, share, share, 1, extra={a: (b,)})
+        goals, done = _astar(route, a, goal, config, ev, rates, t0, share, share, 1, extra=extra)
         within &= done
         if not goals:
             raise EstimationError(
-                f"{route.name!r}: set {k + 2} ({b.describe()}) was not reached from set {k + 1} in "
-                f"{config.budget_s:.0f} s, by its own move or by one-limb moves: a keypose out of reach"
+                f"{route.name!r}: set {j + 1} ({b.describe()}) was not reached from set {i + 1} in "
+                f"{config.budget_s:.0f} s, by the given moves or by one-limb moves: a keypose out of reach"
             )
         path, costs = goals[0][0].path()
         states += path[1:]
         moves += costs
     joined = Candidate(tuple(states), tuple(moves))
     cands = [joined]
-    given = [ev.move(a, b) for a, b in itertools.pairwise(waypoints)]
-    if tuple(waypoints) != joined.states and None not in given:
-        cands.append(Candidate(tuple(waypoints), tuple(given)))
+    own = [ev.move(a, b) for a, b in itertools.pairwise(given)]
+    if tuple(given) != joined.states and None not in own:
+        cands.append(Candidate(tuple(given), tuple(own)))
     cpu = _clock() - t0
     return BetaResult(tuple(cands), cpu, ev.n_moves, ev.n_static, rates.n_expanded, cpu, cpu, within,
-                      len(waypoints) - 1, time.perf_counter() - wall0)  # fmt: skip
+                      len(marks) - 1, time.perf_counter() - wall0)  # fmt: skip
 
 
 def _distance(state: BetaState, target: BetaState, positions: Mapping[str, np.ndarray]) -> tuple[float]:

@@ -34,6 +34,13 @@ def beta(
         int,
         typer.Option("--workers", help="Price the moves on a Dask LocalCluster of this many processes (0: here)."),
     ] = 0,
+    through_own: Annotated[
+        int,
+        typer.Option(
+            "--through-own",
+            help="Search through every N-th of the route's own sets (segments between them), not from the start.",
+        ),
+    ] = 0,
 ) -> None:
     """Search the cheapest beta of ROUTE (A* over contact sets, each move priced by its optimal timing, the
     candidates re-ranked by the whole route's) and compare it with ROUTE's own. On a run folder the search is
@@ -44,12 +51,12 @@ def beta(
     if budget_s <= 0:
         raise InputError(f"--budget must be positive seconds, got {budget_s}")
     config = BetaConfig(budget_s=budget_s)
-    if workers < 0:
-        raise InputError(f"--workers must be 0 or more, got {workers}")
+    if workers < 0 or through_own < 0:
+        raise InputError(f"--workers and --through-own must be 0 or more, got {workers} and {through_own}")
     if (route / "run.json").is_file():
-        if top is not None or workers:
-            raise InputError("--top and --workers are for a route.yaml; a run's top is the last set with both "
-                             "hands on holds, and its beta stage prices its moves itself")  # fmt: skip
+        if top is not None or workers or through_own:
+            raise InputError("--top, --workers and --through-own are for a route.yaml; a run's top is the last set "
+                             "with both hands on holds, and its beta stage prices its moves itself")  # fmt: skip
         summary = _on_run(route, config)
         where = route / "beta"
         if out is not None:
@@ -58,7 +65,7 @@ def beta(
     else:
         if out is None:
             raise InputError(f"{route}: give --out DIR for the beta of a route.yaml (a run folder writes RUN/beta)")
-        summary = _on_route(route, config, top, out, workers)
+        summary = _on_route(route, config, top, out, workers, through_own)
         where = out
     _print(summary)
     console.print(f"-> {where / 'beta.yaml'}, {where / 'beta.json'}")
@@ -66,7 +73,7 @@ def beta(
         console.print(f"-> {route / 'report' / 'index.html'} (section: Your beta and the cheapest found)")
 
 
-def _on_route(route: Path, config, top: str | None, out: Path, workers: int) -> dict:
+def _on_route(route: Path, config, top: str | None, out: Path, workers: int, through_own: int) -> dict:
     from pipeline.beta import MoveEvaluator, top_holds
     from pipeline.beta._find import find_beta
     from pipeline.beta._io import load_beta_route, write_beta
@@ -84,7 +91,7 @@ def _on_route(route: Path, config, top: str | None, out: Path, workers: int) -> 
         _pool(ev, workers) as pool,
         console.status(f"searching ({config.budget_s:.0f} CPU s budget), then re-ranking by the whole route..."),
     ):
-        found = find_beta(r, goal, config, ev, through_given=from_video, pool=pool)
+        found = find_beta(r, goal, config, ev, through_given=from_video, pool=pool, through_stride=through_own)
     return write_beta(r, found, goal, output_folder(out))
 
 

@@ -85,3 +85,16 @@ def test_between_given_sets_the_search_is_never_dearer_than_the_given_move():
     assert all(ev.feasible(s) for s in found.states[1:-1])  # every set in between is checked
     if found.states != (a, b):  # a cheaper way by one-limb moves: the given move is the other candidate
         assert [c.states for c in result.candidates] == [found.states, (a, b)]
+
+
+def test_through_every_third_own_set_the_beta_passes_them_and_ends_on_the_top():
+    route = load_route(ROUTES / "boulder_deadpoint.yaml")
+    own = tuple(BetaState.of(cs) for cs in route.contact_sets)
+    config = BetaConfig(budget_s=30.0)
+    ev = MoveEvaluator(route, config)
+    result = search_through(route, own, config, ev, stride=3)
+    assert result.segments == 2  # own sets 1 -> 4 -> 7
+    found = result.candidates[0].states
+    assert found[0] == own[0] and own[3] in found and found[-1] == own[-1]
+    assert found.index(own[3]) < len(found) - 1
+    assert all(c.states[-1] == own[-1] for c in result.candidates)

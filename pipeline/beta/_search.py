@@ -237,7 +237,8 @@ def search_through(route: Route, given: Sequence[BetaState], config: BetaConfig,
         a, b = given[i], given[j]
         share = _clock() + (deadline - _clock()) / (len(marks) - 1 - k)
         goal = _Goal(lambda s, b=b: s == b, lambda s, b=b: _distance(s, b, positions))
-        goals, done = _astar(route, a, goal, config, ev, rates, t0, share, share, 1, extra=extra)
+        goals, done = _astar(route, a, goal, config, ev, rates, t0, share, share, 1, extra=extra,
+                             incumbent=_given_path(given[i : j + 1], ev))  # fmt: skip
         within &= done
         if not goals:
             raise EstimationError(
@@ -255,6 +256,17 @@ def search_through(route: Route, given: Sequence[BetaState], config: BetaConfig,
     cpu = _clock() - t0
     return BetaResult(tuple(cands), cpu, ev.n_moves, ev.n_static, rates.n_expanded, cpu, cpu, within,
                       len(marks) - 1, time.perf_counter() - wall0)  # fmt: skip
+
+
+def _given_path(states: Sequence[BetaState], ev: MoveEvaluator) -> _Node | None:
+    """The path by the given moves through ``states`` (None: one of them is out of reach)."""
+    node = _Node(states[0], 0.0)
+    for b in states[1:]:
+        cost = ev.move(node.state, b)
+        if cost is None:
+            return None
+        node = _Node(b, node.g + cost.cost, node, cost)
+    return node
 
 
 def _distance(state: BetaState, target: BetaState, positions: Mapping[str, np.ndarray]) -> tuple[float]:
@@ -286,14 +298,15 @@ class _Goal:
 
 def _astar(route: Route, start: BetaState, goal: _Goal, config: BetaConfig, ev: MoveEvaluator, rates: _Rates,
            t0: float, deadline: float, share: float, n_goals: int,
-           extra: Mapping[BetaState, Sequence[BetaState]] | None = None, pool: PricingPool | None = None
-           ) -> tuple[list[tuple[_Node, float]], bool]:  # fmt: skip
+           extra: Mapping[BetaState, Sequence[BetaState]] | None = None, pool: PricingPool | None = None,
+           incumbent: _Node | None = None) -> tuple[list[tuple[_Node, float]], bool]:  # fmt: skip
     """One lazy A* from ``start`` until ``goal``: the goals kept, each with when it was found (s since
     ``t0``), in the order found, and whether it ended before ``deadline`` (its queue exhausted, its best
     priority past the goals kept, its candidates found, or its ``share`` of time for them spent).
     ``pool``: moves priced a batch at a time on Dask workers. ``extra``: moves out of a set beyond the
     one-limb moves (a run's observed move, which may change several limbs at once). When the clock
-    stops it before a goal came off the queue, the cheapest goal priced so far is returned."""
+    stops it before a goal came off the queue, the cheapest goal priced so far is returned; ``incumbent``:
+    a path to the goal known beforehand (the given moves), returned unless a cheaper one is found."""
     togo, is_goal, extra = goal.togo, goal.reached, extra or {}
 
     def h(state: BetaState) -> float:
@@ -309,9 +322,10 @@ def _astar(route: Route, start: BetaState, goal: _Goal, config: BetaConfig, ev: 
     best_g: dict[BetaState, float] = {start: 0.0}
     single = config.paths_per_set == 1
     goals: list[tuple[_Node, float]] = []
-    bound = math.inf  # the cheapest goal's g x (1 + slack): past it, no goal worth keeping is left
+    # the cheapest goal's g x (1 + slack), or the incumbent's g: past it, no goal worth keeping is left
+    bound = math.inf if incumbent is None else incumbent.g
     begun = _clock()
-    priced_goal: _Node | None = None  # the cheapest goal priced, if none has come off the queue yet
+    priced_goal = incumbent  # the cheapest goal priced, if none has come off the queue yet
     while queue:
         now = _clock()
         if goals and now > share:
@@ -320,7 +334,7 @@ def _astar(route: Route, start: BetaState, goal: _Goal, config: BetaConfig, ev: 
             return goals or ([(priced_goal, now - t0)] if priced_goal else []), False
         f, _, g, state, node, priced = heapq.heappop(queue)
         if f >= bound:
-            return goals, True
+            return goals or ([(priced_goal, now - t0)] if priced_goal else []), True
         if _dropped(state, g, priced, single, best_g, expanded, config.paths_per_set):
             continue
         if not priced:  # price the move node.state -> state now that it is the most promising
@@ -365,7 +379,7 @@ def _astar(route: Route, start: BetaState, goal: _Goal, config: BetaConfig, ev: 
         for nxt in itertools.chain(neighbours(state, route, config), extra.get(state, ())):
             if not _dropped(nxt, g, False, single, best_g, expanded, config.paths_per_set) and not node.visits(nxt):
                 heapq.heappush(queue, (g + rates.cheapest + h(nxt), next(tie), g, nxt, node, False))
-    return goals, True
+    return goals or ([(priced_goal, _clock() - t0)] if priced_goal else []), True
 
 
 def _learn_rates(rates: tuple[float, ...], before: tuple[float, ...], after: tuple[float, ...],

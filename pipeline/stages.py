@@ -56,7 +56,7 @@ STAGES: tuple[StageSpec, ...] = (
         "bodyfit",
         inputs=("pose2d", "wall", "contacts", "keyposes"),
         sections=("bodyfit",),
-        version="3",
+        version="4",
         run=_kernel("bodyfit"),
     ),
     # the observed motion is the body fitted to the video (bodyfit), not the keypose path retimed

@@ -121,11 +121,14 @@ class BodyFitConfig(StrictModel):
         "3.92 cm, 3.0 / 3.9 / 2.3 %, 64-107 (1 and 0 measured before the limit cones).",
     )
     calibration_stride: int = Field(
-        2,
+        8,
         ge=1,
         le=10,
         description="A calibration pass fits every this-many-th frame (the offsets are constant over the clip; "
-        "their poses need not be every frame).",
+        "their poses need not be every frame). 8 against 2 (3 passes, same run, load ~1): MPJPE static_vertical / "
+        "pan_tall 4.12 / 3.97 cm against 4.18 / 3.92; reprojection gym / cypher / moonboard 2.94 / 3.64 / 2.52 % "
+        "against 2.99 / 3.64 / 2.35 %; the fit 2.0x faster (gym 2.5 s against 5.1 s, which put it on the run's "
+        "critical path); 4 and 6 in between.",
     )
     landmark_offset_sigma_m: float = Field(
         0.03,

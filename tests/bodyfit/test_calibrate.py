@@ -67,10 +67,13 @@ def _mpjpe(body, q_fit, q_true) -> float:
 
 
 def test_offsets_the_detector_puts_on_the_landmarks_are_found_and_the_fit_improves():
+    # 40 frames: every 2nd is calibrated (the default, every 8th, would leave 5 frames of this short clip)
     fm, body, config, t, q_true, evidence, _ = _evidence(slice(0, 40), INJECTED)
     start = np.repeat(default_pose(body)[None], len(t), axis=0)
     plain = fit_body(fm, t, evidence, start).q
-    fm_cal, found = _calibrated_model(fm, body, t, evidence, start, config.model_copy(update={"calibration_passes": 2}))
+    fm_cal, found = _calibrated_model(
+        fm, body, t, evidence, start, config.model_copy(update={"calibration_passes": 2, "calibration_stride": 2})
+    )
     calibrated = fit_body(fm_cal, t, evidence, start).q
     row = {int(i): r for r, i in enumerate(fm.landmark_index)}
     toes, knuckles = [row[31], row[32]], [row[i] for i in (17, 18, 19, 20)]

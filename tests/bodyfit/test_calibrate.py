@@ -7,13 +7,12 @@ from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
+from bodyfit_helpers import truth_evidence
 
 from pipeline.body import ClimberConfig, build_body_model, default_pose
 from pipeline.bodyfit import BodyFitConfig, fit_body, make_fit_model
 from pipeline.bodyfit._calibrate import landmark_offsets
-from pipeline.bodyfit._evidence import frame_evidence
 from pipeline.bodyfit._stage import _calibrated_model
-from pipeline.wall._camera import WallCameras
 
 SCENES = Path(__file__).resolve().parents[2] / "fixtures" / "scenes"
 #: Offsets (right side, m, in the landmark's body frame) put into the synthetic "detector": the
@@ -39,19 +38,7 @@ def _evidence(frames: slice, offsets_table: dict, noise_px: float = 1.0):
     fm = make_fit_model(body, config)
     injected = _offsets(fm.landmark_index, offsets_table)
     seen_by = make_fit_model(body, config, injected)  # the "detector": landmarks where it marks them
-    data, q = seen_by.model.createData(), z["q"][frames]
-    n, rng = len(q), np.random.default_rng(1)
-    lm = np.zeros((n, 33, 3))
-    R, t, K = z["camera_R_world"][frames], z["camera_t_world"][frames], z["K"]
-    for k in range(n):
-        pin.framesForwardKinematics(seen_by.model, data, q[k])
-        P = np.array([data.oMf[f].translation for f in seen_by.landmark_frames])
-        x = (P @ R[k].T + t[k]) @ K.T
-        lm[k, fm.landmark_index, :2] = x[:, :2] / x[:, 2:3] + noise_px * rng.standard_normal((len(P), 2))
-        lm[k, fm.landmark_index, 2] = 1.0
-    cams = WallCameras(np.broadcast_to(K, (n, 3, 3)), R, t, np.ones(n, bool), False)
-    pins = np.where(z["in_contact"][frames][..., None], z["contacts_W"][frames], np.nan)
-    evidence, _ = frame_evidence(fm, lm, None, cams, pins, np.array([0.0, 0.0, 1.0]), 0.0, config)
+    q, evidence, _ = truth_evidence(fm, seen_by, z, frames, noise_px, 1, config)
     return fm, body, config, z["t"][frames], q, evidence, injected
 
 

@@ -9,12 +9,13 @@ from types import SimpleNamespace
 import numpy as np
 import pinocchio as pin
 import pytest
+from bodyfit_helpers import truth_evidence
 
 from pipeline.body import ClimberConfig, build_body_model, default_pose
 from pipeline.bodyfit import BodyFitConfig, fit_body, make_fit_model
 from pipeline.bodyfit._evidence import frame_evidence
 from pipeline.bodyfit._resample import regular_motion
-from pipeline.wall._camera import WallCameras, wall_cameras
+from pipeline.wall._camera import wall_cameras
 
 SCENES = Path(__file__).resolve().parents[2] / "fixtures" / "scenes"
 
@@ -58,19 +59,7 @@ def _truth_evidence(name: str, frames: slice, noise_px: float, config: BodyFitCo
     z, _, climber = _scene(name)
     body = build_body_model(climber)
     fm = make_fit_model(body, config)
-    data, q = fm.model.createData(), z["q"][frames]
-    n, rng = len(q), np.random.default_rng(0)
-    lm = np.zeros((n, 33, 3))
-    R, t, K = z["camera_R_world"][frames], z["camera_t_world"][frames], z["K"]
-    for k in range(n):
-        pin.framesForwardKinematics(fm.model, data, q[k])
-        P = np.array([data.oMf[f].translation for f in fm.landmark_frames])
-        x = (P @ R[k].T + t[k]) @ K.T
-        lm[k, fm.landmark_index, :2] = x[:, :2] / x[:, 2:3] + noise_px * rng.standard_normal((len(P), 2))
-        lm[k, fm.landmark_index, 2] = 1.0
-    cams = WallCameras(np.broadcast_to(K, (n, 3, 3)), R, t, np.ones(n, bool), False)
-    pins = np.where(z["in_contact"][frames][..., None], z["contacts_W"][frames], np.nan)
-    evidence, seen = frame_evidence(fm, lm, None, cams, pins, np.array([0.0, 0.0, 1.0]), 0.0, config)
+    q, evidence, seen = truth_evidence(fm, fm, z, frames, noise_px, 0, config)
     return fm, body, z["t"][frames], q, evidence, seen
 
 

@@ -72,7 +72,8 @@ def test_goal_and_top(deadpoint):
 
 
 def test_height_to_go_counts_both_hands_a_free_limb_as_its_mate_and_feet_left_far_below(deadpoint):
-    from pipeline.beta._search import _learn_rates, _togo
+    from pipeline.beta._astar import learn_rates as _learn_rates
+    from pipeline.beta._search import _togo
 
     heights = {h.id: h.position[1] for h in deadpoint.holds}
     top_y = 2.15  # h3, the lower top hold

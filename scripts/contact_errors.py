@@ -82,7 +82,7 @@ def main() -> None:
         train = [s for i, o in enumerate(clips) if i != k for s in samples(o, contacts, hyper["synthetic_weight"])]
         model = fitted(train, hyper)
         found = detect_contacts(c["t"], c["xyz"], c["confidence"], contacts, joints=c["joints"],
-                                flow_speed=c["flow"], hold_cover=c["cover"], model=model)  # fmt: skip
+                                flow_speed=c["flow"], model=model)  # fmt: skip
         confidence = np.nan_to_num(c["confidence"])
         limbs = {LIMBS[j]: event_errors(found.hold_per_frame[:, j] >= 0, c["labels"][:, j], confidence[:, j])
                  for j in range(4)}  # fmt: skip

@@ -8,9 +8,7 @@ Clips: every synthetic scene with route motion (labels: the renderer's ``in_cont
 every real clip of ``../shared/data/clips/`` with labels made by eye in
 ``fixtures/labels/<clip>_intervals.csv`` (skipped when the clip is absent). For each clip the
 front end (video, wall, pose2d) runs through the stage framework (cached in ``--work``) and the
-contacts stage's own evidence (``limb_evidence``) is computed. The holds' cover (``_hold_cover``)
-reads the holds of a first pass; for each clip that pass uses a model fitted without the clip
-(:data:`COVER_HYPER`: the speeds only), so that no clip's evidence comes from its own labels.
+contacts stage's own evidence (``limb_evidence``) is computed.
 
 Leave-one-clip-out: for each clip, the model is fitted on the other clips, the clip decoded with
 it (``detect_contacts``, the stage's kernel) and scored against its labels (``_events.score_limbs``:
@@ -60,24 +58,21 @@ ROOT = Path(__file__).resolve().parents[1]
 CLIPS = ROOT.parent / "shared" / "data" / "clips"
 LABELS = ROOT / "fixtures" / "labels"
 WALLS = {"moonboard_bluebird": ROOT / "fixtures" / "walls" / "moonboard_bluebird.yaml"}
-SPEED_SETS = (
+FEATURE_SETS = (
     ("point_speed", "joint_speed", "flow_speed"),
     ("joint_speed", "flow_speed", "shift_speed"),
     ("point_speed", "joint_speed", "flow_speed", "shift_speed"),
 )
-FEATURE_SETS = SPEED_SETS + tuple((*f, "hold_cover") for f in SPEED_SETS)
 EMISSION_SCALES = (0.4, 0.6, 0.9)
 ADAPT_PRIOR_FRAMES = (0.0, 100.0)
 SYNTHETIC_WEIGHTS = (0.0, 0.3)
 VISIBILITY_POWERS = (1.0,)
 HYPER = ("features", "emission_scale", "adapt_prior_frames", "synthetic_weight", "visibility_power")
-#: The first pass that finds the holds whose cover is read (the speeds-only model chosen before).
-COVER_HYPER = {"features": SPEED_SETS[2], "emission_scale": 0.6, "adapt_prior_frames": 0.0, "synthetic_weight": 0.0,
-               "visibility_power": 1.0}  # fmt: skip
 
 
-def _evidence_code_digest(files: tuple[str, ...] = ("_stage.py", "_features.py", "_flow.py", "_parallax.py")) -> str:
+def _evidence_code_digest() -> str:
     """Hash of the code that computes the evidence, so that a change to it recomputes the cache."""
+    files = ("_stage.py", "_features.py", "_flow.py", "_parallax.py")
     text = b"".join((ROOT / "pipeline" / "contacts" / f).read_bytes() for f in files)
     return hashlib.sha256(text).hexdigest()[:12]
 
@@ -94,57 +89,27 @@ def clip_data(name: str, clip: Path, config: PipelineConfig, work: Path) -> dict
     if cache.is_file():
         z = np.load(cache, allow_pickle=False)
         if str(z["key"]) == key:
-            return {"t": pose.t, "art": art, "key": key, **{k: z[k] for k in ("xyz", "joints", "confidence", "flow")}}
-    # the speeds only: the cover needs a first pass's holds (clip_cover)
-    ev = limb_evidence(pose, load_wall(art["wall"]), load_video(art["video"]), config.contacts, cover_model=False)
+            return {"t": pose.t, **{k: z[k] for k in ("xyz", "joints", "confidence", "flow")}}
+    ev = limb_evidence(pose, load_wall(art["wall"]), load_video(art["video"]), config.contacts)
     flow = ev.flow_speed if ev.flow_speed is not None else np.full(ev.confidence.shape, np.nan)
     np.savez(cache, key=key, xyz=ev.xyz, joints=ev.joints, confidence=ev.confidence, flow=flow)
-    return {"t": pose.t, "art": art, "key": key, "xyz": ev.xyz, "joints": ev.joints, "confidence": ev.confidence,
-            "flow": flow}  # fmt: skip
-
-
-def clip_cover(clip: dict, model: ContactModel, work: Path) -> np.ndarray:
-    """The cover (N, 4) of the hold nearest each limb of ``clip`` (``clip_data``), its holds from a
-    first pass with ``model`` (cached in ``work``)."""
-    cache = work / clip["name"] / "cover.npz"
-    code = _evidence_code_digest(("_stage.py", "_hold_cover.py", "_hold_image.py", "_detect.py", "_decode.py"))
-    key = clip["key"] + code + hashlib.sha256(model.to_json().encode()).hexdigest()[:12]
-    if cache.is_file():
-        z = np.load(cache, allow_pickle=False)
-        if str(z["key"]) == key:
-            return z["cover"]
-    art, config = clip["art"], clip["config"].contacts.model_copy(update={"flow": False})  # the flow is cached
-    ev = limb_evidence(load_pose2d(art["pose2d"]), load_wall(art["wall"]), load_video(art["video"]), config,
-                       cover_model=model)  # fmt: skip
-    cover = ev.hold_cover if ev.hold_cover is not None else np.full(clip["confidence"].shape, np.nan)
-    np.savez(cache, key=key, cover=cover)
-    return cover
+    return {"t": pose.t, "xyz": ev.xyz, "joints": ev.joints, "confidence": ev.confidence, "flow": flow}
 
 
 def labelled_clips(work: Path, only: list[str] | None = None) -> list[dict]:
     """Every labelled clip (or those named in ``only``): its evidence and labels (N, 4) (1 on, 0 off, −1 unscored)."""
     out = []
     for scene in route_scenes(only):
-        config = PipelineConfig(wall=scene_wall_config(scene))
-        d = clip_data(scene.name, scene / "clip.mp4", config, work)
+        d = clip_data(scene.name, scene / "clip.mp4", PipelineConfig(wall=scene_wall_config(scene)), work)
         truth = np.load(scene / "truth.npz", allow_pickle=False)
-        out.append({"name": scene.name, "real": False, "config": config, "labels": truth["in_contact"].astype(int),
-                    **d})  # fmt: skip
+        out.append({"name": scene.name, "real": False, "labels": truth["in_contact"].astype(int), **d})
     for labels in sorted(LABELS.glob("*_intervals.csv")):
         name = labels.name.removesuffix("_intervals.csv")
         clip = CLIPS / f"{name}.mp4"
         if not clip.is_file() or (only is not None and name not in only):
             continue
-        config = load_pipeline_config(wall=WALLS.get(name))
-        d = clip_data(name, clip, config, work)
-        out.append({"name": name, "real": True, "config": config, "labels": read_interval_labels(labels, len(d["t"])),
-                    **d})  # fmt: skip
-    contacts = ContactsConfig()
-    for k, c in enumerate(out):  # each clip's cover from holds a model fitted without it found
-        train = [s for i, o in enumerate(out) if i != k for s in samples(o, contacts, COVER_HYPER["synthetic_weight"])]
-        c["cover"] = clip_cover(c, fitted(train, COVER_HYPER), work)
-    for c in out:
-        c.pop("features")  # computed without the cover
+        d = clip_data(name, clip, load_pipeline_config(wall=WALLS.get(name)), work)
+        out.append({"name": name, "real": True, "labels": read_interval_labels(labels, len(d["t"])), **d})
     return out
 
 
@@ -153,7 +118,7 @@ def samples(clip: dict, contacts: ContactsConfig, synthetic_weight: float = 1.0)
     count 1 / its labelled frames), a synthetic one ``synthetic_weight`` times that."""
     if "features" not in clip:
         clip["features"], clip["weights"] = limb_features(clip["t"], clip["xyz"], clip["joints"], clip["confidence"],
-                                                          flow_speed=clip["flow"], hold_cover=clip.get("cover"),
+                                                          flow_speed=clip["flow"],
                                                           min_confidence=contacts.min_confidence)  # fmt: skip
     dt = float(np.median(np.diff(clip["t"])))
     states = np.where(clip["labels"] == 1, 0, np.where(clip["labels"] == 0, 1, -1))  # label on -> state ON (0)
@@ -177,7 +142,7 @@ def held_out(clips: list[dict], k: int, hyper: dict, contacts: ContactsConfig) -
     model = fitted(train, hyper)
     c = clips[k]
     found = detect_contacts(c["t"], c["xyz"], c["confidence"], contacts, joints=c["joints"], flow_speed=c["flow"],
-                            hold_cover=c["cover"], model=model)  # fmt: skip
+                            model=model)  # fmt: skip
     return score_limbs(found.hold_per_frame >= 0, c["labels"], LIMBS)
 
 

@@ -43,14 +43,12 @@ class ContactsResult:
 
 def detect_contacts(
     t: np.ndarray, xyz: np.ndarray, confidence: np.ndarray, config: ContactsConfig, *,
-    joints: np.ndarray | None = None, flow_speed: np.ndarray | None = None, hold_cover: np.ndarray | None = None,
-    model: ContactModel | None = None,
+    joints: np.ndarray | None = None, flow_speed: np.ndarray | None = None, model: ContactModel | None = None,
 ) -> ContactsResult:  # fmt: skip
     """Contacts of the four limbs from their wall points ``xyz`` (N, 4, 3) m and ``confidence`` (N, 4).
 
     ``joints`` (N, 4, 3) m: the limbs' last joints (``pose2d.joint_points``; default ``xyz``);
-    ``flow_speed`` (N, 4) m/s: the limbs' image motion (``_flow``; None: unknown); ``hold_cover``
-    (N, 4): the cover of the hold nearest each limb (``_hold_cover``; None: unknown); ``model``: the
+    ``flow_speed`` (N, 4) m/s: the limbs' image motion (``_flow``; None: unknown); ``model``: the
     contact model (default: ``config.model`` or the shipped one).
 
     Raises
@@ -61,7 +59,7 @@ def detect_contacts(
     model = model or load_contact_model(config.model)
     joints = xyz if joints is None else joints
     features, weights = limb_features(t, xyz, joints, confidence, flow_speed=flow_speed,
-                                      hold_cover=hold_cover, min_confidence=config.min_confidence)  # fmt: skip
+                                      min_confidence=config.min_confidence)  # fmt: skip
     cols = [FEATURES.index(f) for f in model.features]
     model = adapt_to_clip(model, t, features[:, :, cols], weights[:, :, cols], model.adapt_prior_frames)
     seen = np.nan_to_num(confidence) >= config.min_confidence

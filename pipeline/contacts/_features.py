@@ -8,13 +8,10 @@
 - ``shift_speed``: how far the joint's median position over the next ``SHIFT_FRAMES`` frames lies
   from its median over the last ``SHIFT_FRAMES`` (divided by that time): near zero for a limb
   that stays on its hold however its points jitter, the move's length for one that goes
-  somewhere, so a pose glitch does not look like a move;
-- ``hold_cover``: whether the hold nearest the limb is covered in the image (``_hold_cover``):
-  a limb on a hold covers it from its landing to its release, whatever the pose point does.
+  somewhere, so a pose glitch does not look like a move.
 
-Each speed is ``log10(speed + SPEED_FLOOR_MPS)``, the cover its own log ratio; the weight is the
-pose model's visibility of the limb (the patch and the nearest hold are found by the pose point
-too), 0 where the feature is unknown.
+Each is ``log10(speed + SPEED_FLOOR_MPS)``; its weight is the pose model's visibility of the limb
+(the patch is placed by the pose point too), 0 where the feature is unknown.
 """
 
 from __future__ import annotations
@@ -25,7 +22,7 @@ import numpy as np
 
 __all__ = ["FEATURES", "SHIFT_FRAMES", "SPEED_FLOOR_MPS", "limb_features", "median3", "point_speeds", "shift_speeds"]
 
-FEATURES = ("point_speed", "joint_speed", "flow_speed", "shift_speed", "hold_cover")
+FEATURES = ("point_speed", "joint_speed", "flow_speed", "shift_speed")
 #: Frames on each side of the windows whose medians ``shift_speed`` compares (0.17 s at 30 fps).
 SHIFT_FRAMES = 5
 #: Added to every speed before the log: below it, speeds are noise (a few mm per frame).
@@ -77,13 +74,13 @@ def shift_speeds(t: np.ndarray, xyz: np.ndarray, valid: np.ndarray, frames: int 
 
 def limb_features(
     t: np.ndarray, point_xyz: np.ndarray, joint_xyz: np.ndarray, confidence: np.ndarray, *,
-    flow_speed: np.ndarray | None = None, hold_cover: np.ndarray | None = None, min_confidence: float = 0.2,
+    flow_speed: np.ndarray | None = None, min_confidence: float = 0.2,
 ) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
     """Features (N, 4, F) and weights (N, 4, F) in the order of :data:`FEATURES`.
 
     ``point_xyz``, ``joint_xyz`` (N, 4, 3) m on the wall (NaN unmapped), ``confidence`` (N, 4) the
-    limbs' visibility, ``flow_speed`` (N, 4) m/s and ``hold_cover`` (N, 4) (``_hold_cover.limb_cover``;
-    NaN unknown; None: no video, the feature unknown). Points below ``min_confidence`` are unknown.
+    limbs' visibility, ``flow_speed`` (N, 4) m/s (NaN unknown; None: no video, the feature unknown).
+    Points below ``min_confidence`` are unknown.
     """
     n = len(t)
     if point_xyz.shape != (n, 4, 3) or joint_xyz.shape != (n, 4, 3) or confidence.shape != (n, 4):
@@ -94,8 +91,7 @@ def limb_features(
               point_speeds(t, joint_xyz, seen & np.isfinite(joint_xyz).all(2)),
               np.full((n, 4), np.nan) if flow_speed is None else np.asarray(flow_speed, float),
               shift_speeds(t, joint_xyz, seen & np.isfinite(joint_xyz).all(2))]  # fmt: skip
-    cover = np.full((n, 4), np.nan) if hold_cover is None else np.asarray(hold_cover, float)
-    features = np.concatenate([np.log10(np.stack(speeds, axis=2) + SPEED_FLOOR_MPS), cover[..., None]], axis=2)
+    features = np.log10(np.stack(speeds, axis=2) + SPEED_FLOOR_MPS)
     weight = np.where(seen, np.clip(np.nan_to_num(confidence), 0.0, 1.0), 0.0)
     weights = np.where(np.isfinite(features), weight[..., None], 0.0)
     return features, weights

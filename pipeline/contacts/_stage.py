@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import csv
 import json
-from collections import deque
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -35,11 +34,9 @@ from pipeline.contacts._config import ContactsConfig
 from pipeline.contacts._detect import ContactsResult, detect_contacts
 from pipeline.contacts._evaluate import name_holds
 from pipeline.contacts._flow import limb_flow_speeds
-from pipeline.contacts._hold_cover import HoldCover, busy_frames, limb_cover
-from pipeline.contacts._hold_image import holds_from_image
+from pipeline.contacts._hold_image import BUSY_MARGIN_S, holds_from_image
 from pipeline.contacts._hooks import contact_kinds, hips_px
 from pipeline.contacts._intervals import frame_step
-from pipeline.contacts._model import ContactModel, load_contact_model
 from pipeline.contacts._parallax import map_off_wall
 from pipeline.errors import EstimationError
 from pipeline.pose2d import Pose2D, contact_points, joint_points, load_pose2d
@@ -75,8 +72,7 @@ def run_stage(config: ContactsConfig, climber: ClimberConfig, *, inputs: Mapping
     if not wall.approximate:  # the fallback's scale is the climber's height: nothing to check
         check_climber_size(torso_on_wall_m(pose.landmarks_raw, wall), climber_torso_m(climber), climber.height_m)
     ev = limb_evidence(pose, wall, load_video(inputs["video"]) if "video" in inputs else None, config)
-    result = detect_contacts(pose.t, ev.xyz, ev.confidence, config, joints=ev.joints, flow_speed=ev.flow_speed,
-                             hold_cover=ev.hold_cover)  # fmt: skip
+    result = detect_contacts(pose.t, ev.xyz, ev.confidence, config, joints=ev.joints, flow_speed=ev.flow_speed)
     if config.hold_from_image and wall.surface is None and "video" in inputs and len(result.holds):
         result = holds_seen(result, wall, pose.landmarks_raw, (pose.width, pose.height), load_video(inputs["video"]),
                             config)  # fmt: skip
@@ -98,62 +94,29 @@ def run_stage(config: ContactsConfig, climber: ClimberConfig, *, inputs: Mapping
 class LimbEvidence:
     """What the contact model sees of the limbs: contact points ``xyz`` and last joints ``joints``
     (N, 4, 3) m on the wall, the limbs' pose ``confidence`` (N, 4), their image ``flow_speed``
-    (N, 4) m/s (None without a video or on an SfM wall), the contact points in pixels ``px``, and
-    the cover of the hold nearest each limb ``hold_cover`` (N, 4) (``_hold_cover``; None where not
-    computed: the model does not use it, no video, an SfM wall)."""
+    (N, 4) m/s (None without a video or on an SfM wall), and the contact points in pixels ``px``."""
 
     xyz: np.ndarray
     joints: np.ndarray
     confidence: np.ndarray
     flow_speed: np.ndarray | None
     px: np.ndarray
-    hold_cover: np.ndarray | None = None
 
 
-def limb_evidence(pose: Pose2D, wall: WallModel, info: VideoInfo | None, config: ContactsConfig, *,
-                  cover_model: ContactModel | bool = True) -> LimbEvidence:  # fmt: skip
-    """The limbs' evidence from a pose2d result, its wall mapping and (for the flow and the holds'
-    cover) the video ``info``. The holds whose cover is read are those of a first decoding pass
-    with ``cover_model`` on the speeds alone (True: the contact model, if it uses ``hold_cover``;
-    False: no cover)."""
+def limb_evidence(pose: Pose2D, wall: WallModel, info: VideoInfo | None, config: ContactsConfig) -> LimbEvidence:
+    """The limbs' evidence from a pose2d result, its wall mapping and (for the flow) the video ``info``."""
     limbs = contact_points(pose.landmarks_raw, foot_reach=config.foot_reach, hand_reach=config.hand_reach)
 
     def on_wall(points_px: np.ndarray) -> np.ndarray:
         return map_limbs(wall, points_px, image_size=(pose.width, pose.height), protrusion_m=config.hold_protrusion_m,
                          prior_hfov_deg=config.camera_hfov_deg)  # fmt: skip
 
-    xyz, joints, confidence = on_wall(limbs), on_wall(joint_points(pose.landmarks_raw)), limbs[:, :, 2]
-    if cover_model is True:
-        model = load_contact_model(config.model)
-        cover_model = model if "hold_cover" in model.features else False
-    planar_video = wall.surface is None and info is not None
-    cover = None
-    if planar_video and isinstance(cover_model, ContactModel):
-        first = detect_contacts(pose.t, xyz, confidence, config, joints=joints, model=cover_model)
-        cover = _hold_cover(first, wall, pose, xyz, confidence, config)
     flow = None
-    if planar_video and (config.flow or cover is not None):
+    if config.flow and wall.surface is None and info is not None:
         frames = frame_reader(info, prefetch=TRACK_PREFETCH, threads=1, copy=False)(range(len(pose.t)))
-        frames = cover.tap(frames) if cover is not None else frames
-        if config.flow:
-            flow = limb_flow_speeds(frames, pose.t, wall.wall_H_image, limbs, (info.width, info.height),
-                                    radius_m=config.flow_radius_m)  # fmt: skip
-        else:
-            deque(frames, maxlen=0)  # only the holds' patches
-    if cover is not None:
-        seen = np.nan_to_num(confidence) >= config.min_confidence
-        uv = world_to_plane(np.where(seen[..., None], xyz, np.nan).reshape(-1, 3) - config.hold_protrusion_m
-                            * wall.normal, wall.tilt_deg).reshape(len(xyz), 4, 2)  # fmt: skip
-        cover = limb_cover(uv, cover.holds_uv, cover.cover())
-    return LimbEvidence(xyz, joints, confidence, flow, limbs, cover)
-
-
-def _hold_cover(first: ContactsResult, wall: WallModel, pose: Pose2D, xyz: np.ndarray, confidence: np.ndarray,
-                config: ContactsConfig) -> HoldCover:  # fmt: skip
-    """The cover of the holds of a first pass ``first``, to be fed the clip's frames."""
-    busy = busy_frames(first.intervals, first.interval_holds, len(pose.t), len(first.holds), frame_step(pose.t))
-    uv = world_to_plane(first.holds - config.hold_protrusion_m * wall.normal, wall.tilt_deg)
-    return HoldCover(uv, wall.wall_H_image, wall.mapped, pose.landmarks_raw, busy, (pose.width, pose.height))
+        flow = limb_flow_speeds(frames, pose.t, wall.wall_H_image, limbs, (info.width, info.height),
+                                radius_m=config.flow_radius_m)  # fmt: skip
+    return LimbEvidence(on_wall(limbs), on_wall(joint_points(pose.landmarks_raw)), limbs[:, :, 2], flow, limbs)
 
 
 def holds_seen(result: ContactsResult, wall: WallModel, landmarks_px: np.ndarray, size: tuple[int, int],
@@ -162,10 +125,11 @@ def holds_seen(result: ContactsResult, wall: WallModel, landmarks_px: np.ndarray
     found (``_hold_image``: frames in which no limb is on it and the body, BlazePose's
     ``landmarks_px`` (N, 33, ≥2) in images of ``size`` (width, height) px, is away), else where the
     limbs were; a planar wall's mapping."""
-    n = len(result.t)
-    busy = busy_frames(result.intervals, result.interval_holds, n, len(result.holds), frame_step(result.t))
+    n, dt = len(result.t), frame_step(result.t)
+    busy, margin = np.zeros((n, len(result.holds)), bool), round(BUSY_MARGIN_S / dt)
     on, frames_by_limb = np.zeros_like(busy), np.zeros((len(result.holds), 4), int)
     for iv, h in zip(result.intervals, result.interval_holds, strict=True):
+        busy[max(0, iv.first - margin) : iv.last + margin + 1, h] = True
         on[iv.first : iv.last + 1, h] = True
         frames_by_limb[h, iv.limb] += iv.last - iv.first + 1
     limb_of = np.where(frames_by_limb.any(axis=1), np.argmax(frames_by_limb, axis=1), -1)  # the limb most on it

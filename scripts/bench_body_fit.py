@@ -2,7 +2,7 @@
 the observed dynamics on real clips. Prints JSON.
 
     .venv/bin/python scripts/bench_body_fit.py [--work DIR] [--clips static_vertical pan_tall gym_bouldering ...]
-        [--bodyfit '{"pin_sigma_m": 0.02}']   # settings other than the defaults, as JSON
+        [--bodyfit '{"pin_sigma_m": 0.02}'] [--dynamics '{"foot_mu": 1.0}']   # settings other than the defaults, JSON
 
 Each clip runs video -> wall -> pose2d -> contacts -> keyposes through the stage framework (cached in
 ``--work``); then the body fit is timed alone (a fresh output folder) and the dynamics kernel runs on
@@ -79,9 +79,10 @@ def truth_scores(scene: Path, q_fit: np.ndarray, climber: ClimberConfig) -> dict
             "contact_error_cm": round(100 * float(np.median(contact)), 2) if contact else None}  # fmt: skip
 
 
-def dynamics_scores(out: Path, contacts: Artefact, climber: ClimberConfig, wall_normal: np.ndarray) -> dict:
+def dynamics_scores(out: Path, contacts: Artefact, climber: ClimberConfig, wall_normal: np.ndarray,
+                    settings: DynamicsConfig) -> dict:  # fmt: skip
     dyn = out / "dynamics"
-    summary = run_files(DynamicsConfig(), climber, out / "bodyfit" / "trajectory.npz",
+    summary = run_files(settings, climber, out / "bodyfit" / "trajectory.npz",
                         contacts.file("intervals.csv"), dyn, wall_normal=wall_normal)  # fmt: skip
     z = np.load(dyn / "dynamics.npz")
     body = build_body_model(climber)
@@ -102,6 +103,7 @@ def dynamics_scores(out: Path, contacts: Artefact, climber: ClimberConfig, wall_
 
 
 def bench(name: str, work: Path, config: PipelineConfig, clip: Path, scene: Path | None) -> dict:
+    """One clip's numbers (module docstring); ``config.dynamics`` is the observed dynamics' setting."""
     arts = upstream(clip, config, work / name)
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp)
@@ -121,7 +123,8 @@ def bench(name: str, work: Path, config: PipelineConfig, clip: Path, scene: Path
         }  # fmt: skip
         if scene is not None:
             result |= truth_scores(scene, fit.q, config.climber)
-        result |= dynamics_scores(out, arts["contacts"], config.climber, load_wall(arts["wall"]).normal)
+        result |= dynamics_scores(out, arts["contacts"], config.climber, load_wall(arts["wall"]).normal,
+                                  config.dynamics)  # fmt: skip
     return result
 
 
@@ -140,12 +143,13 @@ def main() -> None:
     parser.add_argument("--clips", nargs="*", default=["static_vertical", "pan_tall", "gym_bouldering", "cypher",
                                                          "moonboard_bluebird"])  # fmt: skip
     parser.add_argument("--bodyfit", type=json.loads, default={}, help="BodyFitConfig fields to override, JSON")
+    parser.add_argument("--dynamics", type=json.loads, default={}, help="DynamicsConfig fields to override, JSON")
     args = parser.parse_args()
-    settings = BodyFitConfig(**args.bodyfit)
+    settings, dynamics = BodyFitConfig(**args.bodyfit), DynamicsConfig(**args.dynamics)
     results = {}
     for name in args.clips:
         config, clip, scene = clip_config(name)
-        config = config.model_copy(update={"bodyfit": settings})
+        config = config.model_copy(update={"bodyfit": settings, "dynamics": dynamics})
         if not clip.is_file():
             results[name] = {"skipped": f"{clip} not found"}
             continue
@@ -154,7 +158,8 @@ def main() -> None:
     total_frames = sum(r["frames"] for r in fitted)
     total_s = sum(r["wall_s"] for r in fitted)
     print(json.dumps({"clips": results, "frames_per_s": round(total_frames / total_s, 1) if total_s else None,
-                      "config": settings.model_dump(mode="json"), "load_1min": os.getloadavg()[0]},
+                      "config": settings.model_dump(mode="json"), "dynamics": dynamics.model_dump(mode="json"),
+                      "load_1min": os.getloadavg()[0]},
                      indent=1))  # fmt: skip
 
 

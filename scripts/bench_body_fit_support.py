@@ -3,7 +3,7 @@ fit's motion (the bodyfit stage with the given settings, the dynamics kernel wit
 put in one class, by the limb carrying most of the force it should not. Prints text.
 
     .venv/bin/python scripts/bench_body_fit_support.py [--work DIR] [--clips gym_bouldering cypher ...]
-        [--bodyfit '{"calibration_passes": 0}']
+        [--bodyfit '{"calibration_passes": 0}'] [--dynamics '{"foot_mu": 1.0}']
 
 Classes, tried in this order:
 
@@ -11,8 +11,12 @@ Classes, tried in this order:
   (``fixtures/labels/<clip>_intervals.csv``, a hold, the floor or "unknown": any touch);
 - ``accelerations``: the same poses held still (velocities and accelerations zero) are supported,
   so it is the fitted motion's second differences that need the limb;
-- ``static pose``: even held still, the pose needs force at a limb the labels also have off (the
-  QP's torque-weighted choice, or a centre of mass the limbs in contact cannot hold).
+- ``static pose``: even held still, the pose needs force at a limb the labels also have off, split by
+  ``still_pose_moment.moment_needed``: ``no forces`` (no contact forces in the cones of the limbs in
+  contact hold the still pose: the extra moment it lacks, median, and that moment as a shift of the
+  centre of mass along the wall's normal) or ``torques`` (such forces exist: the QP puts force at the
+  free limb rather than pay the joint torques they need). "moving as fitted": the moment lacking with
+  the fitted motion's centroidal momentum rate instead of a still pose.
 
 Also: the share with the hand labels as contacts (moving and held still).
 """
@@ -32,6 +36,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "scripts"))
 
 from bench_body_fit import clip_config, upstream  # noqa: E402
+from still_pose_moment import moment_needed  # noqa: E402
 
 from pipeline.body import LIMBS, BodyModel, body_data, build_body_model  # noqa: E402
 from pipeline.bodyfit import BodyFitConfig  # noqa: E402
@@ -39,7 +44,7 @@ from pipeline.bodyfit import run_stage as run_bodyfit  # noqa: E402
 from pipeline.contacts._labels import read_interval_labels  # noqa: E402
 from pipeline.dynamics import DynamicsConfig  # noqa: E402
 from pipeline.dynamics._derivatives import finite_differences  # noqa: E402
-from pipeline.dynamics._inverse import IDResult  # noqa: E402
+from pipeline.dynamics._inverse import ContactSpec, IDResult  # noqa: E402
 from pipeline.dynamics._io import hook_frames, read_intervals, read_trajectory  # noqa: E402
 from pipeline.dynamics._terms import dynamics_terms  # noqa: E402
 from pipeline.dynamics._trajectory import configured_contacts, regular_dt, solve_configured  # noqa: E402
@@ -63,19 +68,26 @@ def labelled_intervals(states: np.ndarray, t: np.ndarray, out: Path) -> None:
                 writer.writerow([limb, f"{t[a]:.4f}", f"{t[b]:.4f}"])
 
 
-def dynamics(body: BodyModel, trajectory: Path, intervals: Path, normal: np.ndarray, still: bool) -> IDResult:
+def dynamics(body: BodyModel, trajectory: Path, intervals: Path, normal: np.ndarray, still: bool,
+             config: DynamicsConfig) -> IDResult:  # fmt: skip
     """The dynamics kernel's result on ``trajectory``; ``still``: velocities and accelerations set to zero."""
-    config = DynamicsConfig()
     t, q = read_trajectory(trajectory, body.nq)
-    alpha = analysis_availability(t, read_intervals(intervals), config.transition_s)
-    contacts = configured_contacts(alpha, config, normal, hook_frames(intervals, t))
+    contacts = contact_spec(body, trajectory, intervals, normal, config)
     v, a = finite_differences(body, q, regular_dt(t))
     if still:
         v, a = np.zeros_like(v), np.zeros_like(a)
     return solve_configured(body, dynamics_terms(body, body_data(body), q, v, a), contacts, config)
 
 
-def breakdown(name: str, work: Path, settings: BodyFitConfig) -> str:
+def contact_spec(body: BodyModel, trajectory: Path, intervals: Path, normal: np.ndarray,
+                 config: DynamicsConfig) -> ContactSpec:  # fmt: skip
+    """The contacts the dynamics kernel uses on ``trajectory`` with ``intervals``."""
+    t, _ = read_trajectory(trajectory, body.nq)
+    alpha = analysis_availability(t, read_intervals(intervals), config.transition_s)
+    return configured_contacts(alpha, config, normal, hook_frames(intervals, t))
+
+
+def breakdown(name: str, work: Path, settings: BodyFitConfig, dyn: DynamicsConfig) -> str:
     config, clip, _ = clip_config(name)
     config = config.model_copy(update={"bodyfit": settings})
     arts = upstream(clip, config, work / name)
@@ -84,19 +96,21 @@ def breakdown(name: str, work: Path, settings: BodyFitConfig) -> str:
     with tempfile.TemporaryDirectory() as tmp:
         run_bodyfit(settings, inputs=arts, out=Path(tmp) / "bodyfit")
         trajectory, intervals = Path(tmp) / "bodyfit" / "trajectory.npz", arts["contacts"].file("intervals.csv")
-        t = np.load(trajectory)["t"]
-        moving, still = (dynamics(body, trajectory, intervals, normal, s) for s in (False, True))
+        t, q = read_trajectory(trajectory, body.nq)
+        spec = contact_spec(body, trajectory, intervals, normal, dyn)
+        moving, still = (dynamics(body, trajectory, intervals, normal, s, dyn) for s in (False, True))
         label_file = LABELS / f"{name}_intervals.csv"
         states = read_interval_labels(label_file, len(video_t)) if label_file.is_file() else None
         if states is not None:
             labelled = Path(tmp) / "labels.csv"
             labelled_intervals(states, video_t, labelled)
-            by_labels = [dynamics(body, trajectory, labelled, normal, s) for s in (False, True)]
-    alpha = analysis_availability(t, read_intervals(intervals), DynamicsConfig().transition_s)
+            by_labels = [dynamics(body, trajectory, labelled, normal, s, dyn) for s in (False, True)]
+    alpha = analysis_availability(t, read_intervals(intervals), dyn.transition_s)
     frames = np.clip(np.searchsorted(video_t, t - 1e-6), 0, len(video_t) - 1)
     off_force = np.linalg.norm(np.nan_to_num(moving.f), axis=2) * (alpha <= 0)
     unsupported = np.flatnonzero(moving.status == UNSUPPORTED)
     classes: dict[str, list[str]] = {"contacts": [], "accelerations": [], "static pose": []}
+    static = []
     for k in unsupported:
         limb = int(off_force[k].argmax())
         if states is not None and states[frames[k], limb] != 0:
@@ -105,12 +119,28 @@ def breakdown(name: str, work: Path, settings: BodyFitConfig) -> str:
             classes["accelerations"].append(LIMBS[limb])
         else:
             classes["static pose"].append(LIMBS[limb])
+            static.append(k)
+    static = np.array(static, int)
+    moment = moment_needed(body, q[static], _take(spec, static))
+    v, a = finite_differences(body, q, regular_dt(t))
+    moving_moment = moment_needed(body, q[static], _take(spec, static), v[static], a[static])
     n = len(t)
     lines = [f"{name}: {n} frames of the climb proper, unsupported {len(unsupported) / n:.1%} "
              f"(held still: {(still.status == UNSUPPORTED).mean():.1%})"]  # fmt: skip
     for label, limbs in classes.items():
         per_limb = ", ".join(f"{limb} {limbs.count(limb)}" for limb in LIMBS if limbs.count(limb))
         lines.append(f"  {label:14s} {len(limbs):4d} frames ({len(limbs) / n:5.1%})  {per_limb}")
+    none = ~np.isfinite(moment).all(axis=1)  # no limb in contact
+    lacking = (np.linalg.norm(np.nan_to_num(moment), axis=1) > 1.0) & ~none  # N m
+    line = f"    no forces {int(lacking.sum() + none.sum()):4d} frames ({int(none.sum())} with no limb in contact), "
+    line += f"torques {int((~lacking & ~none).sum()):4d}"
+    if lacking.any():
+        shift = 100 * np.nanmedian(moment[lacking, 0]) / (body.mass * 9.81 * normal[2])
+        moving = np.nanmedian(np.linalg.norm(moving_moment[lacking], axis=1))
+        line += (f"; moment lacking median {np.nanmedian(np.linalg.norm(moment[lacking], axis=1)):.0f} N m "
+                 f"(moving as fitted: {moving:.0f} N m), as a shift of the centre of mass along the normal "
+                 f"{shift:+.1f} cm")  # fmt: skip
+    lines.append(line)
     available = (alpha > 0).sum(axis=1)[unsupported]
     lines.append("  limbs in contact in the unsupported frames: "
                  + ", ".join(f"{c}: {int((available == c).sum())}" for c in range(5)))  # fmt: skip
@@ -120,15 +150,24 @@ def breakdown(name: str, work: Path, settings: BodyFitConfig) -> str:
     return "\n".join(lines)
 
 
+def _take(spec: ContactSpec, frames: np.ndarray) -> ContactSpec:
+    """``spec`` of ``frames`` only."""
+    n = len(spec.weights)
+    normals = np.broadcast_to(spec.normals, (n, *np.shape(spec.normals)[-2:]))[frames]
+    mu = np.broadcast_to(spec.mu, (n, np.shape(spec.mu)[-1]))[frames]
+    return ContactSpec(spec.weights[frames], spec.available[frames], normals, mu, spec.unilateral, spec.n_facets)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--work", type=Path, default=Path(tempfile.gettempdir()) / "climbtime_bench_body_fit")
     parser.add_argument("--clips", nargs="*", default=["gym_bouldering", "cypher", "moonboard_bluebird"])
     parser.add_argument("--bodyfit", type=json.loads, default={}, help="BodyFitConfig fields to override, JSON")
+    parser.add_argument("--dynamics", type=json.loads, default={}, help="DynamicsConfig fields to override, JSON")
     args = parser.parse_args()
-    settings = BodyFitConfig(**args.bodyfit)
+    settings, dyn = BodyFitConfig(**args.bodyfit), DynamicsConfig(**args.dynamics)
     for name in args.clips:
-        print(breakdown(name, args.work, settings), flush=True)
+        print(breakdown(name, args.work, settings, dyn), flush=True)
 
 
 if __name__ == "__main__":

@@ -1,6 +1,6 @@
 """Is eq. 3.8's weight on a free limb (10^4) what makes the observed dynamics call a frame unsupported?
 
-    .venv/bin/python scripts/measure_off_hold_weight.py [--work DIR] [--clips gym_bouldering cypher ...]
+    .venv/bin/python scripts/bench_body_fit_off_hold.py [--work DIR] [--clips gym_bouldering cypher ...]
 
 Per clip (the body fit with its defaults; the contacts stage's intervals, then the hand labels'), each
 frame the dynamics kernel reports unsupported is solved again with only the limbs in contact as

@@ -20,6 +20,19 @@ each limb it lists:
   other foot or hand) from the hold, and the share of frames in which the twin is closer: left
   and right swapped, or both limbs on one hold.
 
+And, per clip, what the timing of the contacts' ends owes to the evidence:
+
+- ``timing_bias``: the median signed error (detected − labelled frame) of the landings and
+  releases matched within 10 frames (a landing found late and a release found early shorten the
+  contact);
+- ``boundary_profile``: around the labelled landings and releases (offsets −6..6 frames), the
+  share of events at which each feature alone favours *on* (its Gaussian log-likelihood under the
+  held-out model), and at which the decoded contacts are on: where a feature steps later than the
+  label, its window or what it sees lags the limb;
+- ``one_euro_lag_frames``: how far pose2d's One-Euro landmarks lag its raw ones on the limbs' last
+  joints in the labelled moves (the lag, in quarter frames up to 3, that best aligns them; the
+  contacts read the raw landmarks).
+
 Prints one JSON object (and writes ``--out``).
 """
 
@@ -38,10 +51,40 @@ from fit_contact_model import LABELS, fitted, labelled_clips, samples
 
 from pipeline.cache import Artefact
 from pipeline.contacts import LIMBS, ContactsConfig, detect_contacts, load_contact_model
-from pipeline.contacts._events import event_errors
+from pipeline.contacts._events import boundary_profile, event_errors, signed_timing_errors
+from pipeline.contacts._features import FEATURES
 from pipeline.pose2d import contact_points, load_pose2d
 
 TWIN = (1, 0, 3, 2)
+#: BlazePose indices of the limbs' last joints, in LIMBS order (ankles, wrists).
+LAST_JOINTS = (28, 27, 16, 15)
+
+
+def feature_verdicts(clip: dict, model) -> dict[str, np.ndarray]:
+    """Per model feature, (N, 4): 1 where the feature alone favours *on*, 0 *moving*, NaN unknown."""
+    out = {}
+    for q, name in enumerate(model.features):
+        x = clip["features"][:, :, FEATURES.index(name)]
+        ll = -0.5 * ((x[..., None] - model.mean[:, q]) / model.sd[:, q]) ** 2 - np.log(model.sd[:, q])
+        known = np.isfinite(x) & (clip["weights"][:, :, FEATURES.index(name)] > 0)
+        out[name] = np.where(known, (ll[..., 0] > ll[..., 1]).astype(float), np.nan)
+    return out
+
+
+def one_euro_lag_frames(raw: np.ndarray, smoothed: np.ndarray, moving: np.ndarray) -> float:
+    """The lag (frames, 0..3 by quarters) that best aligns ``smoothed`` (N, L, 2) px with ``raw``
+    shifted by it (linear interpolation), by the median distance over the ``moving`` (N, L) frames."""
+    k = np.arange(len(raw))
+    best = (np.inf, 0.0)
+    for lag in np.arange(0.0, 3.01, 0.25):
+        lo = np.clip(np.floor(k - lag).astype(int), 0, len(k) - 1)
+        f = (k - lag - np.floor(k - lag))[:, None, None]
+        shifted = raw[lo] * (1 - f) + raw[np.clip(lo + 1, 0, len(k) - 1)] * f
+        err = np.linalg.norm(smoothed - shifted, axis=2)
+        ok = moving & np.isfinite(err) & (k[:, None] >= 3)
+        if ok.any() and float(np.median(err[ok])) < best[0]:
+            best = (float(np.median(err[ok])), float(lag))
+    return best[1]
 
 
 def twin_check(name: str, points_px: np.ndarray) -> list[dict]:
@@ -81,6 +124,7 @@ def main() -> None:
             continue
         train = [s for i, o in enumerate(clips) if i != k for s in samples(o, contacts, hyper["synthetic_weight"])]
         model = fitted(train, hyper)
+        samples(c, contacts)  # the clip's own features, for the boundary profile
         found = detect_contacts(c["t"], c["xyz"], c["confidence"], contacts, joints=c["joints"],
                                 flow_speed=c["flow"], model=model)  # fmt: skip
         confidence = np.nan_to_num(c["confidence"])
@@ -88,7 +132,14 @@ def main() -> None:
                  for j in range(4)}  # fmt: skip
         pose = load_pose2d(Artefact("pose2d", "", args.work / c["name"] / "pose2d"))
         px = contact_points(pose.landmarks_raw, foot_reach=contacts.foot_reach, hand_reach=contacts.hand_reach)
-        result["clips"][c["name"]] = {"limbs": limbs, "twin_check": twin_check(c["name"], px)}
+        on = found.hold_per_frame >= 0
+        bias = {kind: float(np.median(e)) if e else None for kind, e in signed_timing_errors(on, c["labels"]).items()}
+        profile = {name: boundary_profile(v, c["labels"]) for name, v in feature_verdicts(c, model).items()}
+        profile["decoded"] = boundary_profile(on.astype(float), c["labels"])
+        lag = one_euro_lag_frames(pose.landmarks_raw[:, LAST_JOINTS, :2], pose.landmarks[:, LAST_JOINTS, :2],
+                                  c["labels"] == 0)  # fmt: skip
+        result["clips"][c["name"]] = {"limbs": limbs, "twin_check": twin_check(c["name"], px), "timing_bias": bias,
+                                      "boundary_profile": profile, "one_euro_lag_frames": lag}  # fmt: skip
     text = json.dumps(result, indent=1)
     print(text)
     if args.out:

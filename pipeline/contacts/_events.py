@@ -11,12 +11,21 @@ frames.
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Sequence
 
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-__all__ = ["event_errors", "events_of", "match_events", "score_limbs", "support_agreement"]
+__all__ = [
+    "boundary_profile",
+    "event_errors",
+    "events_of",
+    "match_events",
+    "score_limbs",
+    "signed_timing_errors",
+    "support_agreement",
+]
 
 
 def events_of(on: np.ndarray) -> dict[str, np.ndarray]:
@@ -132,3 +141,40 @@ def event_errors(detected: np.ndarray, labels: np.ndarray, confidence: np.ndarra
                           "visibility": visibility(k)})  # fmt: skip
     return {"labelled": int(sum(len(v) for v in truth.values())), "detected": int(sum(len(v) for v in found.values())),
             "missed": missed, "false": false}  # fmt: skip
+
+
+def signed_timing_errors(detected_on: np.ndarray, labels: np.ndarray, *, within: int = 10) -> dict[str, list[int]]:
+    """Detected minus labelled frame of every event matched one to one within ``within`` frames,
+    per kind, over the limbs of ``detected_on`` (N, L) bool and ``labels`` (N, L): a landing found
+    late and a release found early are both a contact shortened."""
+    out: dict[str, list[int]] = {"landing": [], "release": []}
+    for j in range(labels.shape[1]):
+        lab = np.asarray(labels[:, j], int)
+        found, truth = events_of(np.where(lab >= 0, detected_on[:, j].astype(int), -1)), events_of(lab)
+        for kind, errors in out.items():
+            errors += [d - t for d, t in match_events(found[kind], truth[kind], within)]
+    return out
+
+
+def boundary_profile(says_on: np.ndarray, labels: np.ndarray, *, radius: int = 6) -> dict[str, dict]:
+    """How a per-frame on/off signal ``says_on`` (N, L) (1 on, 0 off, NaN unknown: a feature's
+    verdict, the decoded state)
+    sits around the labelled events of ``labels`` (N, L): per kind, the share of events at each
+    offset ``-radius..radius`` frames (0: the labelled landing or release) at which it says *on*,
+    over the events whose ±``radius`` frames are all labelled (on or off), where it is known.
+    Aligned with the labels, it steps from 0 to 1 at a landing's offset 0 and from 1 to 0 just
+    after a release's."""
+    out = {}
+    for kind in ("landing", "release"):
+        rows = []
+        for j in range(labels.shape[1]):
+            lab = np.asarray(labels[:, j], int)
+            for k in events_of(lab)[kind]:
+                if k - radius >= 0 and k + radius < len(lab) and (lab[k - radius : k + radius + 1] >= 0).all():
+                    rows.append(np.asarray(says_on[k - radius : k + radius + 1, j], float))
+        with warnings.catch_warnings():  # an offset at which the signal is never known stays NaN
+            warnings.simplefilter("ignore", RuntimeWarning)
+            share = np.nanmean(rows, axis=0) if rows else np.full(2 * radius + 1, np.nan)
+        out[kind] = {"events": len(rows), "offsets": list(range(-radius, radius + 1)),
+                     "share_on": [round(float(v), 2) for v in share]}  # fmt: skip
+    return out

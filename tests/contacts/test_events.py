@@ -5,7 +5,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pipeline.contacts._events import events_of, match_events, score_limbs, support_agreement
+from pipeline.contacts._events import (
+    boundary_profile,
+    events_of,
+    match_events,
+    score_limbs,
+    signed_timing_errors,
+    support_agreement,
+)
 from pipeline.contacts._labels import read_interval_labels
 
 
@@ -77,3 +84,31 @@ def test_event_errors_name_what_the_decoder_did():
     assert [(f["kind"], f["frame"], f["inside_labelled_contact"]) for f in errors["false"]] == [
         ("landing", 56, True), ("landing", 67, True), ("release", 64, True)]  # fmt: skip
     assert errors["labelled"] == 6 and errors["detected"] == 4
+
+
+def test_signed_timing_errors_say_a_shortened_contact():
+    lab = np.zeros((100, 1), int)
+    lab[20:60] = 1
+    short = np.zeros((100, 1), bool)
+    short[22:57] = True  # landing 2 late, release 3 early
+    assert signed_timing_errors(short, lab) == {"landing": [2], "release": [-3]}
+    far = np.zeros((100, 1), bool)
+    far[40:45] = True  # 20 frames off: no match
+    assert signed_timing_errors(far, lab) == {"landing": [], "release": []}
+
+
+def test_boundary_profile_steps_where_the_signal_does():
+    lab = np.zeros((100, 2), int)
+    lab[20:60, 0] = 1
+    lab[30:70, 1] = 1
+    lab[5:12, 1] = -1  # unknown, but away from the events
+    late = np.roll(lab == 1, 2, axis=0).astype(float)  # the signal says on 2 frames after each label
+    late[30:33, 1] = np.nan  # unknown frames do not count
+    p = boundary_profile(late, lab, radius=3)
+    assert p["landing"]["events"] == 2 and p["landing"]["offsets"] == [-3, -2, -1, 0, 1, 2, 3]
+    assert p["landing"]["share_on"] == [0, 0, 0, 0, 0, 1, 1]
+    assert p["release"]["share_on"] == [1, 1, 1, 1, 1, 1, 0]
+    assert boundary_profile((lab == 1).astype(float), lab, radius=3)["release"]["share_on"] == [1, 1, 1, 1, 0, 0, 0]
+    edge = np.zeros((10, 1), int)
+    edge[2:8] = 1
+    assert boundary_profile(edge.astype(float), edge, radius=3)["landing"]["events"] == 0  # too near the clip's start

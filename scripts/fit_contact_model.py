@@ -136,13 +136,13 @@ def fitted(train: list[LabelledLimb], hyper: dict) -> ContactModel:
                              feature_index={f: i for i, f in enumerate(FEATURES)})  # fmt: skip
 
 
-def held_out(clips: list[dict], k: int, hyper: dict, contacts: ContactsConfig, refine_ends: bool = False) -> dict:
+def held_out(clips: list[dict], k: int, hyper: dict, contacts: ContactsConfig) -> dict:
     """Scores of clip ``k`` decoded with the model fitted on every other clip."""
     train = [s for i, c in enumerate(clips) if i != k for s in samples(c, contacts, hyper["synthetic_weight"])]
     model = fitted(train, hyper)
     c = clips[k]
     found = detect_contacts(c["t"], c["xyz"], c["confidence"], contacts, joints=c["joints"], flow_speed=c["flow"],
-                            model=model, refine_ends=refine_ends)  # fmt: skip
+                            model=model)  # fmt: skip
     return score_limbs(found.hold_per_frame >= 0, c["labels"], LIMBS)
 
 
@@ -151,7 +151,6 @@ def main() -> None:
     p.add_argument("--work", type=Path, default=Path("/tmp/fit_contacts"))
     p.add_argument("--out", type=Path, default=None)
     p.add_argument("--write-model", action="store_true")
-    p.add_argument("--refine-ends", action="store_true", help="refine each contact's ends (_boundaries.py)")
     p.add_argument("--clips", nargs="*", default=None, help="only these clips (scene or real clip names)")
     args = p.parse_args()
     contacts = ContactsConfig()
@@ -161,7 +160,7 @@ def main() -> None:
     grid = [dict(zip(HYPER, v, strict=True)) for v in itertools.product(*values)]
     runs = []
     for hyper in grid:
-        scores = {c["name"]: held_out(clips, k, hyper, contacts, args.refine_ends) for k, c in enumerate(clips)}
+        scores = {c["name"]: held_out(clips, k, hyper, contacts) for k, c in enumerate(clips)}
         f1 = float(np.mean([scores[clips[k]["name"]]["all"]["f1"] for k in real]))
         runs.append({**hyper, "mean_real_f1": f1, "scores": scores})
     best = max(runs, key=lambda r: r["mean_real_f1"])

@@ -7,7 +7,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from pipeline.contacts._adapt import adapt_to_clip
-from pipeline.contacts._boundaries import refined_ends
 from pipeline.contacts._config import ContactsConfig
 from pipeline.contacts._decode import decode_states, limb_contacts
 from pipeline.contacts._features import FEATURES, limb_features, median3
@@ -45,7 +44,6 @@ class ContactsResult:
 def detect_contacts(
     t: np.ndarray, xyz: np.ndarray, confidence: np.ndarray, config: ContactsConfig, *,
     joints: np.ndarray | None = None, flow_speed: np.ndarray | None = None, model: ContactModel | None = None,
-    refine_ends: bool = False,
 ) -> ContactsResult:  # fmt: skip
     """Contacts of the four limbs from their wall points ``xyz`` (N, 4, 3) m and ``confidence`` (N, 4).
 
@@ -69,13 +67,9 @@ def detect_contacts(
     seen &= np.isfinite(xyz).all(axis=2)
     max_gap = max(1, round(model.mean_moving_s / frame_step(t))) if len(t) > 1 else None
     spot = (config.position_min_visibility, config.hold_merge_radius_m, max_gap)
-    intervals = []
-    for j in range(4):
-        limb = limb_contacts(j, t, states[:, j], seen[:, j], xyz[:, j], confidence[:, j], *spot)
-        if refine_ends and max_gap is not None:  # measured, not the default (README)
-            limb = refined_ends(limb, t, joints[:, j], np.where(seen[:, j], np.nan_to_num(confidence[:, j]), 0.0),
-                                max_gap)  # fmt: skip
-        intervals += limb
+    intervals = [
+        iv for j in range(4) for iv in limb_contacts(j, t, states[:, j], seen[:, j], xyz[:, j], confidence[:, j], *spot)
+    ]
     return _assembled(t, median3(np.where(seen[..., None], xyz, np.nan)), intervals, config, states)
 
 

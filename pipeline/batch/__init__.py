@@ -8,7 +8,7 @@ import lazy_loader
 __getattr__, __dir__, __all__ = lazy_loader.attach(
     __name__,
     submod_attrs={
-        "_batch": ["BatchResult", "run_batch"],
+        "_batch": ["WORKER_PRELOAD", "BatchResult", "run_batch"],
         "_clips": ["LIST_COLUMNS", "ClipJob", "clip_jobs", "read_clip_list"],
         "_cluster": ["QUIET_MONITORING", "TaskOutcome", "machine_cores", "open_client", "run_tasks", "thread_budgets"],
         "_compare": ["run_data"],

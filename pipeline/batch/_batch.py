@@ -11,7 +11,10 @@ from pipeline.batch._cluster import TaskOutcome, open_client, run_tasks, thread_
 from pipeline.batch._summary import write_summary
 from pipeline.batch._task import ClipResult, run_clip_job
 
-__all__ = ["BatchResult", "run_batch"]
+__all__ = ["WORKER_PRELOAD", "BatchResult", "run_batch"]
+
+#: What a local cluster's workers import before the clips come (``pipeline.batch.worker_preload``).
+WORKER_PRELOAD = ("pipeline.batch.worker_preload",)
 
 
 @dataclass(frozen=True)
@@ -59,7 +62,7 @@ def run_batch(
         job = jobs[outcome.index]
         return ClipResult(job, out / job.name, "failed", outcome.exit_code, outcome.error)
 
-    with open_client(scheduler, workers=workers, tasks=len(jobs)) as client:
+    with open_client(scheduler, workers=workers, tasks=len(jobs), preload=WORKER_PRELOAD) as client:
         budgets = thread_budgets(client, threads)
         report = (lambda o: on_result(result_of(o))) if on_result is not None else None
         outcomes = run_tasks(client, run_clip_job, list(jobs), retries=retries, name="clip", on_outcome=report,

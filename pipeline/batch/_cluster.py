@@ -4,7 +4,8 @@ Workers are processes with one thread each (the stages hold the GIL for much of 
 each task is given a thread budget (``thread_budgets``) so that the workers of one host share its
 cores instead of each taking all of them. A worker that dies takes its task with it: the scheduler
 runs the task again on another worker (up to ``distributed.scheduler.allowed-failures`` deaths);
-a task that raises is retried ``retries`` times.
+a task that raises is retried ``retries`` times. A LocalCluster's workers are forks of one fork
+server that imported the tasks' code once, beside the scheduler's start (``_forkserver``).
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ from typing import Any
 
 import dask
 
+from pipeline.batch._forkserver import FORKSERVER_CONFIG, worker_fork_server
 from pipeline.errors import EXIT_INTERNAL, InputError
 
 __all__ = ["QUIET_MONITORING", "TaskOutcome", "machine_cores", "open_client", "run_tasks", "thread_budgets"]
@@ -43,15 +45,19 @@ def machine_cores() -> int:
 
 
 @contextmanager
-def open_client(scheduler: str | None = None, *, workers: int | None = None, tasks: int | None = None) -> Iterator:
+def open_client(
+    scheduler: str | None = None, *, workers: int | None = None, tasks: int | None = None, preload: Sequence[str] = ()
+) -> Iterator:
     """A ``distributed.Client``: on the cluster at ``scheduler`` (``tcp://HOST:PORT``), else on a
     new LocalCluster of ``workers`` processes (default: one per core, no more than ``tasks``),
-    one thread each. The LocalCluster is closed on exit; an existing cluster is left running."""
-    from distributed import Client, LocalCluster
-
+    one thread each, forked from a fork server that has imported ``preload`` (module names: the
+    tasks' code) while the scheduler starts. The LocalCluster is closed on exit; an existing cluster
+    is left running."""
     # distributed logs every worker start and stop at INFO on its own: as loud as the command asked
     logging.getLogger("distributed").setLevel(logging.getLogger().getEffectiveLevel())
     if scheduler is not None:
+        from distributed import Client
+
         try:
             client = Client(scheduler, timeout="20s")
         except (OSError, TimeoutError) as exc:
@@ -63,11 +69,17 @@ def open_client(scheduler: str | None = None, *, workers: int | None = None, tas
             yield client
         return
     n = workers or min(machine_cores(), max(1, tasks or machine_cores()))
-    with dask.config.set({**_worker_environ(max(1, machine_cores() // n)), **QUIET_MONITORING}):
-        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
-                               silence_logs=logging.ERROR)  # fmt: skip
-    with cluster, Client(cluster) as client:
-        yield client
+    threads = max(1, machine_cores() // n)
+    # the fork server imports first, on another core, while this process imports distributed
+    with worker_fork_server(preload, dict.fromkeys(_POOL_VARIABLES, str(threads))):
+        from distributed import Client, LocalCluster
+
+        # for the cluster's whole life: a worker that replaces a dead one is forked too
+        with dask.config.set({**_worker_environ(threads), **QUIET_MONITORING, **FORKSERVER_CONFIG}):
+            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+                                   silence_logs=logging.ERROR)  # fmt: skip
+            with cluster, Client(cluster) as client:
+                yield client
 
 
 def _wait_for_a_worker(client, scheduler: str, timeout_s: float = 60.0) -> None:
@@ -98,7 +110,10 @@ def _worker_environ(threads: int) -> dict[str, object]:
     """The environment of the LocalCluster's worker processes: BLAS/OpenMP pools of the thread
     budget, and glibc's own malloc tuning: Dask's default MALLOC_TRIM_THRESHOLD_=65536 (it returns
     freed memory to the system at once) also fixes the mmap threshold, and the stages' large numpy
-    temporaries then cost 60 % more CPU time (the timing stage: 2.2 s against 1.4 s)."""
+    temporaries then cost 60 % more CPU time (the timing stage: 2.2 s against 1.4 s). Dask's nanny
+    sets it in this process's environment before it starts a worker; a forked worker has the fork
+    server's (given the same pools), so the malloc setting matters in that it keeps Dask's default
+    out of this process and so out of a later fork server's."""
     environ = {"MALLOC_TRIM_THRESHOLD_": None, **dict.fromkeys(_POOL_VARIABLES, threads)}
     return {f"distributed.nanny.pre-spawn-environ.{name}": value for name, value in environ.items()}
 

@@ -30,8 +30,8 @@ def free_port() -> int:
 
 @contextmanager
 def dask_cluster(n_workers: int, tmp: Path) -> Iterator[Cluster]:
-    """A scheduler and ``n_workers`` one-thread workers (no nanny: a killed worker stays dead), all
-    stopped on exit."""
+    """A scheduler and ``n_workers`` one-thread workers (no nanny: a killed worker stays dead; the
+    stages' code preloaded), all stopped on exit."""
     from distributed import Client
 
     procs: list[subprocess.Popen] = []
@@ -55,6 +55,7 @@ def dask_cluster(n_workers: int, tmp: Path) -> Iterator[Cluster]:
             workers[f"tcp://127.0.0.1:{worker_port}"] = start(
                 f"worker-{k}", "worker", address, "--nthreads", "1", "--no-nanny", "--host", "127.0.0.1",
                 "--worker-port", str(worker_port), "--no-dashboard", "--local-directory", str(tmp / f"w{k}"),
+                "--preload", "pipeline.batch.worker_preload",  # as the README's workers: the stages imported at start
             )  # fmt: skip
         deadline = time.monotonic() + 90
         while True:  # the scheduler must be up before a client can wait on its workers

@@ -1,0 +1,52 @@
+"""The local cluster's workers are forked from one fork server that has imported their code.
+
+By default Dask spawns each worker as a fresh interpreter, which imports ``distributed`` (0.25 CPU s)
+and then, in its first task, the pipeline's stages (0.65-0.75 CPU s), once per worker: time the first
+clips wait for, and on a machine whose every core runs a worker, time the other workers lose. A fork
+server (``multiprocessing``'s ``forkserver`` method) imports them once, beside the scheduler's start
+in this process, and every worker (and a worker that replaces a dead one) is a fork of it.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterator, Mapping, Sequence
+from contextlib import contextmanager
+from multiprocessing import forkserver
+
+__all__ = ["FORKSERVER_CONFIG", "worker_fork_server"]
+
+#: The Dask setting that makes a nanny start its worker from the fork server.
+FORKSERVER_CONFIG = {"distributed.worker.multiprocessing-method": "forkserver"}
+
+
+@contextmanager
+def worker_fork_server(preload: Sequence[str], environ: Mapping[str, str]) -> Iterator[None]:
+    """A fork server that has imported ``distributed`` and ``preload`` (module names), started now
+    with ``environ`` added to this process's environment (its workers inherit the environment the
+    server had at its start: thread pool sizes must be set before numpy is imported), stopped on
+    exit. If this process already runs a fork server, it is used as it is (its workers import what it
+    lacks in their first task)."""
+    # multiprocessing has no public way to tell whether its fork server runs or to stop it
+    server = forkserver._forkserver
+    if getattr(server, "_forkserver_pid", None) is not None:
+        yield
+        return
+    # '__main__' as multiprocessing's own default: a worker then need not import the main script again
+    forkserver.set_forkserver_preload(["__main__", "distributed", *preload])
+    before = {name: os.environ.get(name) for name in environ}
+    os.environ.update(environ)
+    try:
+        forkserver.ensure_running()  # returns at once: the server imports while this process goes on
+    finally:
+        for name, value in before.items():
+            if value is None:
+                os.environ.pop(name, None)
+            else:
+                os.environ[name] = value
+    try:
+        yield
+    finally:
+        stop = getattr(server, "_stop", None)
+        if stop is not None:  # else it ends with this process
+            stop()

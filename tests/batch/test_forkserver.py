@@ -1,0 +1,35 @@
+"""The local cluster's workers are forked from one fork server that imported the clips' code while
+the cluster started (``pipeline.batch._forkserver``), and the server ends with the cluster."""
+
+from __future__ import annotations
+
+import os
+import sys
+
+import psutil
+
+from pipeline.batch import WORKER_PRELOAD, machine_cores, open_client
+from pipeline.stages import STAGES
+
+
+def _worker_state() -> dict:
+    kernels = [f"pipeline.{spec.name}" for spec in STAGES]
+    return {"parent": os.getppid(), "kernels_imported": all(name in sys.modules for name in kernels),
+            "OMP_NUM_THREADS": os.environ.get("OMP_NUM_THREADS")}  # fmt: skip
+
+
+def test_workers_are_forks_of_one_server_that_imported_every_stage_and_it_ends_with_the_cluster():
+    with open_client(workers=2, preload=WORKER_PRELOAD) as client:
+        states = list(client.run(_worker_state).values())
+    assert len(states) == 2
+    server = states[0]["parent"]
+    assert server != os.getpid() and all(s["parent"] == server for s in states)  # one server, not this process
+    assert all(s["kernels_imported"] for s in states)  # before any task ran
+    assert all(s["OMP_NUM_THREADS"] == str(max(1, machine_cores() // 2)) for s in states)
+    assert not psutil.pid_exists(server) or psutil.Process(server).status() == psutil.STATUS_ZOMBIE
+
+
+def test_without_a_preload_the_workers_import_the_stages_in_their_first_task():
+    with open_client(workers=1) as client:
+        (state,) = client.run(_worker_state).values()
+    assert not state["kernels_imported"]

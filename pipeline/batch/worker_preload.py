@@ -15,4 +15,7 @@ from pipeline.stages import STAGES
 __all__ = ["load_pipeline_config", "run_clip_into", "run_clip_job"]
 
 for _spec in STAGES:
-    _spec.run.import_kernel()
+    try:
+        _spec.run.import_kernel()
+    except Exception:  # a fork server that raised would start no worker: the clip that needs it says why
+        pass

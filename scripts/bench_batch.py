@@ -1,6 +1,7 @@
 """A batch on 2 local Dask workers against the same batch on 1 (issue 21: ratio <= 0.6).
 
 Usage: .venv/bin/python scripts/bench_batch.py [--clips 4] [--repeat 1] [--out runs/bench_batch]
+       [--command [--trees . /tmp/main-export]]
 
 The batch is ``--clips`` distinct synthetic clips with the demo's wall, climber and run config,
 each into its own run folder. The clips are the demo clip (``pipeline/demo``, rendered from
@@ -12,15 +13,27 @@ run (``run_clip``, as ``climbtime run``), then the batch on a LocalCluster of 1 
 workers), ``--repeat`` times, in the order 1, 2, 2, 1, 1, 2, ... so that a change of the machine's
 load falls on both alike.
 
-``wall_s`` is a batch from submission to its last result on a started cluster: the workers' imports
-of the pipeline (in their first clip) are included, the cluster's start is not (``with_start_s``
-adds it). ``cpu_s`` is the CPU time of every process of the batch meanwhile (this one, which holds
-the scheduler, and the nannies and workers): on a saturated machine, ``cpu_s / cores`` is the least
-wall time the batch can take. ``reports_equal``: every run of every batch has the single-process
-run's data (``pipeline.batch.run_data``: npz/csv hashes, JSON numbers without wall times). Prints
-one JSON object, with the 1-minute load average around every batch: on a loaded machine the ratio
-says little (each batch gets the share of the cores the other programs leave it): take the final
-number on a quiet machine.
+``wall_s`` is a batch from submission to its last result on a started cluster; the cluster's start
+is not in it (``with_start_s`` adds it, ``ratio_with_start`` compares those). The local cluster's
+workers are forked from a fork server that imports the pipeline's stages while the scheduler starts
+(``pipeline.batch._forkserver``): those imports are in ``with_start_s``, not in ``wall_s`` (before,
+each worker imported them in its first clip, inside ``wall_s``). ``first_clip_s``: from the
+cluster's start to the first clip's start (its run folder's lock file, made as it starts).
+``cpu_s`` is the CPU time of every process of the batch meanwhile (this one, which holds the
+scheduler and the nannies, and the fork server and the workers; ``start_cpu_s`` that of the
+cluster's start): on a saturated machine, ``cpu_s / cores`` is the least wall time the batch can
+take. ``reports_equal``: every run of every batch has the single-process run's data
+(``pipeline.batch.run_data``: npz/csv hashes, JSON numbers without wall times).
+
+``--command``: each batch is a ``climbtime batch`` command instead (``python -m pipeline batch ...
+--workers N``, a process of its own), ``wall_s`` its whole life (Python's start, the imports, the
+cluster's start, the clips, the exit) and ``cpu_s`` that of all its processes; ``--trees A B`` runs
+it from each source tree in turn (``git archive REV | tar -x -C DIR`` gives one), A/B interleaved
+within each batch of the order above, each with this Python and its packages.
+
+Prints one JSON object, with the 1-minute load average around every batch: on a loaded machine the
+ratio says little (each batch gets the share of the cores the other programs leave it): take the
+final number on a quiet machine.
 """
 
 from __future__ import annotations
@@ -31,6 +44,8 @@ import json
 import os
 import shutil
 import statistics
+import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -75,23 +90,82 @@ def _cpu_s() -> float:
     return total
 
 
+def _first_clip_s(runs: list[Path], start_epoch: float) -> float:
+    """Seconds from ``start_epoch`` to the first clip's start: its run folder's lock, made as it starts."""
+    return round(min((run / ".lock").stat().st_mtime for run in runs) - start_epoch, 3)
+
+
 def _timed_batch(jobs, out: Path, workers: int) -> dict:
-    from pipeline.batch import open_client, run_batch
+    from pipeline.batch import WORKER_PRELOAD, open_client, run_batch
 
     load = os.getloadavg()[0]
-    start = time.perf_counter()
-    with open_client(workers=workers) as client:
-        started, cpu = time.perf_counter(), _cpu_s()
+    start, start_epoch, cpu = time.perf_counter(), time.time(), _cpu_s()
+    with open_client(workers=workers, preload=WORKER_PRELOAD) as client:
+        started, cpu_started = time.perf_counter(), _cpu_s()
         done = run_batch(jobs, out, scheduler=client.scheduler.address)
-        finished, cpu = time.perf_counter(), _cpu_s() - cpu
+        finished, cpu_finished = time.perf_counter(), _cpu_s()
     failed = [f"{r.job.name}: {r.error}" for r in done.failed]
     if failed:
         raise SystemExit(f"bench_batch: clips failed with {workers} worker(s): {failed}")
     results = done.results
+    runs = [r.run for r in results]
     return {"workers": workers, "wall_s": round(finished - started, 3), "with_start_s": round(finished - start, 3),
-            "cpu_s": round(cpu, 2), "load_1min": round(load, 2), "load_1min_after": round(os.getloadavg()[0], 2),
-            "clip_s": [round(r.wall_s, 2) for r in results], "clip_cpu_s": [round(r.cpu_s, 2) for r in results],
-            "runs": [str(r.run) for r in results]}  # fmt: skip
+            "first_clip_s": _first_clip_s(runs, start_epoch), "cpu_s": round(cpu_finished - cpu_started, 2),
+            "start_cpu_s": round(cpu_started - cpu, 2), "load_1min": round(load, 2),
+            "load_1min_after": round(os.getloadavg()[0], 2), "clip_s": [round(r.wall_s, 2) for r in results],
+            "clip_cpu_s": [round(r.cpu_s, 2) for r in results], "runs": [str(run) for run in runs]}  # fmt: skip
+
+
+def _children_cpu_s() -> float:
+    import resource
+
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
+def _timed_command(jobs, out: Path, workers: int, tree: Path) -> dict:
+    """The batch as a ``climbtime batch`` command run from ``tree``: its whole life is timed."""
+    import csv
+
+    first = jobs[0]
+    argv = [sys.executable, "-m", "pipeline", "batch", *(str(job.clip) for job in jobs), "--wall", str(first.wall),
+            "--climber", str(first.climber), "--config", str(first.config), "--out", str(out),
+            "--workers", str(workers)]  # fmt: skip
+    load = os.getloadavg()[0]
+    start, start_epoch, cpu = time.perf_counter(), time.time(), _children_cpu_s()
+    done = subprocess.run(argv, capture_output=True, text=True, cwd=tree)
+    finished, cpu = time.perf_counter(), _children_cpu_s() - cpu
+    if done.returncode != 0:
+        raise SystemExit(f"bench_batch: climbtime batch failed ({done.returncode}) with {workers} worker(s) "
+                         f"in {tree}: {done.stderr[-2000:]}")  # fmt: skip
+    with open(out / "summary.csv", newline="") as handle:
+        rows = list(csv.DictReader(handle))
+    runs = [Path(row["run"]) for row in rows]
+    return {"workers": workers, "tree": str(tree), "wall_s": round(finished - start, 3),
+            "first_clip_s": _first_clip_s(runs, start_epoch), "cpu_s": round(cpu, 2), "load_1min": round(load, 2),
+            "load_1min_after": round(os.getloadavg()[0], 2), "clip_s": [float(row["wall_s"]) for row in rows],
+            "clip_cpu_s": [float(row["cpu_s"]) for row in rows], "runs": [str(run) for run in runs]}  # fmt: skip
+
+
+def _ratios(batches: list[dict], field: str) -> list[float]:
+    ones = [b for b in batches if b["workers"] == 1]
+    twos = [b for b in batches if b["workers"] == 2]
+    return [round(two[field] / one[field], 3) for one, two in zip(ones, twos, strict=True)]
+
+
+def _summary(batches: list[dict]) -> dict:
+    """The ratio of 2 workers to 1 (median over the pairs) and the median times of each."""
+    ratios = _ratios(batches, "wall_s")
+    found = {"ratio": statistics.median(ratios), "ratios": ratios}
+    if "with_start_s" in batches[0]:
+        with_start = _ratios(batches, "with_start_s")
+        found |= {"ratio_with_start": statistics.median(with_start), "ratios_with_start": with_start}
+    for workers in (1, 2):
+        mine = [b for b in batches if b["workers"] == workers]
+        for field in ("wall_s", "with_start_s", "first_clip_s", "cpu_s"):
+            if field in mine[0]:
+                found[f"{field}_{workers}"] = statistics.median(b[field] for b in mine)
+    return found
 
 
 def main() -> None:
@@ -99,7 +173,11 @@ def main() -> None:
     p.add_argument("--clips", type=int, default=4, help="clips in the batch (distinct files of the demo's frames)")
     p.add_argument("--repeat", type=int, default=1, help="pairs of batches (1 and 2 workers), interleaved")
     p.add_argument("--out", type=Path, default=Path("runs/bench_batch"), help="folder for the runs (emptied first)")
+    p.add_argument("--command", action="store_true", help="each batch as a `climbtime batch` command, all timed")
+    p.add_argument("--trees", nargs="*", type=Path, default=[ROOT], help="with --command: source trees, in turn")
     args = p.parse_args()
+    if len(args.trees) > 1 and not args.command:
+        p.error("--trees needs --command (a batch in this process runs this tree's code)")
 
     from pipeline.api import run_clip
     from pipeline.batch import ClipJob, machine_cores, run_data
@@ -111,23 +189,24 @@ def main() -> None:
     clips = distinct_clips(args.clips, out / "clips")
     reference = run_data(run_clip(clips[0], out / "single", **inputs).path)
     jobs = [ClipJob(clip.stem, clip, **inputs) for clip in clips]
+    trees = [tree.resolve() for tree in args.trees]
     batches = []
     for k in range(2 * args.repeat):
         workers = (1, 2, 2, 1)[k % 4]
-        batches.append(_timed_batch(jobs, out / f"batch{k}_workers_{workers}", workers))
+        for t, tree in enumerate(trees if k % 2 == 0 else trees[::-1]):
+            folder = out / f"batch{k}_{t}_workers_{workers}"
+            batches.append(_timed_command(jobs, folder, workers, tree) if args.command
+                           else _timed_batch(jobs, folder, workers))  # fmt: skip
     equal = all(run_data(Path(run)) == reference for b in batches for run in b.pop("runs"))
-    ones = [b for b in batches if b["workers"] == 1]
-    twos = [b for b in batches if b["workers"] == 2]
-    ratios = [round(two["wall_s"] / one["wall_s"], 3) for one, two in zip(ones, twos, strict=True)]
-    ratio = statistics.median(ratios)
+    per_tree = {str(tree): _summary([b for b in batches if b.get("tree", str(ROOT)) == str(tree)]) for tree in trees}
+    found = per_tree[str(trees[0])]
     print(json.dumps({
-        "ratio": ratio,
-        "ratios": ratios,
+        **found,
         "target_ratio": TARGET_RATIO,
-        "met": ratio <= TARGET_RATIO,
-        "wall_s_1": statistics.median(b["wall_s"] for b in ones),
-        "wall_s_2": statistics.median(b["wall_s"] for b in twos),
+        "met": found["ratio"] <= TARGET_RATIO,
         "reports_equal": equal,
+        "mode": "command" if args.command else "in-process",
+        **({"trees": per_tree} if len(trees) > 1 else {}),
         "load_1min": batches[0]["load_1min"],
         "load_1min_after": batches[-1]["load_1min_after"],
         "clips": args.clips,

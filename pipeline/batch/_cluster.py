@@ -21,7 +21,7 @@ from typing import Any
 
 import dask
 
-from pipeline.batch._forkserver import FORKSERVER_CONFIG, worker_fork_server
+from pipeline.batch._forkserver import FORKSERVER_CONFIG, worker_environ, worker_fork_server
 from pipeline.errors import EXIT_INTERNAL, InputError
 
 __all__ = ["QUIET_MONITORING", "TaskOutcome", "machine_cores", "open_client", "run_tasks", "thread_budgets"]
@@ -75,7 +75,8 @@ def open_client(
         from distributed import Client, LocalCluster
 
         # for the cluster's whole life: a worker that replaces a dead one is forked too
-        with dask.config.set({**_worker_environ(threads), **QUIET_MONITORING, **FORKSERVER_CONFIG}):
+        settings = {**_worker_environ(threads), **QUIET_MONITORING, **FORKSERVER_CONFIG, **worker_environ()}
+        with dask.config.set(settings):
             cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
                                    silence_logs=logging.ERROR)  # fmt: skip
             with cluster, Client(cluster) as client:

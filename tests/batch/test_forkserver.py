@@ -15,7 +15,8 @@ from pipeline.stages import STAGES
 def _worker_state() -> dict:
     kernels = [f"pipeline.{spec.name}" for spec in STAGES]
     return {"parent": os.getppid(), "kernels_imported": all(name in sys.modules for name in kernels),
-            "OMP_NUM_THREADS": os.environ.get("OMP_NUM_THREADS")}  # fmt: skip
+            "OMP_NUM_THREADS": os.environ.get("OMP_NUM_THREADS"), "pipeline": sys.modules["pipeline"].__file__,
+            "path_variables": [os.environ.get(name) or None for name in ("PYTHONPATH", "PYTHONSAFEPATH")]}  # fmt: skip
 
 
 def test_workers_are_forks_of_one_server_that_imported_every_stage_and_it_ends_with_the_cluster():
@@ -33,3 +34,15 @@ def test_without_a_preload_the_workers_import_the_stages_in_their_first_task():
     with open_client(workers=1) as client:
         (state,) = client.run(_worker_state).values()
     assert not state["kernels_imported"]
+
+
+def test_a_pipeline_folder_where_the_command_runs_is_not_what_the_workers_import(tmp_path, monkeypatch):
+    """The fork server is ``python -c``: without care its sys.path would start with the working folder."""
+    (tmp_path / "pipeline").mkdir()
+    (tmp_path / "pipeline" / "__init__.py").write_text("raise ImportError('the wrong pipeline')\n")
+    monkeypatch.chdir(tmp_path)
+    with open_client(workers=1, preload=WORKER_PRELOAD) as client:
+        (state,) = client.run(_worker_state).values()
+    assert state["pipeline"] == sys.modules["pipeline"].__file__
+    assert state["kernels_imported"]
+    assert state["path_variables"] == [os.environ.get(name) or None for name in ("PYTHONPATH", "PYTHONSAFEPATH")]

@@ -4,7 +4,9 @@ the cluster started (``pipeline.batch._forkserver``), and the server ends with t
 from __future__ import annotations
 
 import os
+import signal
 import sys
+import time
 
 import psutil
 
@@ -46,3 +48,17 @@ def test_a_pipeline_folder_where_the_command_runs_is_not_what_the_workers_import
     assert state["pipeline"] == sys.modules["pipeline"].__file__
     assert state["kernels_imported"]
     assert state["path_variables"] == [os.environ.get(name) or None for name in ("PYTHONPATH", "PYTHONSAFEPATH")]
+
+
+def test_a_worker_that_dies_is_replaced_by_another_fork_of_the_server():
+    with open_client(workers=1, preload=WORKER_PRELOAD) as client:
+        ((address, first),) = client.run(lambda: (os.getpid(), _worker_state())).items()
+        os.kill(first[0], signal.SIGKILL)
+        deadline = time.monotonic() + 60
+        while set(client.scheduler_info()["workers"]) in (set(), {address}):  # the nanny starts another
+            assert time.monotonic() < deadline, "no worker replaced the killed one in 60 s"
+            time.sleep(0.1)
+        (replacement,) = client.run(lambda: (os.getpid(), _worker_state())).values()
+    assert replacement[0] != first[0]
+    assert replacement[1]["parent"] == first[1]["parent"]  # the same fork server
+    assert replacement[1]["kernels_imported"]

@@ -9,7 +9,9 @@ in this process, and every worker (and a worker that replaces a dead one) is a f
 
 from __future__ import annotations
 
+import contextlib
 import os
+import signal
 import sys
 from collections.abc import Iterator, Mapping, Sequence
 from contextlib import contextmanager
@@ -61,6 +63,17 @@ def worker_fork_server(preload: Sequence[str], environ: Mapping[str, str]) -> It
     try:
         yield
     finally:
-        stop = getattr(server, "_stop", None)
-        if stop is not None:  # else it ends with this process
-            stop()
+        _stop(server)
+
+
+def _stop(server) -> None:
+    """End the fork server (after its workers: it holds no data). Told to end, it would tear its
+    Python down, unloading every module it imported, 1-2 s that this process would wait for: a
+    SIGTERM ends it at once."""
+    pid = getattr(server, "_forkserver_pid", None)
+    if pid is not None:
+        with contextlib.suppress(ProcessLookupError):
+            os.kill(pid, signal.SIGTERM)
+    stop = getattr(server, "_stop", None)
+    if stop is not None:  # else it ends with this process
+        stop()  # closes its pipe and socket, and reaps it

@@ -72,6 +72,15 @@ class Rates:
     per_metre: tuple[float, ...] = (math.inf, math.inf)
     cheapest: float = 0.0  # lowest cost of one move (0 until one is priced)
     n_expanded: int = 0
+    cheapest_dyno: float = 0.0  # the same among dynos (a state with a ``via``): dearer as a rule
+
+    def cheapest_into(self, state: BetaState) -> float:
+        """The unpriced move into ``state`` is estimated at the cheapest priced move of its kind."""
+        return self.cheapest_dyno if state.via else self.cheapest
+
+    def learn_cheapest(self, state: BetaState, cost: float) -> None:
+        kind = "cheapest_dyno" if state.via else "cheapest"
+        setattr(self, kind, cost if getattr(self, kind) == 0.0 else min(getattr(self, kind), cost))
 
 
 @dataclass(frozen=True)
@@ -123,6 +132,9 @@ def lazy_astar(route: Route, start: BetaState, goal: Goal, config: BetaConfig, e
             return goals or ([(priced_goal, now - t0)] if priced_goal else []), True
         if _dropped(state, g, priced, single, best_g, expanded, config.paths_per_set):
             continue
+        if not priced and state.via and (later := g + rates.cheapest_into(state) + h(state)) > f:
+            heapq.heappush(queue, (later, next(tie), g, state, node, False))  # a dyno's estimate has risen
+            continue
         if not priced:  # price the move node.state -> state now that it is the most promising
             if pool is not None:  # and, side by side on the workers, the next unpriced moves in the queue
                 batch = [(node.state, state)]
@@ -142,7 +154,7 @@ def lazy_astar(route: Route, start: BetaState, goal: Goal, config: BetaConfig, e
             if cost is None:
                 continue
             rates.per_metre = learn_rates(rates.per_metre, togo(node.state), togo(state), cost.cost)
-            rates.cheapest = cost.cost if rates.cheapest == 0.0 else min(rates.cheapest, cost.cost)
+            rates.learn_cheapest(state, cost.cost)
             child = Node(state, g + cost.cost, node, cost)
             if single and child.g >= best_g.get(state, math.inf):
                 continue
@@ -164,7 +176,7 @@ def lazy_astar(route: Route, start: BetaState, goal: Goal, config: BetaConfig, e
         rates.n_expanded += 1
         for nxt in itertools.chain(neighbours(state, route, config), extra.get(state, ())):
             if not _dropped(nxt, g, False, single, best_g, expanded, config.paths_per_set) and not node.visits(nxt):
-                heapq.heappush(queue, (g + rates.cheapest + h(nxt), next(tie), g, nxt, node, False))
+                heapq.heappush(queue, (g + rates.cheapest_into(nxt) + h(nxt), next(tie), g, nxt, node, False))
     return goals or ([(priced_goal, search_clock() - t0)] if priced_goal else []), True
 
 

@@ -69,13 +69,14 @@ class Comparison:
 
 
 def move_label(a: BetaState, b: BetaState) -> str:
-    """What changes between two sets, e.g. ``RH h1->h4`` or ``RF f1->air``."""
+    """What changes between two sets, e.g. ``RH h1->h4``, ``RF f1->air`` or, for a dyno (a crouch and a
+    flight on the way), ``dyno: RF f3->air, LF f2->air, RH h1->top, LH h2->top``."""
     parts = []
     for limb, x, y in zip(LIMBS, a.holds, b.holds, strict=True):
         if x != y:
             hook = " (hook)" if limb in b.hooks and limb not in a.hooks else ""
             parts.append(f"{limb} {x or 'air'}->{y or 'air'}{hook}")
-    return ", ".join(parts) or "hooks only"
+    return ("dyno: " if b.via else "") + (", ".join(parts) or "hooks only")
 
 
 def sequence_cost(states: tuple[BetaState, ...], ev: MoveEvaluator, *, whole: bool = True,

@@ -33,7 +33,23 @@ class BetaConfig(StrictModel):
         3,
         ge=1,
         le=4,
-        description="Limbs on holds in every contact set searched (flights and two-limb sets are left out).",
+        description="Limbs on holds in every contact set of a static move (a dyno's crouch, flight and catch "
+        "are its own: pipeline.beta._dyno).",
+    )
+    dynos: bool = Field(
+        True, description="Search dynamic moves too: a crouch, a flight and a catch with both hands, as one move."
+    )
+    dyno_span: float = Field(
+        1.6,
+        gt=0.0,
+        description="A dyno's catch holds at most this x climber height from every hold of its launch (a static "
+        "hand reaches hand_foot_span from a foot; the flight adds the CoM's rise).",
+    )
+    flight_fraction: float = Field(
+        0.5,
+        gt=0.0,
+        lt=1.0,
+        description="A dyno's flight set: its CoM this fraction of the way from the crouch's CoM to the catch's.",
     )
     hand_span: float = Field(
         1.05, gt=0.0, description="Cheap reach filter: hands at most this x climber height apart (arm span ~ height)."

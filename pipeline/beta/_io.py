@@ -80,10 +80,9 @@ def write_beta(route: Route, found: BetaFound, top: tuple[str, str], out: Path) 
 
 
 def _set(cs: dict) -> dict:
-    """A contact set as route.yaml writes it: all four limbs (null = free), hooks only when any."""
-    return {limb: cs.get(limb) for limb in ("RF", "LF", "RH", "LH")} | (
-        {"hooks": cs["hooks"]} if cs.get("hooks") else {}
-    )
+    """A contact set as route.yaml writes it: all four limbs (null = free), hooks and a CoM hint (a dyno's
+    flight) only when any."""
+    return {limb: cs.get(limb) for limb in ("RF", "LF", "RH", "LH")} | {k: cs[k] for k in ("hooks", "com") if cs.get(k)}
 
 
 def _finite(x: float) -> float | None:

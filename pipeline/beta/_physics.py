@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from pipeline.beta._config import BetaConfig
-from pipeline.beta._moves import BetaState
+from pipeline.beta._state import BetaState
 from pipeline.body import body_data, build_body_model
 from pipeline.dynamics import DynamicsConfig, inverse_dynamics, torque_weights
 from pipeline.errors import EstimationError
@@ -36,12 +36,14 @@ class MoveCost:
 
 
 def route_of(route: Route, states: list[BetaState] | tuple[BetaState, ...]) -> Route:
-    """``route`` (its holds, wall, climber) with the contact sets of ``states``.
+    """``route`` (its holds, wall, climber) with the contact sets of ``states``: each state's own and,
+    before it, those of its ``via`` (a dyno's crouch and flight), but the first's (the route starts there).
 
     ``model_copy`` skips the route validation on purpose: a one-set route is what the keypose of a
     single state needs, and every set here is built from the route's own holds.
     """
-    return route.model_copy(update={"contact_sets": tuple(s.contact_set() for s in states)})
+    sets = (states[0].bare, *(t for s in states[1:] for t in s.sets()))
+    return route.model_copy(update={"contact_sets": tuple(s.contact_set() for s in sets)})
 
 
 @dataclass
@@ -69,7 +71,9 @@ class MoveEvaluator:
 
     def feasible(self, state: BetaState) -> bool:
         """Reachable (keypose IK within ``reach_tol_m``) and statically feasible (the contact-force QP
-        at the keypose with zero velocity and acceleration finds forces inside the cones: status 0)."""
+        at the keypose with zero velocity and acceleration finds forces inside the cones: status 0). Of
+        the set alone: the way into it (``via``) is the move's."""
+        state = state.bare
         if state not in self._static:
             t0 = time.perf_counter()
             self._static[state] = self._check_static(state)
@@ -95,12 +99,12 @@ class MoveEvaluator:
 
     def has_priced(self, a: BetaState, b: BetaState) -> bool:
         """Whether the move a -> b is known: b found not feasible, or the move priced."""
-        return self._static.get(b) is False or (a, b) in self._moves
+        return self._static.get(b.bare) is False or (a, b) in self._moves
 
     def learn(self, a: BetaState, b: BetaState, feasible: bool, cost: MoveCost | None) -> None:
         """Keep what a worker found for the move a -> b (``pipeline.beta._pool``), counted as if priced here."""
-        if b not in self._static:
-            self._static[b] = feasible
+        if b.bare not in self._static:
+            self._static[b.bare] = feasible
             self.n_static += 1
         if feasible and (a, b) not in self._moves:
             self._moves[(a, b)] = cost

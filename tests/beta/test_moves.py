@@ -26,7 +26,7 @@ def _changed(a: BetaState, b: BetaState) -> list[int]:
 
 def test_each_move_changes_one_limb_and_keeps_the_rules(deadpoint):
     start = start_state(deadpoint)
-    moves = list(neighbours(start, deadpoint, BetaConfig()))
+    moves = [m for m in neighbours(start, deadpoint, BetaConfig()) if not m.via]  # the dynos: tests/beta/test_dyno.py
     types = {h.id: h.type for h in deadpoint.holds}
     assert moves and len(set(moves)) == len(moves)
     for m in moves:
@@ -44,7 +44,7 @@ def test_each_move_changes_one_limb_and_keeps_the_rules(deadpoint):
 def test_a_foot_on_a_hand_hold_may_hook_it_and_min_contacts_holds():
     heel_hook = load_route(ROUTES / "boulder_heel_hook.yaml")
     three = BetaState((None, "f2", "h1", "h2"))
-    moves = list(neighbours(three, heel_hook, BetaConfig()))
+    moves = [m for m in neighbours(three, heel_hook, BetaConfig()) if not m.via]
     assert BetaState(("hk", "f2", "h1", "h2"), ("RF",)) in moves  # the fixture's heel hook
     assert BetaState(("hk", "f2", "h1", "h2")) in moves  # or standing on the jug
     assert BetaState(("f3", "f2", "h1", "h2"), ("RF",)) not in moves  # a foothold is never hooked

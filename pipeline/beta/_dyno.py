@@ -68,7 +68,8 @@ def _landing(route: Route, hands: tuple[str, str], positions: dict[str, np.ndarr
     pose hanging from the two hands, as the keyposes hang a set with free feet."""
     _, points = _keypose_points(route, BetaState((None, None, *hands)))
     free = [h for h in positions if h not in hands]
-    rf, lf = (min(free, key=lambda h, p=p: float(np.linalg.norm(positions[h] - p))) for p in points[:2])
+    where = np.array([positions[h] for h in free])
+    rf, lf = (free[int(np.argmin(np.linalg.norm(where - p, axis=1)))] for p in points[:2])
     return rf, lf
 
 
@@ -97,7 +98,9 @@ def _keypose_points(route: Route, state: BetaState) -> tuple[np.ndarray, np.ndar
     """The CoM target the keyposes give the one-set route of ``state`` (default settings), and each
     limb's contact point (4, 3) in the default pose at that CoM, W, m."""
     kp = KeyposesConfig()
-    one = route.model_copy(update={"contact_sets": (state.contact_set(),)})
+    used = set(state.holds)  # the set's holds alone: turning every hold of a large board costs more
+    holds = tuple(h for h in route.holds if h.id in used)
+    one = route.model_copy(update={"holds": holds, "contact_sets": (state.contact_set(),)})
     on_wall, R, origin = route_in_wall_frame(one)
     up = None if kp.com_out_of_hands_m is None else R.T @ np.array([0.0, 1.0, 0.0])
     offsets = _default_offsets(route.climber)

@@ -1,9 +1,11 @@
 """Dynamic moves of the beta search (dynos): from a launch set, a crouch on its feet, a flight with no
-contact, then a catch with both hands on new, higher holds and the feet free. One move of the search,
-priced as one by the timing core on the sub-route launch -> crouch -> flight -> catch
-(``MoveEvaluator.move``: the two sets in between are the catch state's ``via``).
+contact, then a catch with both hands on new, higher holds and the feet landing. One move of the
+search, priced as one by the timing core on the sub-route launch -> crouch -> flight -> catch
+(``MoveEvaluator.move``: the sets in between are the catch state's ``via``).
 
-The sets come from the geometry of the holds and the body, never from a route's own sets:
+The crouch is optional: each catch is two moves of the search, with it and without (the flight
+straight from the launch); the cost decides. The sets come from the geometry of the holds and the
+body, never from a route's own sets:
 
 - crouch: the launch's feet alone (their hooks kept), no CoM hint: the keyposes put its CoM where
   the default pose stands on those feet (``pipeline.keyposes.com_target``);
@@ -60,7 +62,7 @@ def dynos(state: BetaState, route: Route, config: BetaConfig) -> Iterator[BetaSt
                 continue
             catch = BetaState((*_landing(route, (rh, lh), positions), rh, lh))
             if reach_ok(catch, positions, height, config):
-                yield BetaState(catch.holds, via=_via(route, state, catch, config))
+                yield from (BetaState(catch.holds, via=via) for via in _ways(route, state, catch, config))
 
 
 def _landing(route: Route, hands: tuple[str, str], positions: dict[str, np.ndarray]) -> tuple[str, str]:
@@ -73,12 +75,20 @@ def _landing(route: Route, hands: tuple[str, str], positions: dict[str, np.ndarr
     return rf, lf
 
 
-def _via(route: Route, launch: BetaState, catch: BetaState, config: BetaConfig) -> tuple[BetaState, ...]:
-    """The crouch (if the launch has a foot on a hold) and the flight between ``launch`` and ``catch``."""
+def _ways(route: Route, launch: BetaState, catch: BetaState, config: BetaConfig) -> list[tuple[BetaState, ...]]:
+    """The sets between ``launch`` and ``catch``: a crouch on the launch's feet, then the flight; or the
+    flight straight from the launch (two moves of the search: the cost decides; a launch with no foot
+    on a hold has only the second)."""
+
+    def flight(before: BetaState) -> BetaState:
+        return BetaState((None, None, None, None), com=flight_com(route, before, catch, config))
+
     feet = tuple(h if i in FEET else None for i, h in enumerate(launch.holds))
-    crouch = BetaState(feet, launch.hooks) if any(feet) else None
-    flight = BetaState((None, None, None, None), com=flight_com(route, crouch or launch, catch, config))
-    return (flight,) if crouch is None else (crouch, flight)
+    straight = (flight(launch),)
+    if not any(feet):
+        return [straight]
+    crouch = BetaState(feet, launch.hooks)
+    return [(crouch, flight(crouch)), straight]
 
 
 def flight_com(route: Route, before: BetaState, catch: BetaState, config: BetaConfig) -> tuple[float, float, float]:

@@ -30,7 +30,7 @@ def _dynos(state, route, config=None):
 
 def test_a_dyno_is_generated_with_a_crouch_a_flight_and_a_catch(dyno):
     start = start_state(dyno)
-    (move,) = _dynos(start, dyno)  # the top is the one hand hold above the start's hands
+    move, straight = _dynos(start, dyno)  # the top is the one hand hold above the start's hands
     crouch, flight = move.via
     assert crouch.holds == ("f1", "f2", None, None) and crouch.com is None  # the launch's feet alone
     assert flight.n_contacts == 0 and flight.com is not None
@@ -43,6 +43,11 @@ def test_a_dyno_is_generated_with_a_crouch_a_flight_and_a_catch(dyno):
     rise = y - 1.13
     assert flight.com[2] == pytest.approx(0.25 + np.tan(np.radians(30.0)) * rise, abs=0.03)
     assert "by a dyno: crouch, flight" in move.describe()
+    # the same catch with the flight straight from the launch: its CoM from the launch's (~1.23 m up)
+    (from_launch,) = straight.via
+    assert straight.bare == move.bare and from_launch.n_contacts == 0
+    assert 1.5 < from_launch.com[1] < y
+    assert "by a dyno: flight" in straight.describe()
     assert not _dynos(start, dyno, BetaConfig(dynos=False))
 
 
@@ -56,13 +61,15 @@ def test_the_flight_comes_from_the_holds_not_from_the_routes_own_flight(dyno):
 def test_a_dyno_is_priced_as_one_move_on_its_sub_route(dyno):
     ev = MoveEvaluator(dyno, BetaConfig())
     start = start_state(dyno)
-    (move,) = _dynos(start, dyno)
+    move, straight = _dynos(start, dyno)
     sub = route_of(dyno, [start, move])  # the launch, the crouch, the flight, the catch
     assert [cs.holds() for cs in sub.contact_sets] == [start.holds, *(s.holds for s in move.via), move.holds]
     assert ev.feasible(move) and ev.feasible(move.bare)  # the catch is checked as a set, its way in aside
     cost = ev.move(start, move)
     assert cost is not None and cost.cost > 0 and len(cost.durations) == 3
     assert cost == ev.optimise([start, *move.via, move.bare])
+    assert len(ev.move(start, straight).durations) == 2  # launch, flight, catch
+    assert ev.n_static == 1  # the catch checked once for both ways into it
     # a move out of the catch starts there: the crouch and flight are the dyno's, not the next move's
     on = BetaState(("f4", "f5", "top", "h1"))
     assert route_of(dyno, [move, on]).n_keys == 2

@@ -105,3 +105,17 @@ def test_the_static_search_alone_finds_a_dearer_beta(dyno):
     assert any(s.via for s in with_dynos.states)
     (static_whole,), (dyno_whole,) = ([w for _, w in rerank(r.candidates, ev)] for r in (static, with_dynos))
     assert dyno_whole.cost < static_whole.cost
+
+
+def test_on_the_deadpoint_the_dynos_are_generated_but_hardly_priced():
+    route = load_route(ROUTES / "boulder_deadpoint.yaml")
+    start = start_state(route)
+    assert len(_dynos(start, route)) == 6  # h3 and h4 (uncrossed) or a match on either, with a crouch or not
+    config = BetaConfig(candidates=1)
+    ev = MoveEvaluator(route, config)
+    result = search_beta(route, start, top_holds(route), config, ev)
+    assert not any(s.via for s in result.states)  # two static hand moves are far cheaper
+    # the first dyno priced (~3e5) is the estimate of every other one: past the static goal (~1.5e5), so
+    # the ones queued before it are queued again at that estimate instead of being priced
+    priced = [b for (_, b) in ev._moves if b.via]
+    assert 1 <= len(priced) <= 2

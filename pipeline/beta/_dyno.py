@@ -97,16 +97,46 @@ def flight_com(route: Route, before: BetaState, catch: BetaState, config: BetaCo
     feet's push takes it: along their cone's axis (up the wall, tilted ``foot_tilt_deg`` out from it,
     ``pipeline.dynamics.DynamicsConfig``) over that rise."""
     a, b = _keypose_points(route, before)[0], _keypose_points(route, catch)[0]
-    R = wall_rotation(np.asarray(route.wall_normal, float))  # columns: across, up the wall, out of it
+    R = _wall_axes(tuple(route.wall_normal))  # columns: across, up the wall, out of it
     rise = config.flight_fraction * float((b - a) @ R[:, 1])
-    lean = np.tan(np.radians(DynamicsConfig().foot_tilt_deg))
-    c = a + config.flight_fraction * (b - a) + max(rise, 0.0) * lean * R[:, 2]
+    c = a + config.flight_fraction * (b - a) + max(rise, 0.0) * _FOOT_LEAN * R[:, 2]
     return tuple(float(x) for x in c)
+
+
+#: how far out from the wall per metre up a push along the feet's default cone axis goes
+_FOOT_LEAN = float(np.tan(np.radians(DynamicsConfig().foot_tilt_deg)))
+
+
+@functools.lru_cache(maxsize=8)
+def _wall_axes(normal: tuple[float, float, float]) -> np.ndarray:
+    return wall_rotation(np.asarray(normal, float))
 
 
 def _keypose_points(route: Route, state: BetaState) -> tuple[np.ndarray, np.ndarray]:
     """The CoM target the keyposes give the one-set route of ``state`` (default settings), and each
-    limb's contact point (4, 3) in the default pose at that CoM, W, m."""
+    limb's contact point (4, 3) in the default pose at that CoM, W, m; computed once per route and set
+    (a MoonBoard's start has 42 catches, each expansion asks again)."""
+    memo = _memo(route)
+    if state not in memo:
+        memo[state] = _solve_points(route, state)
+    return memo[state]
+
+
+#: id(route) -> (the route, its sets' keypose points): a route is immutable, and it is kept here so
+#: that its id is not reused while the entry lives
+_MEMO: dict[int, tuple[Route, dict[BetaState, tuple[np.ndarray, np.ndarray]]]] = {}
+
+
+def _memo(route: Route) -> dict[BetaState, tuple[np.ndarray, np.ndarray]]:
+    entry = _MEMO.get(id(route))
+    if entry is None or entry[0] is not route:
+        if len(_MEMO) >= 8:
+            _MEMO.clear()
+        entry = _MEMO[id(route)] = (route, {})
+    return entry[1]
+
+
+def _solve_points(route: Route, state: BetaState) -> tuple[np.ndarray, np.ndarray]:
     kp = KeyposesConfig()
     used = set(state.holds)  # the set's holds alone: turning every hold of a large board costs more
     holds = tuple(h for h in route.holds if h.id in used)

@@ -5,9 +5,10 @@ then the optimal timing of the two-set move) only when it comes off the queue, s
 moves are never optimised. Priority = g + h for a priced move, g + c_min + h for one not priced yet,
 with c_min the cheapest move priced so far and h = w * (metres the limbs still have to rise: each hand
 to the top, each foot to ``foot_gap`` x the climber's height below it) * (the lowest cost per metre of
-that rise among the moves priced so far). h is not admissible in general
-(a later move may be cheaper per metre), so the sequence found is the cheapest the search saw, not
-a proven optimum.
+that rise among the moves priced so far); with ``Rates.quantile`` above 0 (a tall route's segments),
+that quantile of the costs and of the costs per metre instead of their lowest. h is not admissible in
+general (a later move may be cheaper per metre), so the sequence found is the cheapest the search
+saw, not a proven optimum. The search may start from several paths (the ends of the segment before).
 
 After the first goal the search goes on and keeps every goal it reaches (a distinct path; a set is
 expanded at most ``paths_per_set`` times, so with more than one it also finds other ways through
@@ -22,7 +23,9 @@ import itertools
 import math
 import time
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+
+import numpy as np
 
 from pipeline.beta._config import BetaConfig
 from pipeline.beta._moves import BetaState, neighbours
@@ -66,12 +69,37 @@ class Node:
 
 @dataclass
 class Rates:
-    """What the moves priced so far say, shared by the segments: the estimates of h and c_min."""
+    """What the moves priced so far say, shared by the segments: the estimates of h and c_min.
 
-    # lowest cost per metre of progress, per part of the metres to go (hands, feet; or one distance)
+    ``quantile`` 0: the lowest cost per metre and the lowest cost of a move (an optimistic h and c_min);
+    above 0: that quantile of them (a calibrated, greedier estimate, for the segments of a tall route)."""
+
+    # cost per metre of progress, per part of the metres to go (hands, feet; or one distance)
     per_metre: tuple[float, ...] = (math.inf, math.inf)
-    cheapest: float = 0.0  # lowest cost of one move (0 until one is priced)
+    cheapest: float = 0.0  # cost of one move: the lowest, or its quantile (0 until one is priced)
     n_expanded: int = 0
+    quantile: float = 0.0
+    _per_metre_seen: list[list[float]] = field(default_factory=lambda: [[], []])
+    _costs_seen: list[float] = field(default_factory=list)
+
+    def learn(self, before: tuple[float, ...], after: tuple[float, ...], cost: float) -> None:
+        """Take in a move of ``cost`` from a set ``before`` metres to go to one ``after`` metres to go."""
+        lowest = learn_rates(self.per_metre if self.quantile == 0.0 else (math.inf,) * len(before), before,
+                             after, cost)  # fmt: skip
+        if self.quantile == 0.0:
+            self.per_metre = lowest
+            self.cheapest = cost if self.cheapest == 0.0 else min(self.cheapest, cost)
+            return
+        while len(self._per_metre_seen) < len(before):
+            self._per_metre_seen.append([])
+        for k, rate in enumerate(lowest):
+            if rate < math.inf:
+                self._per_metre_seen[k].append(rate)
+        self._costs_seen.append(cost)
+        self.per_metre = tuple(
+            float(np.quantile(seen, self.quantile)) if seen else math.inf for seen in self._per_metre_seen
+        )
+        self.cheapest = float(np.quantile(self._costs_seen, self.quantile))
 
 
 @dataclass(frozen=True)
@@ -82,11 +110,14 @@ class Goal:
     togo: Callable[[BetaState], tuple[float, ...]]
 
 
-def lazy_astar(route: Route, start: BetaState, goal: Goal, config: BetaConfig, ev: MoveEvaluator, rates: Rates,
+def lazy_astar(route: Route, start: BetaState | Sequence[Node], goal: Goal, config: BetaConfig, ev: MoveEvaluator,
+           rates: Rates,
            t0: float, deadline: float, share: float, n_goals: int,
            extra: Mapping[BetaState, Sequence[BetaState]] | None = None, pool: PricingPool | None = None,
            incumbent: Node | None = None) -> tuple[list[tuple[Node, float]], bool]:  # fmt: skip
-    """One lazy A* from ``start`` until ``goal``: the goals kept, each with when it was found (s since
+    """One lazy A* from ``start`` (a set, or the ends of the segment before: paths, each queued at its own
+    cost, so the search goes on from whichever continues cheapest) until ``goal``: the goals kept, each
+    with when it was found (s since
     ``t0``), in the order found, and whether it ended before ``deadline`` (its queue exhausted, its best
     priority past the goals kept, its candidates found, or its ``share`` of time for them spent).
     ``pool``: moves priced a batch at a time on Dask workers. ``extra``: moves out of a set beyond the
@@ -100,12 +131,17 @@ def lazy_astar(route: Route, start: BetaState, goal: Goal, config: BetaConfig, e
         return config.heuristic_weight * sum(rate * m for rate, m in parts if rate < math.inf)
 
     tie = itertools.count()
+    seeds = [Node(start, 0.0)] if isinstance(start, BetaState) else list(start)
     # entries: (priority, tie, g, state, node, priced): a priced entry's node is its own path, an
     # unpriced one's the path it extends
-    queue: list = [(h(start), next(tie), 0.0, start, Node(start, 0.0), True)]
+    queue: list = [(n.g + h(n.state), next(tie), n.g, n.state, n, True) for n in seeds]
+    heapq.heapify(queue)
     expanded: dict[BetaState, int] = {}
     # with one path per set (plain A*), a path no cheaper than the best priced one to its set is dropped
-    best_g: dict[BetaState, float] = {start: 0.0}
+    best_g: dict[BetaState, float] = {}
+    for n in seeds:
+        best_g[n.state] = min(n.g, best_g.get(n.state, math.inf))
+    base = min(n.g for n in seeds)  # the candidates' slack is on this search's part of their cost
     single = config.paths_per_set == 1
     goals: list[tuple[Node, float]] = []
     # the cheapest goal's g x (1 + slack), or the incumbent's g: past it, no goal worth keeping is left
@@ -141,8 +177,7 @@ def lazy_astar(route: Route, start: BetaState, goal: Goal, config: BetaConfig, e
             cost = ev.move(node.state, state)
             if cost is None:
                 continue
-            rates.per_metre = learn_rates(rates.per_metre, togo(node.state), togo(state), cost.cost)
-            rates.cheapest = cost.cost if rates.cheapest == 0.0 else min(rates.cheapest, cost.cost)
+            rates.learn(togo(node.state), togo(state), cost.cost)
             child = Node(state, g + cost.cost, node, cost)
             if single and child.g >= best_g.get(state, math.inf):
                 continue
@@ -157,7 +192,7 @@ def lazy_astar(route: Route, start: BetaState, goal: Goal, config: BetaConfig, e
             if not goals:  # look for more candidates only a fraction of the time the first one took
                 share = min(share, now + config.candidate_time * (now - begun))
             goals.append((node, now - t0))
-            bound = min(bound, g * (1.0 + config.candidate_slack))
+            bound = min(bound, g + (g - base) * config.candidate_slack)
             if len(goals) >= n_goals:
                 return goals, True
             continue

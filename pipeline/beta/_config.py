@@ -89,5 +89,25 @@ class BetaConfig(StrictModel):
         description="A route whose top is more than 1.5x this above the start's lower hand is searched in "
         "segments of this much hand rise, m (0: one search to the top).",
     )
+    segment_rate_quantile: float = Field(
+        0.5,
+        ge=0.0,
+        le=1.0,
+        description="In segments, the heuristic's cost per metre and an unpriced move's cost are this quantile of "
+        "the moves priced so far, not their lowest (0): a calibrated estimate, so that a segment's search goes up "
+        "instead of pricing most moves out of every set it expands.",
+    )
+    segment_ends: int = Field(
+        3,
+        ge=1,
+        description="Ends kept per segment (its cheapest goals): the next segment starts from all of them at their "
+        "costs, so an end from which the route does not go on is left for another (1: the cheapest end only).",
+    )
+    segment_feet_below: float | None = Field(
+        None,
+        ge=0.0,
+        description="A segment's end also has both feet on holds at most this x the climber's height below the "
+        "segment's height (None: feet anywhere).",
+    )
     timing: TimingConfig = Field(default_factory=_cheap_timing, description="Timing solver of each move's cost.")
     trajectory: TrajectoryConfig = Field(default_factory=_cheap_path, description="Path of each move priced.")

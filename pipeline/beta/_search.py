@@ -7,10 +7,13 @@ The search keeps several goals (candidates); they are re-ranked by the whole-rou
 cacheable proxy for it.
 
 A route whose top is more than ``segment_m`` above the start hands is searched in segments: the goal
-of segment k is both hands on holds at least k * ``segment_m`` above the start's lower hand, and the
-next segment starts from the cheapest goal of the one before; the last segment's goal is the top.
-Each segment is a boulder-sized search, so the search reaches the top of a 10 m route; the price is
-that a segment's end is chosen without seeing the rest of the route.
+of segment k is both hands on holds at least k * ``segment_m`` above the start's lower hand (and,
+with ``segment_feet_below``, both feet on holds no more than that below it), and the next segment
+starts from every end the one before kept (up to ``segment_ends``), each at its cost, so an end from
+which the route does not go on is left for another; the last segment's goal is the top. In segments
+the heuristic's rates are a quantile of the moves priced (``segment_rate_quantile``), not their
+lowest: each segment is then a directed, boulder-sized search, and the search reaches the top of a
+10 m route; the price is that no segment sees the rest of the route.
 """
 
 from __future__ import annotations
@@ -122,24 +125,25 @@ def search_beta(route: Route, start: BetaState, top: tuple[str, str], config: Be
     heights = {h.id: h.position[1] for h in route.holds}
     top_y = min(heights[t] for t in top)
     steps = segment_heights(start, top_y, heights, config.segment_m)
-    rates = Rates()
-    head: tuple[tuple[BetaState, ...], tuple[MoveCost, ...]] = ((start,), ())
+    rates = Rates(quantile=config.segment_rate_quantile if steps else 0.0)
     within = True
     gap = config.foot_gap * route.climber.height_m
+    below = None if config.segment_feet_below is None else config.segment_feet_below * route.climber.height_m
     # a tall route's segments are searched greedier: each has a top of its own, the route's end is beyond
     weight = config.heuristic_weight if not steps else config.segment_heuristic_weight
     config = config.model_copy(update={"heuristic_weight": weight})
+    seeds: list[Node] = [Node(start, 0.0)]
     for k, y in enumerate([*steps, top_y]):
         last = k == len(steps)
         goal = Goal(
-            (lambda s: goal_reached(s, top)) if last else _hands_at(y, heights),
+            (lambda s: goal_reached(s, top)) if last else _hands_at(y, heights, below),
             lambda s, y=y: _togo(s, heights, y, gap),
         )
-        # a segment may use the budget left until the top is found, but looks for more candidates only
-        # in its share of what is left (the segments still to come need theirs)
+        # a segment may use the budget left until the top is found, but looks for more candidates (or
+        # ends) only in its share of what is left (the segments still to come need theirs)
         share = _clock() + (deadline - _clock()) / (len(steps) + 1 - k)
-        goals, done = lazy_astar(route, head[0][-1], goal, config, ev, rates, t0, deadline, share,
-                             config.candidates if last else 1, pool=pool)  # fmt: skip
+        goals, done = lazy_astar(route, seeds, goal, config, ev, rates, t0, deadline, share,
+                             config.candidates if last else config.segment_ends, pool=pool)  # fmt: skip
         within &= done
         if not goals:
             where = f"both hands on {list(top)}" if last else f"both hands {y:.2f} m up (segment {k + 1})"
@@ -148,13 +152,11 @@ def search_beta(route: Route, start: BetaState, top: tuple[str, str], config: Be
                 f"{config.budget_s:.0f} s ({ev.n_moves} moves priced); raise the budget or check that the top "
                 "is within reach"
             )
-        _log.info("segment %d/%d (to %.2f m) reached at %.1f s, %d moves priced", k + 1, len(steps) + 1, y,
-                  goals[0][1], ev.n_moves)  # fmt: skip
-        if not last:
-            states, moves = goals[0][0].path()
-            head = (head[0] + states[1:], head[1] + moves)
-    found = sorted(((Candidate(head[0] + s[1:], head[1] + m), t) for (s, m), t in ((g.path(), t) for g, t in goals)),
-                   key=lambda ct: ct[0].total_cost)  # fmt: skip
+        _log.info("segment %d/%d (to %.2f m) reached at %.1f s, %d ends, %d moves priced", k + 1, len(steps) + 1,
+                  y, goals[0][1], len(goals), ev.n_moves)  # fmt: skip
+        # the next segment goes on from every end kept: each path carries the sets before it
+        seeds = [g for g, _ in goals]
+    found = sorted(((Candidate(*g.path()), t) for g, t in goals), key=lambda ct: ct[0].total_cost)
     return BetaResult(tuple(c for c, _ in found), _clock() - t0, ev.n_moves, ev.n_static, rates.n_expanded,
                       goals[0][1], found[0][1], within, len(steps) + 1, time.perf_counter() - wall0)  # fmt: skip
 
@@ -229,9 +231,14 @@ def _distance(state: BetaState, target: BetaState, positions: Mapping[str, np.nd
     return (total,)
 
 
-def _hands_at(y: float, heights: dict[str, float]) -> Callable[[BetaState], bool]:
+def _hands_at(y: float, heights: dict[str, float], feet_below: float | None = None) -> Callable[[BetaState], bool]:
+    """Both hands on holds at least ``y`` up (and, with ``feet_below``, both feet on holds at least
+    ``y - feet_below`` up)."""
+
     def reached(state: BetaState) -> bool:
-        hands = state.holds[2:]
-        return None not in hands and min(heights[h] for h in hands) >= y - 1e-9
+        hands, feet = state.holds[2:], state.holds[:2]
+        if None in hands or min(heights[h] for h in hands) < y - 1e-9:
+            return False
+        return feet_below is None or (None not in feet and min(heights[f] for f in feet) >= y - feet_below - 1e-9)
 
     return reached

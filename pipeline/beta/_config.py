@@ -39,7 +39,9 @@ class BetaConfig(StrictModel):
         1.05, gt=0.0, description="Cheap reach filter: hands at most this x climber height apart (arm span ~ height)."
     )
     hand_foot_span: float = Field(
-        1.3,
+        # the body model's hand-to-foot chain (through the pelvis), stretched straight, is 1.418 x its
+        # height; vertical_44's own beta stretches to 1.376 (6 of its 44 sets are past 1.3)
+        1.42,
         gt=0.0,
         description="Cheap reach filter: a hand at most this x climber height from a foot (standing, arm up).",
     )
@@ -50,9 +52,10 @@ class BetaConfig(StrictModel):
         description="Weight of the height-to-go heuristic (0: none).",
     )
     segment_heuristic_weight: float = Field(
-        3.0,
+        1.0,
         ge=0.0,
-        description="Weight of the heuristic when the route is searched in segments (a greedier search).",
+        description="Weight of the heuristic when the route is searched in segments (whose rates are a quantile of the "
+        "moves priced: segment_rate_quantile).",
     )
     foot_gap: float = Field(
         1.0,
@@ -104,7 +107,7 @@ class BetaConfig(StrictModel):
         "costs, so an end from which the route does not go on is left for another (1: the cheapest end only).",
     )
     segment_feet_below: float | None = Field(
-        None,
+        1.0,
         ge=0.0,
         description="A segment's end also has both feet on holds at most this x the climber's height below the "
         "segment's height (None: feet anywhere).",

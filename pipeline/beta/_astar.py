@@ -111,19 +111,17 @@ class Goal:
 
 
 def lazy_astar(route: Route, start: BetaState | Sequence[Node], goal: Goal, config: BetaConfig, ev: MoveEvaluator,
-           rates: Rates,
-           t0: float, deadline: float, share: float, n_goals: int,
+           rates: Rates, t0: float, deadline: float, share: float, n_goals: int,
            extra: Mapping[BetaState, Sequence[BetaState]] | None = None, pool: PricingPool | None = None,
            incumbent: Node | None = None) -> tuple[list[tuple[Node, float]], bool]:  # fmt: skip
-    """One lazy A* from ``start`` (a set, or the ends of the segment before: paths, each queued at its own
-    cost, so the search goes on from whichever continues cheapest) until ``goal``: the goals kept, each
-    with when it was found (s since
-    ``t0``), in the order found, and whether it ended before ``deadline`` (its queue exhausted, its best
-    priority past the goals kept, its candidates found, or its ``share`` of time for them spent).
-    ``pool``: moves priced a batch at a time on Dask workers. ``extra``: moves out of a set beyond the
-    one-limb moves (a run's observed move, which may change several limbs at once). When the clock
-    stops it before a goal came off the queue, the cheapest goal priced so far is returned; ``incumbent``:
-    a path to the goal known beforehand (the given moves), returned unless a cheaper one is found."""
+    """One lazy A* from ``start`` (a set, or the ends of the segment before: paths, each queued at its own cost, so
+    the search goes on from whichever continues cheapest) until ``goal``: the goals kept, each with when it was
+    found (s since ``t0``), in the order found, and whether it ended before ``deadline`` (its queue exhausted,
+    its best priority past the goals kept, its candidates found, or its ``share`` of time for them spent).
+    ``pool``: moves priced a batch at a time on Dask workers. ``extra``: moves out of a set beyond the one-limb
+    moves (a run's observed move, which may change several limbs at once). When the clock stops it before a goal
+    came off the queue, the cheapest goal priced so far is returned; ``incumbent``: a path to the goal known
+    beforehand (the given moves), returned unless a cheaper one is found."""
     togo, is_goal, extra = goal.togo, goal.reached, extra or {}
 
     def h(state: BetaState) -> float:

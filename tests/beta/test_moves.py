@@ -89,3 +89,14 @@ def test_height_to_go_counts_both_hands_a_free_limb_as_its_mate_and_feet_left_fa
     assert _learn_rates((inf, inf), (0.75, 0.9), (0.25, 0.9), 1e5) == pytest.approx((2e5, inf))
     assert _learn_rates((2e5, inf), (0.75, 0.9), (0.75, 0.4), 2e4) == pytest.approx((2e5, 4e4))
     assert _learn_rates((2e5, 4e4), (0.75, 0.9), (0.5, 1.0), 1.0) == (2e5, 4e4)
+
+
+def test_the_reach_filter_keeps_every_set_of_the_fixtures_own_betas():
+    # the filter is there to skip the IK on sets far out of reach, never to drop one a climber makes:
+    # vertical_44's own beta stretches a hand and a foot to 1.376 x the climber's height
+    for path in sorted(ROUTES.glob("*.yaml")):
+        route = load_route(path)
+        positions = {h.id: np.asarray(h.position, float) for h in route.holds}
+        for cs in route.contact_sets:
+            state = BetaState.of(cs)
+            assert reach_ok(state, positions, route.climber.height_m, BetaConfig()), (path.name, state.describe())

@@ -129,7 +129,7 @@ def search_beta(route: Route, start: BetaState, top: tuple[str, str], config: Be
     within = True
     gap = config.foot_gap * route.climber.height_m
     below = None if config.segment_feet_below is None else config.segment_feet_below * route.climber.height_m
-    # a tall route's segments are searched greedier: each has a top of its own, the route's end is beyond
+    # a tall route's segments weigh h on their own (their rates are a quantile of the moves, not the lowest)
     weight = config.heuristic_weight if not steps else config.segment_heuristic_weight
     config = config.model_copy(update={"heuristic_weight": weight})
     seeds: list[Node] = [Node(start, 0.0)]
@@ -146,7 +146,8 @@ def search_beta(route: Route, start: BetaState, top: tuple[str, str], config: Be
                              config.candidates if last else config.segment_ends, pool=pool)  # fmt: skip
         within &= done
         if not goals:
-            where = f"both hands on {list(top)}" if last else f"both hands {y:.2f} m up (segment {k + 1})"
+            feet = "" if below is None else f" and both feet {y - below:.2f} m up"
+            where = f"both hands on {list(top)}" if last else f"both hands {y:.2f} m up{feet} (segment {k + 1})"
             raise EstimationError(
                 f"{route.name!r}: no sequence of statically feasible sets from the start to {where} found in "
                 f"{config.budget_s:.0f} s ({ev.n_moves} moves priced); raise the budget or check that the top "

@@ -55,7 +55,9 @@ class BetaConfig(StrictModel):
         1.05, gt=0.0, description="Cheap reach filter: hands at most this x climber height apart (arm span ~ height)."
     )
     hand_foot_span: float = Field(
-        1.3,
+        # the body model's hand-to-foot chain (through the pelvis), stretched straight, is 1.418 x its
+        # height; vertical_44's own beta stretches to 1.376 (6 of its 44 sets are past 1.3)
+        1.42,
         gt=0.0,
         description="Cheap reach filter: a hand at most this x climber height from a foot (standing, arm up).",
     )
@@ -66,9 +68,10 @@ class BetaConfig(StrictModel):
         description="Weight of the height-to-go heuristic (0: none).",
     )
     segment_heuristic_weight: float = Field(
-        3.0,
+        1.0,
         ge=0.0,
-        description="Weight of the heuristic when the route is searched in segments (a greedier search).",
+        description="Weight of the heuristic when the route is searched in segments (whose rates are a quantile of the "
+        "moves priced: segment_rate_quantile).",
     )
     foot_gap: float = Field(
         1.0,
@@ -104,6 +107,26 @@ class BetaConfig(StrictModel):
         ge=0.0,
         description="A route whose top is more than 1.5x this above the start's lower hand is searched in "
         "segments of this much hand rise, m (0: one search to the top).",
+    )
+    segment_rate_quantile: float = Field(
+        0.5,
+        ge=0.0,
+        le=1.0,
+        description="In segments, the heuristic's cost per metre and an unpriced move's cost are this quantile of "
+        "the moves priced so far, not their lowest (0): a calibrated estimate, so that a segment's search goes up "
+        "instead of pricing most moves out of every set it expands.",
+    )
+    segment_ends: int = Field(
+        3,
+        ge=1,
+        description="Ends kept per segment (its cheapest goals): the next segment starts from all of them at their "
+        "costs, so an end from which the route does not go on is left for another (1: the cheapest end only).",
+    )
+    segment_feet_below: float | None = Field(
+        1.0,
+        ge=0.0,
+        description="A segment's end also has both feet on holds at most this x the climber's height below the "
+        "segment's height (None: feet anywhere).",
     )
     timing: TimingConfig = Field(default_factory=_cheap_timing, description="Timing solver of each move's cost.")
     trajectory: TrajectoryConfig = Field(default_factory=_cheap_path, description="Path of each move priced.")

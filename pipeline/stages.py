@@ -55,8 +55,8 @@ STAGES: tuple[StageSpec, ...] = (
     StageSpec(
         "bodyfit",
         inputs=("pose2d", "wall", "contacts", "keyposes"),
-        sections=("bodyfit",),
-        version="4",
+        sections=("bodyfit", "dynamics"),  # the physics re-fit uses the dynamics' contact model
+        version="5",
         run=_kernel("bodyfit"),
     ),
     # the observed motion is the body fitted to the video (bodyfit), not the keypose path retimed

@@ -108,7 +108,7 @@ def bench(name: str, work: Path, config: PipelineConfig, clip: Path, scene: Path
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp)
         t0 = time.perf_counter()
-        run_bodyfit(config.bodyfit, inputs=arts, out=out / "bodyfit")
+        run_bodyfit(config.bodyfit, config.dynamics, inputs=arts, out=out / "bodyfit")
         wall_s = time.perf_counter() - t0
         summary = json.loads((out / "bodyfit" / "bodyfit.json").read_text())
         fit = load_bodyfit(Artefact("bodyfit", "bench", out / "bodyfit"))
@@ -120,6 +120,7 @@ def bench(name: str, work: Path, config: PipelineConfig, clip: Path, scene: Path
             "reprojection_px": round(float(np.nanmedian(fit.quality["reprojection_px"][ok])), 2),
             "reprojection_rel": round(float(np.nanmedian(fit.quality["reprojection_rel"][ok])), 4),
             "pin_error_cm": round(100 * float(np.nanmedian(fit.quality["pin_error_m"])), 2),
+            "physics": summary["physics"],
         }  # fmt: skip
         if scene is not None:
             result |= truth_scores(scene, fit.q, config.climber)

@@ -94,7 +94,7 @@ def breakdown(name: str, work: Path, settings: BodyFitConfig, dyn: DynamicsConfi
     body, normal = build_body_model(config.climber), load_wall(arts["wall"]).normal
     video_t = load_pose2d(arts["pose2d"]).t
     with tempfile.TemporaryDirectory() as tmp:
-        run_bodyfit(settings, inputs=arts, out=Path(tmp) / "bodyfit")
+        run_bodyfit(settings, dyn, inputs=arts, out=Path(tmp) / "bodyfit")
         trajectory, intervals = Path(tmp) / "bodyfit" / "trajectory.npz", arts["contacts"].file("intervals.csv")
         t, q = read_trajectory(trajectory, body.nq)
         spec = contact_spec(body, trajectory, intervals, normal, dyn)

@@ -136,6 +136,79 @@ class BodyFitConfig(StrictModel):
         description="Prior on a landmark's offset from its body-model point, m (each axis): the offsets found on "
         "the benchmark clips are 1-5 cm; 0.05 instead of 0.03 gave the same scores (2 passes, to 0.01 cm and 0.02 %).",
     )
+    physics: bool = Field(
+        True,
+        description="After the kinematic fit, fit a centre-of-mass path the limbs in contact can carry (the "
+        "centroidal dynamics under the dynamics stage's contacts and cones, _physics.py) and fit the body again "
+        "with its centre of mass drawn to it (physics_target_sigma_m). False: the kinematic fit only.",
+    )
+    physics_force_balance_sigma_n: float = Field(
+        20.0,
+        gt=0.0,
+        description="Sigma of m (c'' - g) - sum f per frame, N (the centroidal fit; the re-fit's momentum rows). "
+        "gym_bouldering, with physics_moment_sigma_nm and physics_com_sigma_m (unsupported, reprojection % of the "
+        "torso): 5 N / 2 N m / 10 mm: 21.3 %, 3.29 %; 10 / 3 / 3: 23.8 %, 3.11 %; 20 / 5 / 2: 22.1 %, 3.02 %; "
+        "20 / 5 / 3 (the defaults): 24.2 %, 2.97 %; 20 / 5 / 10: 25.8 %, 3.19 % (physics off: 37.3 %, 2.94 %).",
+    )
+    physics_moment_sigma_nm: float = Field(
+        5.0,
+        gt=0.0,
+        description="Sigma of dL/dt - sum (p_i - c) x f_i per frame, N m (the centroidal fit; the re-fit's "
+        "momentum rows); see physics_force_balance_sigma_n.",
+    )
+    physics_com_sigma_m: float = Field(
+        0.003,
+        gt=0.0,
+        description="Prior of the centroidal fit's centre of mass on the kinematic fit's, across the camera's ray, "
+        "m: the image fixes it there (3 % of a 0.5 m torso is 1.5 cm); see physics_force_balance_sigma_n.",
+    )
+    physics_depth_sigma_m: float = Field(
+        0.10,
+        gt=0.0,
+        description="The same along the camera's ray, m: one camera barely sees depth (the real fronto-parallel "
+        "fits put the centre of mass 0.42-0.46 m off the wall, the synthetic truth 0.27 m).",
+    )
+    physics_wall_distance_m: float = Field(
+        0.10,
+        ge=0.0,
+        description="The centroidal fit's centre of mass at least this far out of the wall plane, m (a hanging "
+        "climber's is 0.1-0.2 m out; the synthetic truth's 0.27 m).",
+    )
+    physics_cone_sigma_n: float = Field(1.0, gt=0.0, description="Sigma of a foot's force outside a cone facet, N.")
+    physics_force_sigma_n: float = Field(
+        2000.0, gt=0.0, description="Weak prior on each contact force, N: fixes the squeeze between two hands."
+    )
+    physics_robust_scale: float = Field(
+        10.0,
+        gt=0.0,
+        description="A frame's balance residual is soft-L1 beyond this many sigmas: a frame the contacts cannot "
+        "carry near the kinematic fit (a limb the contacts stage missed) lets go and stays unsupported.",
+    )
+    physics_iterations: int = Field(
+        100, ge=1, le=500, description="Levenberg-Marquardt steps of the centroidal fit, at most."
+    )
+    physics_momentum: bool = Field(
+        True,
+        description="The re-fit also asks each frame the centroidal fit carries for the centroidal momentum rate "
+        "its forces give (the motion's own second differences, as the dynamics takes them: physics_*_sigma); "
+        "False: only the centre of mass's position (physics_target_sigma_m).",
+    )
+    physics_pin_sigma_m: float = Field(
+        0.011,
+        gt=0.0,
+        description="pin_sigma_m in the physics re-fit: its momentum rows slide the limbs in contact along their "
+        "holds. Synthetic contact error / MPJPE, static_vertical and pan_tall: without the re-fit 0.64 / 0.72 cm, "
+        "4.12 / 3.97 cm; re-fit at 1.5 cm: 0.67 / 0.76, 4.13 / 3.98; 1.1 cm: 0.47 / 0.60, 4.13 / 4.00; 0.75 cm: "
+        "0.32 / 0.43, 4.14 / 4.02.",
+    )
+    physics_rounds: int = Field(
+        1, ge=1, le=5, description="Centroidal fit and re-fit, this many times (each from the last re-fit)."
+    )
+    physics_target_sigma_m: float = Field(
+        0.01,
+        gt=0.0,
+        description="The re-fit's pull of the body's centre of mass to the centroidal fit's, m (each axis).",
+    )
     min_landmarks: int = Field(
         8,
         ge=1,

@@ -35,11 +35,13 @@ from pipeline.bodyfit._config import BodyFitConfig
 from pipeline.bodyfit._evidence import frame_evidence, torso_scale
 from pipeline.bodyfit._fit import fit_body
 from pipeline.bodyfit._quality import fit_quality
+from pipeline.bodyfit._refine import physics_refit
 from pipeline.bodyfit._resample import regular_motion
 from pipeline.bodyfit._start import start_poses
 from pipeline.bodyfit._terms import FitModel, make_fit_model
 from pipeline.cache import Artefact
 from pipeline.contacts import load_contacts
+from pipeline.dynamics import DynamicsConfig
 from pipeline.errors import EstimationError
 from pipeline.keyposes import load_keyposes
 from pipeline.pose2d import load_pose2d
@@ -51,9 +53,11 @@ __all__ = ["BODYFIT_NPZ", "TRAJECTORY_NPZ", "BodyFitArtefact", "load_bodyfit", "
 BODYFIT_NPZ, TRAJECTORY_NPZ = "bodyfit.npz", "trajectory.npz"
 
 
-def run_stage(bodyfit: BodyFitConfig, *, inputs: Mapping[str, Artefact], out: Path) -> None:
+def run_stage(bodyfit: BodyFitConfig, dynamics: DynamicsConfig | None = None, *, inputs: Mapping[str, Artefact],
+              out: Path) -> None:  # fmt: skip
     """Fit the body to the ``pose2d`` landmarks of every frame, with the ``wall``'s cameras and the
-    ``contacts``' holds; seeded by the ``keyposes``."""
+    ``contacts``' holds; seeded by the ``keyposes``; then (``bodyfit.physics``) again with its centre
+    of mass on a path the contacts, as ``dynamics`` models them, can carry."""
     t0 = time.perf_counter()
     pose, wall, contacts = load_pose2d(inputs["pose2d"]), load_wall(inputs["wall"]), load_contacts(inputs["contacts"])
     route, keyposes = load_keyposes(inputs["keyposes"])
@@ -74,14 +78,22 @@ def run_stage(bodyfit: BodyFitConfig, *, inputs: Mapping[str, Artefact], out: Pa
     with threadpool_limits(1):  # small dense blocks: BLAS threads only contend for the cores
         fm, offsets = _calibrated_model(fm, body, pose.t, evidence, q_start, bodyfit)
         fit = fit_body(fm, pose.t, evidence, q_start, progress=True)
-    status = np.where(~cameras.valid, 2, np.where(seen < bodyfit.min_landmarks, 1, 0)).astype(np.int8)
-    quality = fit_quality(fm, fit.q, evidence, torso_scale(landmarks, bodyfit.min_visibility))
+        q = fit.q
+        status = np.where(~cameras.valid, 2, np.where(seen < bodyfit.min_landmarks, 1, 0)).astype(np.int8)
+        climb = _climb_span(route, pose.t)
+        physics = None
+        if bodyfit.physics:
+            refit_config = bodyfit.model_copy(update={"pin_sigma_m": bodyfit.physics_pin_sigma_m})
+            physics = physics_refit(make_fit_model(body, refit_config, offsets), pose.t, q, evidence, q_start, climb,
+                                    status == 0, cameras, inputs["contacts"].file("intervals.csv"), normal, offset,
+                                    dynamics or DynamicsConfig())  # fmt: skip
+            q = physics.q
+    quality = fit_quality(fm, q, evidence, torso_scale(landmarks, bodyfit.min_visibility))
     out.mkdir(parents=True, exist_ok=True)
-    np.savez(out / BODYFIT_NPZ, t=pose.t, q=fit.q, status=status, landmarks_seen=seen, camera_K=cameras.K,
+    np.savez(out / BODYFIT_NPZ, t=pose.t, q=q, status=status, landmarks_seen=seen, camera_K=cameras.K,
              camera_R_world=cameras.camera_R_world, camera_t_world=cameras.camera_t_world,
              landmark_index=fm.landmark_index, landmark_offsets_m=offsets, **quality)  # fmt: skip
-    climb = _climb_span(route, pose.t)
-    t_reg, q_reg, observed = regular_motion(body, pose.t[climb], fit.q[climb], status[climb] == 0)
+    t_reg, q_reg, observed = regular_motion(body, pose.t[climb], q[climb], status[climb] == 0)
     np.savez(out / TRAJECTORY_NPZ, t=t_reg, q=q_reg, observed=observed)
     summary = {
         "format": "climbtime.bodyfit/1", "frames": int(pose.frames),
@@ -94,6 +106,9 @@ def run_stage(bodyfit: BodyFitConfig, *, inputs: Mapping[str, Artefact], out: Pa
         "pin_error_m_median": _stat(quality["pin_error_m"], 50),
         "penetration_m_max": float(np.nanmax(quality["penetration_m"])),
         "landmark_offset_m_max": round(float(np.linalg.norm(offsets, axis=1).max()), 4),
+        "physics": None if physics is None else {
+            "com_shift_m_median": _stat(physics.com_shift_m, 50), "com_shift_m_p90": _stat(physics.com_shift_m, 90),
+            "centroidal_iterations": physics.iterations},
         "solver_evaluations": int(sum(fit.nfev)), "wall_s": round(time.perf_counter() - t0, 3),
     }  # fmt: skip
     (out / "bodyfit.json").write_text(json.dumps(summary, indent=1) + "\n")

@@ -12,7 +12,8 @@ sum of squares. Rows, per frame, in this order (a fixed count; rows that do not 
 - ``1`` depth row: the pelvis's distance out from the wall against its prior;
 - ``nv - 6`` posture rows: the joints' distance from the default pose;
 - ``4`` hinge rows: elbow and knee angles beyond their range;
-- ``4`` cone rows: the upper arms and thighs inside their forbidden limit cones (``LIMIT_CONES``).
+- ``4`` cone rows: the upper arms and thighs inside their forbidden limit cones (``LIMIT_CONES``);
+- ``3`` centre-of-mass rows, only in a frame with a ``com_target`` (the physics re-fit, ``_physics.py``).
 """
 
 from __future__ import annotations
@@ -139,6 +140,9 @@ class FrameEvidence:
     depth : (D,) m, the pose model's depth difference along each of ``DEPTH_PAIRS`` (0 where unknown); depth_weight
     (D,) 1/m (0: unknown).
     K, R, t : the camera (``x = K (R X + t)``).  normal : (3,), offset : float, the wall ``n·X = offset``.
+    com_target : (3,) m W, where the physics re-fit draws the body's centre of mass (None: nowhere).
+    momentum_rate : (6,) the centroidal momentum rate (N, then N m about the centre of mass, W) the
+    contact forces of the physics re-fit give this frame, which its motion must have (None: free).
     """
 
     px: np.ndarray
@@ -151,6 +155,8 @@ class FrameEvidence:
     t: np.ndarray
     normal: np.ndarray
     offset: float
+    com_target: np.ndarray | None = None
+    momentum_rate: np.ndarray | None = None
 
 
 def _soft_l1(r2: np.ndarray, scale: float) -> np.ndarray:
@@ -251,4 +257,9 @@ def frame_terms(fm: FitModel, data: pin.Data, q: np.ndarray, ev: FrameEvidence) 
             J_cone[c, iv] = -d_angle / cfg.hinge_sigma_rad
     rows.append(r_cone)
     jac.append(J_cone)
+
+    if ev.com_target is not None:  # the physics re-fit: the centre of mass the contacts can carry
+        c = pin.centerOfMass(model, data, q)
+        rows.append((c - ev.com_target) / cfg.physics_target_sigma_m)
+        jac.append(pin.jacobianCenterOfMass(model, data, q) / cfg.physics_target_sigma_m)
     return np.concatenate(rows), np.vstack(jac)

@@ -76,8 +76,13 @@ class _Problem:
             s = self.acc_scale[:, None] / mean
             d0_a, d0_b = (pin.dDifference(model, qa, qb, arg) for arg in (pin.ARG0, pin.ARG1))
             d1_b, d1_c = (pin.dDifference(model, qb, qc, arg) for arg in (pin.ARG0, pin.ARG1))
-            blocks = {i - 1: -s * d0_a / dt0, i: s * (d1_b / dt1 - d0_b / dt0), i + 1: s * d1_c / dt1}
-            blocks = {j - nf: B for j, B in blocks.items() if j >= nf}  # fixed frames are constants
+            stencil = {i - 1: -d0_a / dt0, i: d1_b / dt1 - d0_b / dt0, i + 1: d1_c / dt1}  # d(a mean)/dq
+            blocks = {j - nf: s * B for j, B in stencil.items() if j >= nf}  # fixed frames are constants
+            rate = self.ev[i - nf].momentum_rate if i >= nf else None
+            if rate is not None:  # the physics re-fit: the motion the contact forces give
+                r_m, rows = self._momentum(qb, d0 / dt0, (d1 / dt1 - d0 / dt0) / mean, rate)
+                r = np.concatenate([r, r_m])
+                blocks = {j - nf: np.vstack([blocks[j - nf], rows @ B / mean]) for j, B in stencil.items() if j >= nf}
             for k1, B1 in blocks.items():
                 g[k1 * nv : (k1 + 1) * nv] += B1.T @ r
                 for k2, B2 in blocks.items():
@@ -85,6 +90,16 @@ class _Problem:
                         A[k1, :, k2, :] += B1.T @ B2
             cost += float(r @ r)
         return 0.5 * cost, dense[self.band_index], g
+
+    def _momentum(self, q: np.ndarray, v: np.ndarray, a: np.ndarray, rate: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Rows (6,) of the centroidal momentum's rate at ``q`` (velocity ``v``, acceleration ``a``, as
+        the dynamics stage differences them) against ``rate``, over their sigmas, and their Jacobian
+        w.r.t. ``a`` (6, nv): the centroidal map (the velocity-dependent part is left out of it)."""
+        cfg, model, data = self.fm.config, self.fm.model, self.data
+        pin.computeCentroidalMomentumTimeVariation(model, data, q, v, a)
+        sigma = np.r_[np.full(3, cfg.physics_force_balance_sigma_n), np.full(3, cfg.physics_moment_sigma_nm)]
+        r = (data.dhg.vector - rate) / sigma
+        return r, pin.computeCentroidalMap(model, data, q) / sigma[:, None]
 
 
 def fit_window(fm: FitModel, evidence: list[FrameEvidence], q_init: np.ndarray, q_fixed: np.ndarray,

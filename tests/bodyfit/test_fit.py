@@ -103,6 +103,27 @@ def test_frames_without_landmarks_are_bridged_not_invented():
     assert errors[list(hidden)].max() < 0.05  # held by the pins and the smoothness prior meanwhile
 
 
+def test_a_refit_moves_only_the_windows_it_is_asked_to_and_draws_the_centre_of_mass_there():
+    from dataclasses import replace
+
+    from pipeline.body import body_data, com
+
+    config = BodyFitConfig()
+    fm, body, t, _, evidence, _ = _truth_evidence("static_vertical", slice(0, 60), 1.5, config)
+    first = fit_body(fm, t, evidence, np.repeat(default_pose(body)[None], len(t), axis=0)).q
+    c = com(body, body_data(body), first)
+    changed = np.zeros(len(t), bool)
+    changed[20:25] = True
+    moved = list(evidence)
+    for k in np.flatnonzero(changed):
+        moved[k] = replace(evidence[k], com_target=c[k] + [0.0, 0.0, -0.03])  # 3 cm nearer the wall
+    again = fit_body(fm, t, moved, first, q_init=first, only=changed).q
+    np.testing.assert_array_equal(again[:15], first[:15])  # windows (20, kept 15) without a target
+    np.testing.assert_array_equal(again[45:], first[45:])  # nor after the window that joins them back
+    shift = com(body, body_data(body), again)[20:25, 2] - c[20:25, 2]
+    assert (shift < -0.015).all()  # drawn most of the 3 cm towards the target, pins and landmarks allowing
+
+
 def test_regular_motion_keeps_regular_frames_and_resamples_jittered_ones():
     _, _, climber = _scene("static_vertical")
     body = build_body_model(climber)

@@ -1,0 +1,92 @@
+"""The physics re-fit: the body fitted again with its centre of mass drawn to a path the contacts can
+carry (``_physics.py``), so the observed motion is consistent with the centroidal dynamics under the
+dynamics stage's contacts, not only with the landmarks."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+from pipeline.body import body_data, com
+from pipeline.bodyfit._fit import fit_body
+from pipeline.bodyfit._physics import centroidal_fit
+from pipeline.bodyfit._resample import regular_motion
+from pipeline.bodyfit._terms import FitModel, FrameEvidence
+from pipeline.dynamics import (
+    DynamicsConfig,
+    analysis_availability,
+    configured_contacts,
+    hook_frames,
+    read_intervals,
+)
+from pipeline.wall._camera import WallCameras
+
+__all__ = ["PhysicsRefit", "physics_refit"]
+
+
+@dataclass(frozen=True)
+class PhysicsRefit:
+    """q (N, nq) the re-fitted poses; com_shift_m (N,) how far the first centroidal fit moved each
+    frame's centre of mass from the kinematic fit's (NaN outside the climb proper); iterations of
+    the centroidal fits, all rounds."""
+
+    q: np.ndarray
+    com_shift_m: np.ndarray
+    iterations: int
+
+
+def camera_rays(cameras: WallCameras, t_frames: np.ndarray, t: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """(N, 3) unit rays from the camera of the video frame nearest each time ``t`` (N,) to ``points``."""
+    valid = np.flatnonzero(cameras.valid)
+    centres = -np.einsum("kba,kb->ka", cameras.camera_R_world[valid], cameras.camera_t_world[valid])
+    frame = np.clip(np.searchsorted(t_frames, t), 0, len(t_frames) - 1)
+    nearest = valid[np.abs(valid[None, :] - frame[:, None]).argmin(1)]
+    rays = points - centres[np.searchsorted(valid, nearest)]
+    return rays / np.linalg.norm(rays, axis=1, keepdims=True)
+
+
+def physics_refit(fm: FitModel, t: np.ndarray, q: np.ndarray, evidence: list[FrameEvidence], q_start: np.ndarray,
+                  climb: slice, fitted: np.ndarray, cameras: WallCameras, intervals: Path,
+                  wall_normal: np.ndarray, wall_offset: float, dynamics: DynamicsConfig) -> PhysicsRefit:  # fmt: skip
+    """The fit ``q`` (N, nq) at times ``t`` re-fitted with its centre of mass drawn, over the climb
+    proper ``climb``, to the centroidal fit's (``_physics.centroidal_fit``) under the contacts of
+    ``intervals`` (the contacts stage's CSV) as the dynamics stage models them (``dynamics``)."""
+    body = fm.body
+    frames = np.arange(len(t))[climb]
+    shift = np.full(len(t), np.nan)
+    iterations = 0
+    for _ in range(fm.config.physics_rounds):  # each round from the last one's poses: its contact points, dL/dt
+        t_reg, q_reg, _ = regular_motion(body, t[climb], q[climb], fitted[climb])
+        dt = float(t_reg[1] - t_reg[0])
+        alpha = analysis_availability(t_reg, read_intervals(intervals), dynamics.transition_s)
+        contacts = configured_contacts(alpha, dynamics, wall_normal, hook_frames(intervals, t_reg))
+        rays = camera_rays(cameras, t, t_reg, com(body, body_data(body), q_reg))
+        cf = centroidal_fit(body, q_reg, dt, contacts, rays, (wall_normal, wall_offset), fm.config)
+        target = np.stack([np.interp(t[frames], t_reg, cf.c[:, a]) for a in range(3)], axis=1)
+        nearest = np.clip(np.searchsorted(t_reg, t[frames] - 0.5 * dt), 0, len(t_reg) - 1)
+        cfg = fm.config
+        carried = cf.carried(cfg.physics_force_balance_sigma_n, cfg.physics_moment_sigma_nm)
+        held = cfg.model_copy(update={"physics_com_sigma_m": 1e-5, "physics_depth_sigma_m": 1e-5,
+                                      "physics_robust_scale": 1e6})  # fmt: skip
+        as_fitted = centroidal_fit(body, q_reg, dt, contacts, rays, (wall_normal, wall_offset), held)
+        need = _dilated(~as_fitted.carried(cfg.physics_force_balance_sigma_n, cfg.physics_moment_sigma_nm))
+        refit, changed = list(evidence), np.zeros(len(t), bool)
+        for k, c, j in zip(frames, target, nearest, strict=True):
+            if need[j]:  # a frame the limbs in contact carry as fitted stays as it is
+                rate = cf.rate[j] if cfg.physics_momentum and carried[j] else None
+                refit[k] = replace(evidence[k], com_target=c, momentum_rate=rate)
+                changed[k] = True
+        q = fit_body(fm, t, refit, q_start, q_init=q, only=changed).q
+        c_kin = np.stack([np.interp(t[frames], t_reg, cf.c_kin[:, a]) for a in range(3)], axis=1)
+        shift[frames] = np.linalg.norm(target - c_kin, axis=1) if not iterations else shift[frames]
+        iterations += cf.iterations
+    return PhysicsRefit(q, shift, iterations)
+
+
+def _dilated(frames: np.ndarray) -> np.ndarray:
+    """(N,) bool: ``frames`` and their two neighbours each side (they share their second differences)."""
+    inner = frames.copy()
+    inner[[0, -1]] = False
+    return np.convolve(inner, np.ones(5), mode="same") > 0

@@ -148,7 +148,8 @@ class BodyFitConfig(StrictModel):
         description="Sigma of m (c'' - g) - sum f per frame, N (the centroidal fit; the re-fit's momentum rows). "
         "gym_bouldering, with physics_moment_sigma_nm and physics_com_sigma_m (unsupported, reprojection % of the "
         "torso): 5 N / 2 N m / 10 mm: 21.3 %, 3.29 %; 10 / 3 / 3: 23.8 %, 3.11 %; 20 / 5 / 2: 22.1 %, 3.02 %; "
-        "20 / 5 / 3 (the defaults): 24.2 %, 2.97 %; 20 / 5 / 10: 25.8 %, 3.19 % (physics off: 37.3 %, 2.94 %).",
+        "20 / 5 / 3 (the defaults): 24.2 %, 2.97 %; 20 / 5 / 10: 25.8 %, 3.19 % (physics off: 37.3 %, 2.94 %; "
+        "measured with the re-fit's terms on every frame, before the jerk term).",
     )
     physics_moment_sigma_nm: float = Field(
         5.0,
@@ -173,6 +174,12 @@ class BodyFitConfig(StrictModel):
         ge=0.0,
         description="The centroidal fit's centre of mass at least this far out of the wall plane, m (a hanging "
         "climber's is 0.1-0.2 m out; the synthetic truth's 0.27 m).",
+    )
+    physics_jerk_sigma: float = Field(
+        150.0,
+        gt=0.0,
+        description="Sigma of the centroidal fit's centre-of-mass jerk (third difference), m/s³: a 20 m/s² catch "
+        "built up over 0.1 s is 200.",
     )
     physics_cone_sigma_n: float = Field(1.0, gt=0.0, description="Sigma of a foot's force outside a cone facet, N.")
     physics_force_sigma_n: float = Field(

@@ -16,6 +16,8 @@ re-fit). Residuals, each over its standard deviation (``BodyFitConfig.physics_*`
   fixes) and along it (``physics_depth_sigma_m``, what it barely fixes);
 - c at least ``physics_wall_distance_m`` out of the wall plane (a stiff penalty, 1 mm): a body
   cannot hang inside the wall;
+- the third difference of c (``physics_jerk_sigma``): without it the fit kicks the body with a
+  single frame's impulse at a bilateral hand (gym: 60 m/s², 6.7 body weights, for one frame);
 - a foot's force outside its friction cone (a penalty per facet, ``physics_cone_sigma_n``), and a
   weak prior on every force (``physics_force_sigma_n``) that fixes the squeeze between two hands.
 
@@ -170,6 +172,15 @@ class _Problem:
         add(np.broadcast_to(rr, (n, 3, 3)), np.broadcast_to(3 * np.arange(n)[:, None, None] + a3, (n, 3, 3)),
             self.prior)  # fmt: skip
         row0 += 3 * n
+
+        # smooth: the third difference of c (no single-frame kick a bilateral hand could give)
+        j = np.arange(1, n - 2)
+        jerk = (c[j + 2] - 3 * c[j + 1] + 3 * c[j] - c[j - 1]) / (self.dt**3 * cfg.physics_jerk_sigma)
+        res.append(jerk.ravel())
+        rr, unit = 3 * (j - 1)[:, None] + a3[None], 1.0 / (self.dt**3 * cfg.physics_jerk_sigma)
+        for shift, coef in ((-1, -1.0), (0, 3.0), (1, -3.0), (2, 1.0)):
+            add(rr, 3 * (j + shift)[:, None] + a3[None], np.full(rr.shape, coef * unit))
+        row0 += 3 * len(j)
 
         # in front of the wall
         depth = c @ self.wall_normal - self.wall_offset

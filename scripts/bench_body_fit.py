@@ -14,7 +14,9 @@ its motion. Per clip:
   every frame), ``contact_error_cm`` (median distance of a limb the truth has in contact from its
   truth contact point);
 - every clip: ``reprojection_px`` and ``reprojection_rel`` (median landmark error over fitted frames,
-  px and over the torso length in px), ``pin_error_cm`` (median), ``status_counts``;
+  px and over the torso length in px), ``pin_error_cm`` (median), ``status_counts``, ``physics`` (the
+  physics re-fit's summary from ``bodyfit.json``: how far its centroidal fit moved the centre of mass,
+  median and p90, m; null with ``--bodyfit '{"physics": false}'``);
 - the observed dynamics over the climb proper: ``unsupported_share`` (frames whose contacts cannot
   carry the motion), ``peak_force_bw`` (largest total contact force over body weight), and the same
   over the quiet frames only (``peak_force_bw_quiet``: centre-of-mass acceleration <= 2 m/s², i.e.

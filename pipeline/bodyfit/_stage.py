@@ -15,7 +15,9 @@ Files written:
 - ``trajectory.npz`` — the observed motion for the dynamics stage: ``t``, ``q`` over the climb
   proper (the keyposes' first contact set's start to the last one's end), resampled to a regular
   step (the video's median frame step), and ``observed`` (bool, both frames around it of status 0);
-- ``bodyfit.json`` — summary: frames, statuses, median and p90 errors, camera flags, solver effort.
+- ``bodyfit.json`` — summary: frames, statuses, median and p90 errors, camera flags, solver effort,
+  and ``physics`` (null when off): how far the physics re-fit's centroidal fit moved the centre of
+  mass (median, p90, m) and its iterations.
 """
 
 from __future__ import annotations

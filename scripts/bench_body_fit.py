@@ -14,7 +14,9 @@ its motion. Per clip:
   every frame), ``contact_error_cm`` (median distance of a limb the truth has in contact from its
   truth contact point);
 - every clip: ``reprojection_px`` and ``reprojection_rel`` (median landmark error over fitted frames,
-  px and over the torso length in px), ``pin_error_cm`` (median), ``status_counts``;
+  px and over the torso length in px), ``pin_error_cm`` (median), ``status_counts``, ``physics`` (the
+  physics re-fit's summary from ``bodyfit.json``: how far its centroidal fit moved the centre of mass,
+  median and p90, m; null with ``--bodyfit '{"physics": false}'``);
 - the observed dynamics over the climb proper: ``unsupported_share`` (frames whose contacts cannot
   carry the motion), ``peak_force_bw`` (largest total contact force over body weight), and the same
   over the quiet frames only (``peak_force_bw_quiet``: centre-of-mass acceleration <= 2 m/s², i.e.
@@ -108,7 +110,7 @@ def bench(name: str, work: Path, config: PipelineConfig, clip: Path, scene: Path
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp)
         t0 = time.perf_counter()
-        run_bodyfit(config.bodyfit, inputs=arts, out=out / "bodyfit")
+        run_bodyfit(config.bodyfit, config.dynamics, inputs=arts, out=out / "bodyfit")
         wall_s = time.perf_counter() - t0
         summary = json.loads((out / "bodyfit" / "bodyfit.json").read_text())
         fit = load_bodyfit(Artefact("bodyfit", "bench", out / "bodyfit"))
@@ -120,6 +122,7 @@ def bench(name: str, work: Path, config: PipelineConfig, clip: Path, scene: Path
             "reprojection_px": round(float(np.nanmedian(fit.quality["reprojection_px"][ok])), 2),
             "reprojection_rel": round(float(np.nanmedian(fit.quality["reprojection_rel"][ok])), 4),
             "pin_error_cm": round(100 * float(np.nanmedian(fit.quality["pin_error_m"])), 2),
+            "physics": summary["physics"],
         }  # fmt: skip
         if scene is not None:
             result |= truth_scores(scene, fit.q, config.climber)

@@ -137,10 +137,13 @@ class BodyFitConfig(StrictModel):
         "the benchmark clips are 1-5 cm; 0.05 instead of 0.03 gave the same scores (2 passes, to 0.01 cm and 0.02 %).",
     )
     physics: bool = Field(
-        True,
+        False,
         description="After the kinematic fit, fit a centre-of-mass path the limbs in contact can carry (the "
         "centroidal dynamics under the dynamics stage's contacts and cones, _physics.py) and fit the body again "
-        "with its centre of mass drawn to it (physics_target_sigma_m). False: the kinematic fit only.",
+        "with its centre of mass drawn to it (physics_target_sigma_m). False: the kinematic fit only. Off by "
+        "default: it doubles the fit's time (gym 3.0 -> 6.0 s, which puts the run past the clip's duration) and "
+        "leaves every real clip's unsupported share above 10 % (gym 37 -> 24 %, cypher 80 -> 66 %, MoonBoard "
+        "28 -> 20 %), with cypher's reprojection 3.6 -> 4.3 % of the torso (README, step 6).",
     )
     physics_force_balance_sigma_n: float = Field(
         20.0,

@@ -70,8 +70,11 @@ def _ladder():
 
 def _config(ends: int) -> BetaConfig:
     # segments of 0.5 m: the first ends with both hands 2.25 m up (h3, h4 or the trap), the second on the
-    # top; the table's moves take microseconds, so the ends are bounded by their number, not by time
-    return BetaConfig(segment_m=0.5, segment_ends=ends, candidate_slack=10.0, candidate_time=1e6, budget_s=30.0)
+    # top; the table's moves take microseconds, so the ends are bounded by their number, not by time; no
+    # dynos: the table prices one-limb moves (a dyno would leap off the trap, which is not what is tested)
+    return BetaConfig(
+        segment_m=0.5, segment_ends=ends, candidate_slack=10.0, candidate_time=1e6, budget_s=30.0, dynos=False
+    )
 
 
 def test_the_cheapest_end_of_a_segment_is_a_dead_end_and_the_search_goes_on_from_another(ladder):

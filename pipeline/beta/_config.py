@@ -27,7 +27,11 @@ class BetaConfig(StrictModel):
     """How the beta search bounds its moves and its time."""
 
     budget_s: float = Field(
-        55.0, gt=0.0, description="Budget of the search, CPU seconds of its process (a loaded machine buys as much)."
+        240.0,
+        gt=0.0,
+        description="Budget of the search, CPU seconds of its process (a loaded machine buys as much). The boulders "
+        "end in 10-30 CPU s whatever the budget; from the start, the MoonBoard run's search reaches the top at 114 "
+        "CPU s and vertical_44's at 137 (55, the budget before, reached neither).",
     )
     min_contacts: int = Field(
         3,

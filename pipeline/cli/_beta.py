@@ -29,7 +29,7 @@ def beta(
     top: Annotated[
         Optional[str], typer.Option("--top", help="Top hold id for both hands (default: last set's hands).")
     ] = None,
-    budget_s: Annotated[float, typer.Option("--budget", help="Search budget, CPU s.")] = 55.0,
+    budget_s: Annotated[float, typer.Option("--budget", help="Search budget, CPU s.")] = 240.0,  # BetaConfig.budget_s
     workers: Annotated[
         int,
         typer.Option("--workers", help="Price the moves on a Dask LocalCluster of this many processes (0: here)."),

@@ -12,7 +12,7 @@ Classes, tried in this order:
 - ``accelerations``: the same poses held still (velocities and accelerations zero) are supported,
   so it is the fitted motion's second differences that need the limb;
 - ``static pose``: even held still, the pose needs force at a limb the labels also have off, split by
-  ``bench_body_fit_moment.moment_needed``: ``no forces`` (no contact forces in the cones of the limbs in
+  ``pipeline.dynamics._moment.moment_needed``: ``no forces`` (no contact forces in the cones of the limbs in
   contact hold the still pose: the extra moment it lacks, median, and that moment as a shift of the
   centre of mass along the wall's normal) or ``torques`` (such forces exist: the QP puts force at the
   free limb rather than pay the joint torques they need). "moving as fitted": the moment lacking with
@@ -36,7 +36,6 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "scripts"))
 
 from bench_body_fit import clip_config, upstream  # noqa: E402
-from bench_body_fit_moment import moment_needed  # noqa: E402
 
 from pipeline.body import LIMBS, BodyModel, body_data, build_body_model  # noqa: E402
 from pipeline.bodyfit import BodyFitConfig  # noqa: E402
@@ -46,6 +45,7 @@ from pipeline.dynamics import DynamicsConfig  # noqa: E402
 from pipeline.dynamics._derivatives import finite_differences  # noqa: E402
 from pipeline.dynamics._inverse import ContactSpec, IDResult  # noqa: E402
 from pipeline.dynamics._io import hook_frames, read_intervals, read_trajectory  # noqa: E402
+from pipeline.dynamics._moment import moment_needed  # noqa: E402
 from pipeline.dynamics._terms import dynamics_terms  # noqa: E402
 from pipeline.dynamics._trajectory import configured_contacts, regular_dt, solve_configured  # noqa: E402
 from pipeline.dynamics._weights import analysis_availability  # noqa: E402

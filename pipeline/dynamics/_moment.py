@@ -21,7 +21,7 @@ import pinocchio as pin
 import quadprog
 
 from pipeline.body import BodyModel, body_data, com, contact_points
-from pipeline.dynamics import ContactSpec
+from pipeline.dynamics._inverse import ContactSpec
 
 __all__ = ["moment_needed"]
 

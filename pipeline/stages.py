@@ -74,7 +74,7 @@ STAGES: tuple[StageSpec, ...] = (
         "report",
         inputs=("video", "wall", "pose2d", "contacts", "keyposes", "trajectory", "bodyfit", "dynamics", "timing"),
         sections=("report", "dynamics", "climber"),
-        version="11",
+        version="12",
         run=_kernel("report", late=("timing",)),  # the timing-free half of the report runs beside the timing
     ),
 )

@@ -1,6 +1,7 @@
 """The report's section "Your beta and the cheapest found", from the ``beta`` stage's ``beta.json``
 (``climbtime beta RUN``): the two sequences on the hold map side by side, move by move, with the moves
-where they differ drawn strong, and the per-move table of each beta's moves, costs and times."""
+where they differ drawn strong and a dyno's flight dashed, and the per-move table of each beta's moves,
+costs and times."""
 
 from __future__ import annotations
 
@@ -15,6 +16,7 @@ import plotly.graph_objects as go
 from plotly.subplots import make_subplots
 
 from pipeline.cache import Artefact
+from pipeline.report._dyno import add_dyno_flight, dyno_moves, dyno_text, flight_points
 from pipeline.report._moves import LIMBS, hold_label
 from pipeline.report._plots import LIMB_COLOURS, LIMB_NAMES, _layout
 
@@ -44,6 +46,17 @@ class BetaView:
         seq = self.summary[which]
         return move_changes(seq["holds"], seq["hooks"])
 
+    def dynos(self, which: str) -> list[bool]:
+        """Per move of ``which``, whether it is a dyno (one move through a crouch and a flight)."""
+        return dyno_moves(self.summary, which)
+
+    def flights(self, which: str) -> dict[int, tuple[float, float]]:
+        """Per dyno of ``which`` (its move index), the (x, y) of its flight's CoM hint: from ``beta.yaml``,
+        which is the route of the beta found only."""
+        if which != "found":
+            return {}
+        return flight_points(self.route_yaml, self.summary["found"]["holds"], self.dynos("found"))
+
     def differs(self) -> list[bool]:
         """Per move index (the longer sequence's), whether the two betas' moves differ there; the moves of
         yours after the top (the search stops there) are not compared."""
@@ -71,7 +84,10 @@ def move_changes(holds: Holds, hooks: Sequence[Sequence[str]]) -> list[tuple[Cha
     return out
 
 
-def _change_text(change: tuple[Change, ...], names: Mapping[str, str]) -> str:
+def _change_text(change: tuple[Change, ...], names: Mapping[str, str], dyno: bool = False) -> str:
+    if dyno:
+        return dyno_text(change, names)
+
     def at(h: str | None) -> str:
         return "off" if h is None else hold_label(h, names)
 
@@ -91,7 +107,9 @@ def write_beta_files(folder: Path, beta: BetaView) -> list[Path]:
 def plot_beta_map(holds: Mapping[str, np.ndarray], beta: BetaView, names: Mapping[str, str] | None = None) -> go.Figure:
     """Two hold maps side by side: the observed beta (left) and the cheapest found (right). Each move is an
     arrow per limb from its hold to the next, numbered; a move that differs from the other beta's move of
-    the same number is drawn strong, a shared one faint; a hold let go is a cross, the top holds stars."""
+    the same number is drawn strong, a shared one faint; a hold let go is a cross, the top holds stars.
+    A dyno's four arrows share one marker, "N dyno", on its flight: a dashed arc from the launch to the
+    catch (``pipeline.report._dyno``)."""
     names = names or {}
     fig = make_subplots(rows=1, cols=2, shared_yaxes=True, horizontal_spacing=0.04,
                         subplot_titles=("Your beta (seen in the video)", "The cheapest found"))  # fmt: skip
@@ -125,11 +143,12 @@ def plot_beta_map(holds: Mapping[str, np.ndarray], beta: BetaView, names: Mappin
             col=col,
         )
         _start_markers(fig, holds, seq["holds"][0], col)
-        _move_arrows(fig, holds, beta.changes(which), differs, col, names)
+        _move_arrows(fig, holds, beta, which, differs, col, names)
     fig.update_xaxes(title="x along the wall (m)", scaleanchor="y", scaleratio=1, row=1, col=1)
     fig.update_xaxes(title="x along the wall (m)", scaleanchor="y", scaleratio=1, row=1, col=2)
     fig.update_yaxes(title="y up the wall (m)", row=1, col=1)
-    return _layout(fig, "Your beta and the cheapest found, move by move (strong: where they differ)", 760)
+    dashed = "; dashed: a dyno's flight" if any(beta.dynos("found") + beta.dynos("given")) else ""
+    return _layout(fig, f"Your beta and the cheapest found, move by move (strong: where they differ{dashed})", 760)
 
 
 def _start_markers(fig: go.Figure, holds: Mapping[str, np.ndarray], start: Sequence[str | None], col: int) -> None:
@@ -154,11 +173,15 @@ def _start_markers(fig: go.Figure, holds: Mapping[str, np.ndarray], start: Seque
         )
 
 
-def _move_arrows(fig: go.Figure, holds: Mapping[str, np.ndarray], changes: list[tuple[Change, ...]],
+def _move_arrows(fig: go.Figure, holds: Mapping[str, np.ndarray], beta: BetaView, which: str,
                  differs: list[bool], col: int, names: Mapping[str, str]) -> None:  # fmt: skip
     axis = "" if col == 1 else str(col)
-    for k, change in enumerate(changes):
+    sets, dynos, flights = beta.summary[which]["holds"], beta.dynos(which), beta.flights(which)
+    for k, change in enumerate(beta.changes(which)):
         strong = differs[k]
+        if dynos[k]:  # one marker on its flight for the whole move, not a number per limb
+            add_dyno_flight(fig, holds, k, sets[k], sets[k + 1], flights.get(k), strong=strong, col=col,
+                            hover=_change_text(change, names, dyno=True))  # fmt: skip
         for limb, a, b, _ in change:
             colour = LIMB_COLOURS[limb]
             opacity = 1.0 if strong else 0.3
@@ -174,6 +197,8 @@ def _move_arrows(fig: go.Figure, holds: Mapping[str, np.ndarray], changes: list[
             elif a is not None and a in holds:  # let go: a cross on the hold left
                 label_x, label_y = holds[a][:2]
             else:
+                continue
+            if dynos[k]:  # its number is on its flight
                 continue
             fig.add_trace(
                 go.Scatter(
@@ -207,6 +232,7 @@ def beta_html(beta: BetaView, names: Mapping[str, str]) -> str:
     to_top = given["moves_to_top"]
     differs = beta.differs()
     f_changes, g_changes = beta.changes("found"), beta.changes("given")
+    f_dynos, g_dynos = beta.dynos("found"), beta.dynos("given")
     rows = []
     for k, row in enumerate(s["moves"]):
         after_top = to_top is not None and k >= to_top
@@ -216,10 +242,10 @@ def beta_html(beta: BetaView, names: Mapping[str, str]) -> str:
             mark = ("they part here" if s["part_at_move"] == k + 1 else "differs") if differs[k] else "same"
         cells = (
             str(k + 1),
-            _change_text(g_changes[k], names) if k < len(g_changes) else "",
+            _change_text(g_changes[k], names, g_dynos[k]) if k < len(g_changes) else "",
             _num(row["given_cost"]),
             _num(row["given_T_s"], ".2f"),
-            _change_text(f_changes[k], names) if k < len(f_changes) else "",
+            _change_text(f_changes[k], names, f_dynos[k]) if k < len(f_changes) else "",
             _num(row["found_cost"]),
             _num(row["found_T_s"], ".2f"),
             mark,

@@ -176,9 +176,10 @@ def point_jacobians(fm: FitModel, data: pin.Data, q: np.ndarray) -> tuple[np.nda
     pin.computeJointJacobians(fm.model, data, q)
     pin.updateFramePlacements(fm.model, data)
     P = np.array([data.oMf[f].translation for f in fm.point_frames])
-    J_lin, J_ang = data.J[:3], data.J[3:]
-    J = J_lin.T[None] + np.cross(J_ang.T[None], P[:, None, :])  # (P, nv, 3)
-    return P, np.transpose(J, (0, 2, 1)) * fm.point_dofs[:, None, :]
+    (wx, wy, wz), px, py, pz = data.J[3:], P[:, 0:1], P[:, 1:2], P[:, 2:3]
+    # J_ang × p written out (np.cross's own products, without its axis shuffling: the fit's hot loop)
+    cross = np.stack([wy * pz - wz * py, wz * px - wx * pz, wx * py - wy * px], axis=1)  # (P, 3, nv)
+    return P, (data.J[:3][None] + cross) * fm.point_dofs[:, None, :]
 
 
 def frame_terms(fm: FitModel, data: pin.Data, q: np.ndarray, ev: FrameEvidence) -> tuple[np.ndarray, np.ndarray]:

@@ -67,15 +67,21 @@ class _Problem:
             g[k * nv : (k + 1) * nv] += J.T @ r
             cost += float(r @ r)
         joined = np.concatenate([self.q_fixed, q]) if nf else q
+        last = None  # the previous centre's forward difference and its Jacobians: this centre's backward one
         for i in self.centres:
             dt0, dt1 = self.dt[i - 1], self.dt[i]
             mean = 0.5 * (dt0 + dt1)
             qa, qb, qc = joined[i - 1], joined[i], joined[i + 1]
-            d0, d1 = pin.difference(model, qa, qb), pin.difference(model, qb, qc)
+            if last is not None and last[0] == i - 1:
+                d0, d0_a, d0_b = last[1:]
+            else:
+                d0 = pin.difference(model, qa, qb)
+                d0_a, d0_b = (pin.dDifference(model, qa, qb, arg) for arg in (pin.ARG0, pin.ARG1))
+            d1 = pin.difference(model, qb, qc)
+            d1_b, d1_c = (pin.dDifference(model, qb, qc, arg) for arg in (pin.ARG0, pin.ARG1))
+            last = (i, d1, d1_b, d1_c)
             r = self.acc_scale * (d1 / dt1 - d0 / dt0) / mean
             s = self.acc_scale[:, None] / mean
-            d0_a, d0_b = (pin.dDifference(model, qa, qb, arg) for arg in (pin.ARG0, pin.ARG1))
-            d1_b, d1_c = (pin.dDifference(model, qb, qc, arg) for arg in (pin.ARG0, pin.ARG1))
             stencil = {i - 1: -d0_a / dt0, i: d1_b / dt1 - d0_b / dt0, i + 1: d1_c / dt1}  # d(a mean)/dq
             blocks = {j - nf: s * B for j, B in stencil.items() if j >= nf}  # fixed frames are constants
             rate = self.ev[i - nf].momentum_rate if i >= nf else None

@@ -27,6 +27,7 @@ that they are banded (LAPACK's banded Cholesky; a general sparse LU was 3-4x slo
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -129,8 +130,9 @@ class _Problem:
         moment = self.l_rate[k] - np.einsum("kiab,kib->ka", _skew(self.p[k] - c[k][:, None]), f[k])
         return np.hstack([force, moment])
 
-    def evaluate(self, x: np.ndarray) -> tuple[np.ndarray, sp.csr_matrix]:
-        """Residuals and their Jacobian, its columns in the banded order (``self.order``)."""
+    def evaluate(self, x: np.ndarray) -> tuple[np.ndarray, Callable[[], sp.csr_matrix]]:
+        """Residuals, and their Jacobian's builder (its columns in the banded order, ``self.order``): the
+        solver builds it only at the steps it takes."""
         cfg, n, k = self.cfg, self.n, self.inner
         c, f = self.split(x)
         rows, cols, vals, res = [], [], [], []
@@ -214,23 +216,32 @@ class _Problem:
         res.append(fp.ravel() / cfg.physics_force_sigma_n)
         add(np.arange(fp.size), 3 * n + np.arange(fp.size), np.full(fp.size, 1.0 / cfg.physics_force_sigma_n))
         row0 += fp.size
-        cols_banded = self.position[np.concatenate(cols)]
-        J = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), cols_banded)), shape=(row0, self.n_x))
-        return np.concatenate(res), J
+
+        def jacobian() -> sp.csr_matrix:
+            cols_banded = self.position[np.concatenate(cols)]
+            return sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), cols_banded)), shape=(row0, self.n_x))
+
+        return np.concatenate(res), jacobian
 
 
-def _damped_step(J: sp.csr_matrix, r: np.ndarray, order: np.ndarray, lam: float) -> np.ndarray:
-    """The Levenberg-Marquardt step ``(JᵀJ + λ diag(JᵀJ)) δ = -Jᵀr`` for the unknowns, from ``J`` with its
-    columns in the frame ``order`` (a permutation that makes ``JᵀJ`` banded), solved banded."""
+def _normal_equations(J: sp.csr_matrix, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``JᵀJ`` in LAPACK's lower band storage and ``Jᵀr``, in the banded order of ``J``'s columns."""
     Jt = J.T.tocsr()
     H = (Jt @ J).tocoo()
     low = H.row >= H.col
     rows, cols, vals = H.row[low], H.col[low], H.data[low]
     band = np.zeros((int((rows - cols).max()) + 1, H.shape[0]))
     band[rows - cols, cols] = vals  # the product has no duplicate entries
-    band[0] += lam * band[0] + 1e-9
+    return band, Jt @ r
+
+
+def _damped_step(band: np.ndarray, g: np.ndarray, order: np.ndarray, lam: float) -> np.ndarray:
+    """The Levenberg-Marquardt step ``(JᵀJ + λ diag(JᵀJ)) δ = -Jᵀr`` for the unknowns, from the normal
+    equations in the frame ``order`` (a permutation that makes ``JᵀJ`` banded), solved banded."""
+    damped = band.copy()
+    damped[0] += lam * band[0] + 1e-9
     step = np.empty(len(order))
-    step[order] = solveh_banded(band, -(Jt @ r), lower=True, check_finite=False)
+    step[order] = solveh_banded(damped, -g, lower=True, check_finite=False)
     return step
 
 
@@ -252,16 +263,18 @@ def solve_centroidal(mass: float, c_kin: np.ndarray, p: np.ndarray, l_rate: np.n
     problem = _Problem(mass, c_kin, p, l_rate, dt, contacts, rays, wall, config)
     x = np.zeros(problem.n_x)
     x[: 3 * problem.n] = c_kin.ravel()
-    r, J = problem.evaluate(x)
+    r, jacobian = problem.evaluate(x)
+    band, g = _normal_equations(jacobian(), r)
     cost, lam, it = float(r @ r), 1e-3, 0
     while it < config.physics_iterations:
         it += 1
-        step = _damped_step(J, r, problem.order, lam)
-        r_try, J_try = problem.evaluate(x + step)
+        step = _damped_step(band, g, problem.order, lam)  # a rejected step keeps the normal equations
+        r_try, jacobian = problem.evaluate(x + step)
         cost_try = float(r_try @ r_try)
         if cost_try < cost:
             done = cost - cost_try < 1e-6 * cost
-            x, r, J, cost, lam = x + step, r_try, J_try, cost_try, max(lam / 3.0, 1e-9)
+            x, r, cost, lam = x + step, r_try, cost_try, max(lam / 3.0, 1e-9)
+            band, g = _normal_equations(jacobian(), r)
             if done:
                 break
         else:

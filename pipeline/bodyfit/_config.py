@@ -141,7 +141,7 @@ class BodyFitConfig(StrictModel):
         description="After the kinematic fit, fit a centre-of-mass path the limbs in contact can carry (the "
         "centroidal dynamics under the dynamics stage's contacts and cones, _physics.py) and fit the body again "
         "with its centre of mass drawn to it (physics_target_sigma_m). False: the kinematic fit only. Off by "
-        "default: it doubles the fit's time (gym 3.0 -> 6.0 s, which puts the run past the clip's duration) and "
+        "default: it adds half the kinematic fit's CPU time (gym 3.3 -> 4.9 CPU s) and "
         "leaves every real clip's unsupported share above 10 % (gym 37 -> 24 %, cypher 80 -> 66 %, MoonBoard "
         "28 -> 20 %), with cypher's reprojection 3.6 -> 4.3 % of the torso (README, step 6).",
     )

@@ -10,7 +10,6 @@ import signal
 import subprocess
 import sys
 import time
-import warnings
 from pathlib import Path
 
 import pytest
@@ -87,8 +86,7 @@ def test_a_failing_branch_fails_the_run_and_the_other_branch_stays_cached(tmp_pa
 
 
 _CHILD = """
-import faulthandler, signal, sys
-faulthandler.register(signal.SIGUSR1, all_threads=True)  # its stacks on stderr, if Ctrl-C seems lost
+import sys
 sys.path.insert(0, {tests!r})
 from pathlib import Path
 from fake_stages import BRANCHED_STAGES
@@ -102,13 +100,19 @@ except KeyboardInterrupt:
 """
 
 
+def _default_sigint() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _hang_both(tmp_path: Path, clip: Path) -> tuple[subprocess.Popen, list[int]]:
     """A run whose b and d hang side by side, half their output written; the children's pids."""
     started = tmp_path / "started"
     started.mkdir()
     env = {**os.environ, "CLIMBTIME_TEST_HANG_IN": "both", "CLIMBTIME_TEST_STARTED": str(started)}
     code = _CHILD.format(tests=str(Path(__file__).parent), run=str(tmp_path / "run"), clip=str(clip))
-    proc = subprocess.Popen([sys.executable, "-c", code], env=env)
+    # Ctrl-C as a terminal gives it: a shell without job control starts background jobs with SIGINT
+    # ignored, and a Python started so never raises KeyboardInterrupt (how CI was once launched here)
+    proc = subprocess.Popen([sys.executable, "-c", code], env=env, preexec_fn=_default_sigint)
     deadline = time.monotonic() + 60
     while len(list(started.iterdir())) < 2 and time.monotonic() < deadline and proc.poll() is None:
         time.sleep(0.05)
@@ -134,17 +138,7 @@ def _gone(pid: int, timeout: float = 10.0) -> bool:
 def test_ctrl_c_stops_the_children_and_keeps_nothing_half_written(tmp_path, clip, calls):
     proc, pids = _hang_both(tmp_path, clip)
     proc.send_signal(signal.SIGINT)
-    try:
-        code = proc.wait(timeout=15)
-    except subprocess.TimeoutExpired:
-        # seen twice in clean-clone CI runs (never alone): a first Ctrl-C not acted on within 15 s. Until
-        # that race is found, the run's stacks go to the log and a second Ctrl-C (a user's) must stop it
-        proc.send_signal(signal.SIGUSR1)
-        time.sleep(1.0)
-        proc.send_signal(signal.SIGINT)
-        code = proc.wait(timeout=30)
-        warnings.warn("the first SIGINT did not stop the run within 15 s; the second did", stacklevel=1)
-    assert code == 130
+    assert proc.wait(timeout=30) == 130
     assert all(_gone(pid) for pid in pids)
     assert not list((tmp_path / "run" / ".cache").glob("*/.partial-*"))  # removed once the children were dead
     assert not (tmp_path / "run" / "b").exists() and not (tmp_path / "run" / "d").exists()

@@ -1,13 +1,18 @@
 """A batch on 2 local Dask workers against the same batch on 1 (issue 21: ratio <= 0.6).
 
 Usage: .venv/bin/python scripts/bench_batch.py [--clips 4] [--repeat 1] [--out runs/bench_batch]
-       [--command [--trees . /tmp/main-export]]
+       [--scene pan_tall] [--command [--trees . /tmp/main-export]]
 
 The batch is ``--clips`` distinct synthetic clips with the demo's wall, climber and run config,
 each into its own run folder. The clips are the demo clip (``pipeline/demo``, rendered from
-``fixtures/scenes/static_vertical``) re-muxed with a per-clip comment tag: distinct files, so
-distinct cache keys (no clip can reuse another's artefacts, whatever cache is shared: the batches
-here use none), and the same frames, so the same work and the same data. First one single-process
+``fixtures/scenes/static_vertical``, 75 frames, 3 s) re-muxed with a per-clip comment tag: distinct
+files, so distinct cache keys (no clip can reuse another's artefacts, whatever cache is shared: the
+batches here use none), and the same frames, so the same work and the same data. ``--scene NAME``:
+the clip of ``fixtures/scenes/NAME`` instead (``pan_tall``: 342 frames, 13.7 s, a panning camera),
+with the wall of its truth (``score_contacts.scene_wall_config``) and its climber, the demo's run
+config. The cluster's start is a fixed cost of the batch, the same for 1 and 2 workers, so the
+ratio with it counted falls as the clips get longer: ``(start + n c2 / 2) / (start + n c1)`` for
+n clips of c1 seconds alone on 1 worker and c2 on each of 2. First one single-process
 run (``run_clip``, as ``climbtime run``), then the batch on a LocalCluster of 1 worker and on one of
 2 (``open_client``, as ``climbtime batch``: one thread per worker, each run's thread budget = cores /
 workers), ``--repeat`` times, in the order 1, 2, 2, 1, 1, 2, ... so that a change of the machine's
@@ -51,28 +56,47 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 DEMO = ROOT / "pipeline" / "demo"
+DEMO_INPUTS = {"wall": DEMO / "wall.yaml", "climber": DEMO / "climber.yaml", "config": DEMO / "run.yaml"}
 TARGET_RATIO = 0.6
 
 
-def distinct_clips(count: int, folder: Path) -> list[Path]:
-    """``count`` copies of the demo clip that differ in their bytes (a comment tag), not their frames."""
+def distinct_clips(count: int, folder: Path, source: Path = DEMO / "clip.mp4") -> list[Path]:
+    """``count`` copies of ``source`` that differ in their bytes (a comment tag), not their frames."""
     import av
 
     folder.mkdir(parents=True, exist_ok=True)
     clips = []
     for k in range(count):
         clips.append(folder / f"clip{k}.mp4")
-        with av.open(str(DEMO / "clip.mp4")) as source, av.open(str(clips[-1]), "w", format="mp4") as target:
+        with av.open(str(source)) as original, av.open(str(clips[-1]), "w", format="mp4") as target:
             target.metadata["comment"] = f"bench_batch clip {k}"
-            video = source.streams.video[0]
+            video = original.streams.video[0]
             stream = target.add_stream_from_template(video)
-            for packet in source.demux(video):
+            for packet in original.demux(video):
                 if packet.dts is not None:  # the demuxer's final flush packet
                     packet.stream = stream
                     target.mux(packet)
     digests = {hashlib.sha256(c.read_bytes()).hexdigest() for c in clips}
     assert len(digests) == count, "the bench clips must be distinct files"
     return clips
+
+
+def scene_inputs(name: str, folder: Path) -> tuple[Path, dict[str, Path]]:
+    """A synthetic scene's clip, and its wall.yaml and climber.yaml (from its truth) with the demo's run config."""
+    import yaml
+
+    sys.path.insert(0, str(ROOT / "scripts"))
+    from score_contacts import scene_wall_config
+
+    scene = ROOT / "fixtures" / "scenes" / name
+    if not (scene / "truth.json").is_file():
+        raise SystemExit(f"bench_batch: --scene {name}: no rendered scene at {scene} (scripts/render_fixtures.py)")
+    folder.mkdir(parents=True, exist_ok=True)
+    wall = scene_wall_config(scene).model_dump(mode="json", exclude_defaults=True)
+    climber = json.loads((scene / "truth.json").read_text())["climber"]
+    (folder / "wall.yaml").write_text(yaml.safe_dump(wall, sort_keys=False))
+    (folder / "climber.yaml").write_text(yaml.safe_dump({k: climber[k] for k in ("mass_kg", "height_m", "sex")}))
+    return scene / "clip.mp4", {**DEMO_INPUTS, "wall": folder / "wall.yaml", "climber": folder / "climber.yaml"}
 
 
 def _cpu_s() -> float:
@@ -173,6 +197,7 @@ def main() -> None:
     p.add_argument("--clips", type=int, default=4, help="clips in the batch (distinct files of the demo's frames)")
     p.add_argument("--repeat", type=int, default=1, help="pairs of batches (1 and 2 workers), interleaved")
     p.add_argument("--out", type=Path, default=Path("runs/bench_batch"), help="folder for the runs (emptied first)")
+    p.add_argument("--scene", help="a fixtures/scenes scene's clip, wall and climber instead of the demo's")
     p.add_argument("--command", action="store_true", help="each batch as a `climbtime batch` command, all timed")
     p.add_argument("--trees", nargs="*", type=Path, default=[ROOT], help="with --command: source trees, in turn")
     args = p.parse_args()
@@ -185,8 +210,8 @@ def main() -> None:
     out = args.out.resolve()
     shutil.rmtree(out, ignore_errors=True)
     out.mkdir(parents=True)
-    inputs = {"wall": DEMO / "wall.yaml", "climber": DEMO / "climber.yaml", "config": DEMO / "run.yaml"}
-    clips = distinct_clips(args.clips, out / "clips")
+    source, inputs = scene_inputs(args.scene, out / "inputs") if args.scene else (DEMO / "clip.mp4", DEMO_INPUTS)
+    clips = distinct_clips(args.clips, out / "clips", source)
     reference = run_data(run_clip(clips[0], out / "single", **inputs).path)
     jobs = [ClipJob(clip.stem, clip, **inputs) for clip in clips]
     trees = [tree.resolve() for tree in args.trees]
@@ -203,7 +228,9 @@ def main() -> None:
     print(json.dumps({
         **found,
         "target_ratio": TARGET_RATIO,
-        "met": found["ratio"] <= TARGET_RATIO,
+        # the batch as a user waits for it: the cluster's start counted (a command's whole life with --command)
+        "met": found.get("ratio_with_start", found["ratio"]) <= TARGET_RATIO,
+        "scene": args.scene or "demo",
         "reports_equal": equal,
         "mode": "command" if args.command else "in-process",
         **({"trees": per_tree} if len(trees) > 1 else {}),

@@ -55,9 +55,11 @@ STAGES: tuple[StageSpec, ...] = (
     StageSpec(
         "bodyfit",
         inputs=("pose2d", "wall", "contacts", "keyposes"),
-        sections=("bodyfit", "dynamics"),  # the physics re-fit uses the dynamics' contact model
+        sections=("bodyfit", "dynamics"),
         version="5",
         run=_kernel("bodyfit"),
+        # only the physics re-fit (off by default) reads the dynamics' contact model
+        key_sections=lambda sections: ("bodyfit", "dynamics") if sections["bodyfit"].physics else ("bodyfit",),
     ),
     # the observed motion is the body fitted to the video (bodyfit), not the keypose path retimed
     StageSpec(

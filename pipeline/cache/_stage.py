@@ -35,6 +35,10 @@ class StageSpec:
         capability has not been built (``issue`` then says where it is tracked).
     issue : str
         Where an unavailable stage is tracked, for the error message.
+    key_sections : callable, optional
+        ``key_sections(sections) -> names``: the sections whose settings enter the stage's cache key,
+        given every section (default: all of ``sections``). For a section the stage reads only under
+        a setting of another, so that changing it while unused recomputes nothing.
     """
 
     name: str
@@ -43,10 +47,21 @@ class StageSpec:
     version: str
     run: StageRun | None = None
     issue: str = ""
+    key_sections: Callable[[Mapping[str, Any]], tuple[str, ...]] | None = None
 
     @property
     def available(self) -> bool:
         return self.run is not None
+
+    def keyed_sections(self, sections: Mapping[str, Any]) -> tuple[str, ...]:
+        """The sections whose settings enter the cache key (a subset of ``sections``, in its order)."""
+        if self.key_sections is None:
+            return self.sections
+        chosen = set(self.key_sections(sections))
+        unknown = chosen - set(self.sections)
+        if unknown:
+            raise ValueError(f"stage {self.name}: key_sections names {sorted(unknown)}, not among {self.sections}")
+        return tuple(s for s in self.sections if s in chosen)
 
     def call(self, sections: Mapping[str, Any], inputs: Mapping[str, Artefact], out: Path) -> None:
         assert self.run is not None

@@ -43,7 +43,7 @@ def plan_stages(
     plans = []
     for spec in stages:
         inputs = {_input_name(i): keys[i] for i in spec.inputs}
-        config = {s: keyed_settings(sections[s]) for s in spec.sections}
+        config = {s: keyed_settings(sections[s]) for s in spec.keyed_sections(sections)}
         key = stage_key(spec.name, spec.version, inputs, config)
         ok = spec.available and all(runnable[i] for i in spec.inputs)
         keys[spec.name], runnable[spec.name] = key, ok

@@ -3,6 +3,7 @@ the observed dynamics on real clips. Prints JSON.
 
     .venv/bin/python scripts/bench_body_fit.py [--work DIR] [--clips static_vertical pan_tall gym_bouldering ...]
         [--bodyfit '{"pin_sigma_m": 0.02}'] [--dynamics '{"foot_mu": 1.0}']   # settings other than the defaults, JSON
+        [--contacts labels]   # an oracle: the HAND LABELS as the contacts (real clips), not the contacts stage's
 
 Each clip runs video -> wall -> pose2d -> contacts -> keyposes through the stage framework (cached in
 ``--work``); then the body fit is timed alone (a fresh output folder) and the dynamics kernel runs on
@@ -21,6 +22,14 @@ its motion. Per clip:
   carry the motion), ``peak_force_bw`` (largest total contact force over body weight), and the same
   over the quiet frames only (``peak_force_bw_quiet``: centre-of-mass acceleration <= 2 m/s², i.e.
   outside dynamic moves), ``max_residual``.
+
+``--contacts labels`` is an oracle measurement, not the pipeline: it replaces the contacts stage's
+output, for the body fit (its pins, the physics re-fit's availabilities) and for the dynamics, by
+the HAND LABELS of ``fixtures/labels/<clip>_intervals.csv`` (``bench_body_fit_labels.py``: every
+labelled touch is available; a limb is pinned where its label names a hold whose position is
+known). It says how far the fit and the observed dynamics get with the right contacts. Clips
+without labels (the synthetic ones) keep the contacts stage's; each result says which it used
+(``contacts``).
 """
 
 from __future__ import annotations
@@ -39,6 +48,7 @@ import pinocchio as pin
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "scripts"))
 
+from bench_body_fit_labels import has_labels, labelled_contacts  # noqa: E402
 from score_contacts import CLIPS, SCENES, WALLS, scene_wall_config  # noqa: E402
 
 from pipeline.body import ClimberConfig, body_data, build_body_model, com  # noqa: E402
@@ -104,19 +114,25 @@ def dynamics_scores(out: Path, contacts: Artefact, climber: ClimberConfig, wall_
     }
 
 
-def bench(name: str, work: Path, config: PipelineConfig, clip: Path, scene: Path | None) -> dict:
-    """One clip's numbers (module docstring); ``config.dynamics`` is the observed dynamics' setting."""
+def bench(name: str, work: Path, config: PipelineConfig, clip: Path, scene: Path | None,
+          contacts: str = "stage") -> dict:  # fmt: skip
+    """One clip's numbers (module docstring); ``config.dynamics`` is the observed dynamics' setting;
+    ``contacts`` "labels": the hand labels as the contacts where the clip has them (an oracle)."""
     arts = upstream(clip, config, work / name)
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp)
+        used = "labels" if contacts == "labels" and has_labels(name) else "stage"
+        if used == "labels":
+            arts = arts | {"contacts": labelled_contacts(name, arts, out / "contacts_labels", config.contacts)}
+        t_cpu = time.process_time()
         t0 = time.perf_counter()
         run_bodyfit(config.bodyfit, config.dynamics, inputs=arts, out=out / "bodyfit")
-        wall_s = time.perf_counter() - t0
+        wall_s, cpu_s = time.perf_counter() - t0, time.process_time() - t_cpu
         summary = json.loads((out / "bodyfit" / "bodyfit.json").read_text())
         fit = load_bodyfit(Artefact("bodyfit", "bench", out / "bodyfit"))
         ok = fit.fitted
         result = {
-            "frames": summary["frames"], "wall_s": round(wall_s, 2),
+            "contacts": used, "frames": summary["frames"], "wall_s": round(wall_s, 2), "cpu_s": round(cpu_s, 2),
             "frames_per_s": round(summary["frames"] / wall_s, 1),
             "status_counts": summary["status_counts"], "camera_approximate": summary["camera"]["approximate"],
             "reprojection_px": round(float(np.nanmedian(fit.quality["reprojection_px"][ok])), 2),
@@ -147,6 +163,9 @@ def main() -> None:
                                                          "moonboard_bluebird"])  # fmt: skip
     parser.add_argument("--bodyfit", type=json.loads, default={}, help="BodyFitConfig fields to override, JSON")
     parser.add_argument("--dynamics", type=json.loads, default={}, help="DynamicsConfig fields to override, JSON")
+    parser.add_argument("--contacts", choices=("stage", "labels"), default="stage",
+                        help="labels: the hand labels as the contacts where a clip has them (an oracle, not the "
+                             "pipeline; module docstring)")  # fmt: skip
     args = parser.parse_args()
     settings, dynamics = BodyFitConfig(**args.bodyfit), DynamicsConfig(**args.dynamics)
     results = {}
@@ -156,7 +175,7 @@ def main() -> None:
         if not clip.is_file():
             results[name] = {"skipped": f"{clip} not found"}
             continue
-        results[name] = bench(name, args.work, config, clip, scene)
+        results[name] = bench(name, args.work, config, clip, scene, args.contacts)
     fitted = [r for r in results.values() if "frames" in r]
     total_frames = sum(r["frames"] for r in fitted)
     total_s = sum(r["wall_s"] for r in fitted)

@@ -1,0 +1,119 @@
+"""The hand labels as a ``contacts`` artefact: an oracle for the body-fit benchmarks, never a pipeline input.
+
+``labelled_contacts`` writes a copy of the contacts stage's artefact whose contacts are those of the
+hand labels (``fixtures/labels/<clip>_intervals.csv``, made by eye, ``fixtures/labels/README.md``):
+
+- ``intervals.csv`` (the dynamics' availabilities, and the physics re-fit's): every labelled touch, a
+  named hold, ``floor`` or ``unknown`` (as ``bench_body_fit_support.py``'s "with the labels as
+  contacts"), frames ``first..last`` at the video's times; ``kind`` as the contacts stage sets it
+  (``hand``, ``foot``, or ``hook`` for a foot on a hold at or above the mid-hip, ``_hooks.py``);
+- ``contacts.npz``'s ``hold_per_frame`` and ``holds`` (the body fit's pins): a limb is pinned only
+  where its label names a hold whose position is known: on the MoonBoard the wall's grid hole
+  (``wall.holds``), on gym and cypher the hold's pixel position in ``<clip>_holds.csv`` mapped onto
+  the wall at its frame; both ``hold_protrusion_m`` out of the wall, as the contacts stage places
+  its holds. ``floor``, ``unknown`` and the MoonBoard's ``kicker`` are touches without a pin.
+
+It measures how far the body fit and the observed dynamics get with the right contacts (issue #16
+against the contacts' issue #15); it uses the labels, so its numbers are not the pipeline's.
+"""
+
+from __future__ import annotations
+
+import csv
+import shutil
+from pathlib import Path
+
+import numpy as np
+
+from pipeline.cache import Artefact
+from pipeline.contacts import ContactsConfig
+from pipeline.contacts._hooks import contact_kinds, hips_px
+from pipeline.contacts._intervals import Interval
+from pipeline.contacts._labels import LIMBS, UNSCORED_HOLDS
+from pipeline.contacts._stage import map_limbs
+from pipeline.pose2d import load_pose2d
+from pipeline.wall import load_wall
+
+LABELS = Path(__file__).resolve().parents[1] / "fixtures" / "labels"
+
+__all__ = ["LABELS", "has_labels", "labelled_contacts"]
+
+
+def has_labels(name: str) -> bool:
+    """Whether the clip ``name`` has hand-labelled contact intervals."""
+    return (LABELS / f"{name}_intervals.csv").is_file()
+
+
+def label_rows(name: str, n_frames: int) -> list[dict]:
+    """The labelled touches of clip ``name``: ``limb`` (index), ``hold`` (str), ``first``, ``last`` (frames)."""
+    rows = []
+    with open(LABELS / f"{name}_intervals.csv", newline="") as f:
+        for line, r in enumerate(csv.DictReader(f), start=2):
+            first, last = int(r["first_frame"]), int(r["last_frame"])
+            if r["limb"] not in LIMBS or not 0 <= first <= last < n_frames:
+                raise ValueError(f"{name}_intervals.csv:{line}: bad row {r}")
+            rows.append({"limb": LIMBS.index(r["limb"]), "hold": r["hold"].strip(), "first": first, "last": last})
+    return rows
+
+
+def hold_positions(name: str, wall, pose, config: ContactsConfig) -> dict[str, np.ndarray]:
+    """The labelled holds' grip points (3,) m in W, by label id: the wall's named holds, and the
+    pixel positions of ``<clip>_holds.csv`` mapped onto the wall at their frame (NaN ones left out)."""
+    out = {n: np.asarray(p, float) + config.hold_protrusion_m * wall.normal for n, p in wall.holds.items()}
+    table = LABELS / f"{name}_holds.csv"
+    if not table.is_file():
+        return out
+    with open(table, newline="") as f:
+        labelled = [(r["id"], int(r["frame"]), float(r["x_px"]), float(r["y_px"])) for r in csv.DictReader(f)]
+    px = np.full((len(pose.t), len(labelled), 2), np.nan)
+    for j, (_, frame, x, y) in enumerate(labelled):
+        px[frame, j] = (x, y)
+    xyz = map_limbs(wall, px, image_size=(pose.width, pose.height), protrusion_m=config.hold_protrusion_m,
+                    prior_hfov_deg=config.camera_hfov_deg)  # fmt: skip
+    for j, (hold, frame, _, _) in enumerate(labelled):
+        if np.isfinite(xyz[frame, j]).all():
+            out[hold] = xyz[frame, j]
+    return out
+
+
+def labelled_contacts(name: str, arts: dict[str, Artefact], out: Path, config: ContactsConfig) -> Artefact:
+    """A contacts artefact in ``out`` with clip ``name``'s hand labels as its contacts (module docstring).
+
+    Raises
+    ------
+    FileNotFoundError
+        The clip has no ``fixtures/labels/<name>_intervals.csv``.
+    """
+    source = arts["contacts"].path
+    shutil.copytree(source, out, dirs_exist_ok=True)
+    pose, wall = load_pose2d(arts["pose2d"]), load_wall(arts["wall"])
+    t, n = pose.t, len(pose.t)
+    rows = label_rows(name, n)
+    positions = hold_positions(name, wall, pose, config)
+    names = sorted({r["hold"] for r in rows if r["hold"] in positions and r["hold"] not in UNSCORED_HOLDS})
+    holds = np.array([positions[h] for h in names]).reshape(-1, 3)
+    hold_per_frame = np.full((n, 4), -1, int)
+    intervals, interval_holds = [], []
+    for r in rows:
+        h = names.index(r["hold"]) if r["hold"] in names else -1
+        hold_per_frame[r["first"] : r["last"] + 1, r["limb"]] = h
+        position = holds[h] if h >= 0 else np.full(3, np.nan)
+        intervals.append(Interval(r["limb"], r["first"], r["last"], float(t[r["first"]]), float(t[r["last"]]),
+                                  position))  # fmt: skip
+        interval_holds.append(h)
+    hips = map_limbs(wall, hips_px(pose.landmarks_raw), image_size=(pose.width, pose.height),
+                     protrusion_m=config.hold_protrusion_m, prior_hfov_deg=config.camera_hfov_deg)[:, 0, 1]  # fmt: skip
+    # a touch without a known hold (floor, unknown, kicker) is a hand or a standing foot, never a hook
+    known = [(iv, h) for iv, h in zip(intervals, interval_holds, strict=True) if h >= 0]
+    hook_kinds = iter(contact_kinds([iv for iv, _ in known], [h for _, h in known], holds, hips))
+    kinds = [next(hook_kinds) if h >= 0 else ("hand" if iv.limb >= 2 else "foot")
+             for iv, h in zip(intervals, interval_holds, strict=True)]  # fmt: skip
+    with open(out / "intervals.csv", "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["limb", "hold", "t_start", "t_end", "first_frame", "last_frame", "kind"])
+        for iv, r, kind in zip(intervals, rows, kinds, strict=True):
+            w.writerow([LIMBS[iv.limb], r["hold"], f"{iv.t_start:.4f}", f"{iv.t_end:.4f}", iv.first, iv.last, kind])
+    with np.load(source / "contacts.npz", allow_pickle=False) as z:
+        arrays = {k: z[k] for k in z.files}
+    np.savez(out / "contacts.npz", **(arrays | {"hold_per_frame": hold_per_frame, "holds": holds}))
+    return Artefact("contacts", f"{arts['contacts'].key}-labels", out)

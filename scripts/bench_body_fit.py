@@ -3,7 +3,7 @@ the observed dynamics on real clips. Prints JSON.
 
     .venv/bin/python scripts/bench_body_fit.py [--work DIR] [--clips static_vertical pan_tall gym_bouldering ...]
         [--bodyfit '{"pin_sigma_m": 0.02}'] [--dynamics '{"foot_mu": 1.0}']   # settings other than the defaults, JSON
-        [--contacts labels]   # an oracle: the HAND LABELS as the contacts (real clips), not the contacts stage's
+        [--contacts labels [--label-pins labels|limbs|stage|labels+stage]]   # an oracle: the HAND LABELS
 
 Each clip runs video -> wall -> pose2d -> contacts -> keyposes through the stage framework (cached in
 ``--work``); then the body fit is timed alone (a fresh output folder) and the dynamics kernel runs on
@@ -27,7 +27,8 @@ its motion. Per clip:
 output, for the body fit (its pins, the physics re-fit's availabilities) and for the dynamics, by
 the HAND LABELS of ``fixtures/labels/<clip>_intervals.csv`` (``bench_body_fit_labels.py``: every
 labelled touch is available; a limb is pinned where its label names a hold whose position is
-known). It says how far the fit and the observed dynamics get with the right contacts. Clips
+known; ``--label-pins`` other pins, for how much the pins alone matter). It says how far the fit
+and the observed dynamics get with the right contacts. Clips
 without labels (the synthetic ones) keep the contacts stage's; each result says which it used
 (``contacts``).
 """
@@ -115,15 +116,17 @@ def dynamics_scores(out: Path, contacts: Artefact, climber: ClimberConfig, wall_
 
 
 def bench(name: str, work: Path, config: PipelineConfig, clip: Path, scene: Path | None,
-          contacts: str = "stage") -> dict:  # fmt: skip
+          contacts: str = "stage", label_pins: str = "labels") -> dict:  # fmt: skip
     """One clip's numbers (module docstring); ``config.dynamics`` is the observed dynamics' setting;
-    ``contacts`` "labels": the hand labels as the contacts where the clip has them (an oracle)."""
+    ``contacts`` "labels": the hand labels as the contacts where the clip has them (an oracle), the
+    pins from ``label_pins`` (``bench_body_fit_labels.labelled_contacts``' ``holds_from``)."""
     arts = upstream(clip, config, work / name)
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp)
         used = "labels" if contacts == "labels" and has_labels(name) else "stage"
         if used == "labels":
-            arts = arts | {"contacts": labelled_contacts(name, arts, out / "contacts_labels", config.contacts)}
+            arts = arts | {"contacts": labelled_contacts(name, arts, out / "contacts_labels", config.contacts,
+                                                             label_pins)}  # fmt: skip
         t_cpu = time.process_time()
         t0 = time.perf_counter()
         run_bodyfit(config.bodyfit, config.dynamics, inputs=arts, out=out / "bodyfit")
@@ -132,7 +135,8 @@ def bench(name: str, work: Path, config: PipelineConfig, clip: Path, scene: Path
         fit = load_bodyfit(Artefact("bodyfit", "bench", out / "bodyfit"))
         ok = fit.fitted
         result = {
-            "contacts": used, "frames": summary["frames"], "wall_s": round(wall_s, 2), "cpu_s": round(cpu_s, 2),
+            "contacts": used if used == "stage" else f"labels, {label_pins} pins", "frames": summary["frames"],
+            "wall_s": round(wall_s, 2), "cpu_s": round(cpu_s, 2),
             "frames_per_s": round(summary["frames"] / wall_s, 1),
             "status_counts": summary["status_counts"], "camera_approximate": summary["camera"]["approximate"],
             "reprojection_px": round(float(np.nanmedian(fit.quality["reprojection_px"][ok])), 2),
@@ -166,6 +170,8 @@ def main() -> None:
     parser.add_argument("--contacts", choices=("stage", "labels"), default="stage",
                         help="labels: the hand labels as the contacts where a clip has them (an oracle, not the "
                              "pipeline; module docstring)")  # fmt: skip
+    parser.add_argument("--label-pins", choices=("labels", "limbs", "stage", "labels+stage"), default="labels",
+                        help="with --contacts labels, where the pins come from (bench_body_fit_labels.py)")  # fmt: skip
     args = parser.parse_args()
     settings, dynamics = BodyFitConfig(**args.bodyfit), DynamicsConfig(**args.dynamics)
     results = {}
@@ -175,7 +181,7 @@ def main() -> None:
         if not clip.is_file():
             results[name] = {"skipped": f"{clip} not found"}
             continue
-        results[name] = bench(name, args.work, config, clip, scene, args.contacts)
+        results[name] = bench(name, args.work, config, clip, scene, args.contacts, args.label_pins)
     fitted = [r for r in results.values() if "frames" in r]
     total_frames = sum(r["frames"] for r in fitted)
     total_s = sum(r["wall_s"] for r in fitted)

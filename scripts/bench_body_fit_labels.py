@@ -11,7 +11,8 @@ hand labels (``fixtures/labels/<clip>_intervals.csv``, made by eye, ``fixtures/l
   where its label names a hold whose position is known: on the MoonBoard the wall's grid hole
   (``wall.holds``), on gym and cypher the hold's pixel position in ``<clip>_holds.csv`` mapped onto
   the wall at its frame; both ``hold_protrusion_m`` out of the wall, as the contacts stage places
-  its holds. ``floor``, ``unknown`` and the MoonBoard's ``kicker`` are touches without a pin.
+  its holds. ``floor``, ``unknown`` and the MoonBoard's ``kicker`` are touches without a pin. Other
+  pins, to tell how much the pins alone matter: ``labelled_contacts``' ``holds_from``.
 
 It measures how far the body fit and the observed dynamics get with the right contacts (issue #16
 against the contacts' issue #15); it uses the labels, so its numbers are not the pipeline's.
@@ -76,8 +77,24 @@ def hold_positions(name: str, wall, pose, config: ContactsConfig) -> dict[str, n
     return out
 
 
-def labelled_contacts(name: str, arts: dict[str, Artefact], out: Path, config: ContactsConfig) -> Artefact:
-    """A contacts artefact in ``out`` with clip ``name``'s hand labels as its contacts (module docstring).
+def limb_positions(rows: list[dict], limb_xyz: np.ndarray) -> dict[str, np.ndarray]:
+    """Each labelled hold's position where the limbs were on it: the per-axis median of the contacts
+    stage's mapped limb points (``limb_xyz`` (N, 4, 3), m) over every labelled frame on that hold."""
+    points: dict[str, list[np.ndarray]] = {}
+    for r in rows:
+        p = limb_xyz[r["first"] : r["last"] + 1, r["limb"]]
+        points.setdefault(r["hold"], []).append(p[np.isfinite(p).all(axis=1)])
+    return {h: np.median(np.concatenate(p), axis=0) for h, p in points.items() if sum(map(len, p)) >= 3}
+
+
+def labelled_contacts(name: str, arts: dict[str, Artefact], out: Path, config: ContactsConfig,
+                      holds_from: str = "labels") -> Artefact:  # fmt: skip
+    """A contacts artefact in ``out`` with clip ``name``'s hand labels as its contacts (module docstring);
+    ``holds_from`` "limbs": each labelled hold where the limbs were on it (:func:`limb_positions`, as
+    the contacts stage places a hold it does not see), instead of the labels' hold positions;
+    "stage": the contacts stage's pins kept (only the availabilities from the labels); "labels+stage":
+    the labels' pins, and the contacts stage's where the labels have a touch without a known hold
+    (``unknown``, ``floor``, the kicker).
 
     Raises
     ------
@@ -89,7 +106,12 @@ def labelled_contacts(name: str, arts: dict[str, Artefact], out: Path, config: C
     pose, wall = load_pose2d(arts["pose2d"]), load_wall(arts["wall"])
     t, n = pose.t, len(pose.t)
     rows = label_rows(name, n)
-    positions = hold_positions(name, wall, pose, config)
+    with np.load(source / "contacts.npz", allow_pickle=False) as z:
+        arrays = {k: z[k] for k in z.files}
+    if holds_from == "limbs":
+        positions = limb_positions(rows, arrays["limb_xyz"])
+    else:
+        positions = hold_positions(name, wall, pose, config)
     names = sorted({r["hold"] for r in rows if r["hold"] in positions and r["hold"] not in UNSCORED_HOLDS})
     holds = np.array([positions[h] for h in names]).reshape(-1, 3)
     hold_per_frame = np.full((n, 4), -1, int)
@@ -113,7 +135,14 @@ def labelled_contacts(name: str, arts: dict[str, Artefact], out: Path, config: C
         w.writerow(["limb", "hold", "t_start", "t_end", "first_frame", "last_frame", "kind"])
         for iv, r, kind in zip(intervals, rows, kinds, strict=True):
             w.writerow([LIMBS[iv.limb], r["hold"], f"{iv.t_start:.4f}", f"{iv.t_end:.4f}", iv.first, iv.last, kind])
-    with np.load(source / "contacts.npz", allow_pickle=False) as z:
-        arrays = {k: z[k] for k in z.files}
-    np.savez(out / "contacts.npz", **(arrays | {"hold_per_frame": hold_per_frame, "holds": holds}))
+    if holds_from == "labels+stage":
+        stage = arrays["hold_per_frame"]
+        touch = np.zeros((n, 4), bool)
+        for r in rows:
+            touch[r["first"] : r["last"] + 1, r["limb"]] = True
+        borrow = touch & (hold_per_frame < 0) & (stage >= 0)
+        hold_per_frame[borrow] = len(holds) + stage[borrow]
+        holds = np.vstack([holds, arrays["holds"].reshape(-1, 3)])
+    if holds_from != "stage":
+        np.savez(out / "contacts.npz", **(arrays | {"hold_per_frame": hold_per_frame, "holds": holds}))
     return Artefact("contacts", f"{arts['contacts'].key}-labels", out)

@@ -3,7 +3,7 @@ fit's motion (the bodyfit stage with the given settings, the dynamics kernel wit
 put in one class, by the limb carrying most of the force it should not. Prints text.
 
     .venv/bin/python scripts/bench_body_fit_support.py [--work DIR] [--clips gym_bouldering cypher ...]
-        [--bodyfit '{"calibration_passes": 0}'] [--dynamics '{"foot_mu": 1.0}']
+        [--bodyfit '{"calibration_passes": 0}'] [--dynamics '{"foot_mu": 1.0}'] [--contacts labels]
 
 Classes, tried in this order:
 
@@ -18,7 +18,14 @@ Classes, tried in this order:
   free limb rather than pay the joint torques they need). "moving as fitted": the moment lacking with
   the fitted motion's centroidal momentum rate instead of a still pose.
 
-Also: the share with the hand labels as contacts (moving and held still).
+Also: how many of the unsupported frames meet the centroidal balance with the limbs in contact (the
+physics re-fit's test, ``pipeline/bodyfit/_refine.py``: the centre of mass as fitted, forces in the
+cones, within 3 sigmas; there the QP still puts force at a free limb rather than pay the joint
+torques), and the share with the hand labels as contacts (moving and held still).
+
+``--contacts labels`` (an oracle, ``bench_body_fit_labels.py``): the body fit and the dynamics take the
+HAND LABELS as the contacts (pins where a label names a hold of known position, every labelled touch
+available), so the ``contacts`` class is empty and what is left is the fit's motion and pose.
 """
 
 from __future__ import annotations
@@ -36,10 +43,12 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "scripts"))
 
 from bench_body_fit import clip_config, upstream  # noqa: E402
+from bench_body_fit_labels import labelled_contacts  # noqa: E402
 
 from pipeline.body import LIMBS, BodyModel, body_data, build_body_model  # noqa: E402
 from pipeline.bodyfit import BodyFitConfig  # noqa: E402
 from pipeline.bodyfit import run_stage as run_bodyfit  # noqa: E402
+from pipeline.bodyfit._physics import centroidal_fit  # noqa: E402
 from pipeline.contacts._labels import read_interval_labels  # noqa: E402
 from pipeline.dynamics import DynamicsConfig  # noqa: E402
 from pipeline.dynamics._derivatives import finite_differences  # noqa: E402
@@ -87,13 +96,15 @@ def contact_spec(body: BodyModel, trajectory: Path, intervals: Path, normal: np.
     return configured_contacts(alpha, config, normal, hook_frames(intervals, t))
 
 
-def breakdown(name: str, work: Path, settings: BodyFitConfig, dyn: DynamicsConfig) -> str:
+def breakdown(name: str, work: Path, settings: BodyFitConfig, dyn: DynamicsConfig, contacts: str = "stage") -> str:
     config, clip, _ = clip_config(name)
     config = config.model_copy(update={"bodyfit": settings})
     arts = upstream(clip, config, work / name)
     body, normal = build_body_model(config.climber), load_wall(arts["wall"]).normal
     video_t = load_pose2d(arts["pose2d"]).t
     with tempfile.TemporaryDirectory() as tmp:
+        if contacts == "labels":
+            arts = arts | {"contacts": labelled_contacts(name, arts, Path(tmp) / "contacts_labels", config.contacts)}
         run_bodyfit(settings, dyn, inputs=arts, out=Path(tmp) / "bodyfit")
         trajectory, intervals = Path(tmp) / "bodyfit" / "trajectory.npz", arts["contacts"].file("intervals.csv")
         t, q = read_trajectory(trajectory, body.nq)
@@ -105,7 +116,7 @@ def breakdown(name: str, work: Path, settings: BodyFitConfig, dyn: DynamicsConfi
             labelled = Path(tmp) / "labels.csv"
             labelled_intervals(states, video_t, labelled)
             by_labels = [dynamics(body, trajectory, labelled, normal, s, dyn) for s in (False, True)]
-    alpha = analysis_availability(t, read_intervals(intervals), dyn.transition_s)
+        alpha = analysis_availability(t, read_intervals(intervals), dyn.transition_s)
     frames = np.clip(np.searchsorted(video_t, t - 1e-6), 0, len(video_t) - 1)
     off_force = np.linalg.norm(np.nan_to_num(moving.f), axis=2) * (alpha <= 0)
     unsupported = np.flatnonzero(moving.status == UNSUPPORTED)
@@ -136,18 +147,34 @@ def breakdown(name: str, work: Path, settings: BodyFitConfig, dyn: DynamicsConfi
     line += f"torques {int((~lacking & ~none).sum()):4d}"
     if lacking.any():
         shift = 100 * np.nanmedian(moment[lacking, 0]) / (body.mass * 9.81 * normal[2])
-        moving = np.nanmedian(np.linalg.norm(moving_moment[lacking], axis=1))
+        moving_median = np.nanmedian(np.linalg.norm(moving_moment[lacking], axis=1))
         line += (f"; moment lacking median {np.nanmedian(np.linalg.norm(moment[lacking], axis=1)):.0f} N m "
-                 f"(moving as fitted: {moving:.0f} N m), as a shift of the centre of mass along the normal "
+                 f"(moving as fitted: {moving_median:.0f} N m), as a shift of the centre of mass along the normal "
                  f"{shift:+.1f} cm")  # fmt: skip
     lines.append(line)
     available = (alpha > 0).sum(axis=1)[unsupported]
     lines.append("  limbs in contact in the unsupported frames: "
                  + ", ".join(f"{c}: {int((available == c).sum())}" for c in range(5)))  # fmt: skip
+    met = balance_met(body, t, q, spec, normal, settings)[unsupported]
+    free_force = moving.unsupported_force[unsupported]
+    lines.append(f"  centroidal balance met (the physics re-fit's measure) in {met.mean() * len(unsupported) / n:.1%} "
+                 f"(free limbs' force median {np.median(free_force[met]) if met.any() else np.nan:.0f} N), "
+                 f"not met in {(~met).mean() * len(unsupported) / n:.1%}")  # fmt: skip
     if states is not None:
         share = [float((r.status == UNSUPPORTED).mean()) for r in by_labels]
         lines.append(f"  with the hand labels as contacts: unsupported {share[0]:.1%} (held still: {share[1]:.1%})")
     return "\n".join(lines)
+
+
+def balance_met(body: BodyModel, t: np.ndarray, q: np.ndarray, spec: ContactSpec, normal: np.ndarray,
+                settings: BodyFitConfig) -> np.ndarray:  # fmt: skip
+    """(N,) bool: frames whose centroidal balance forces of the limbs in contact (in their cones) meet within
+    3 sigmas with the centre of mass as fitted: the physics re-fit's test of a frame (``_refine.py``)."""
+    held = settings.model_copy(update={"physics_com_sigma_m": 1e-5, "physics_depth_sigma_m": 1e-5,
+                                       "physics_robust_scale": 1e6})  # fmt: skip
+    rays = np.tile(np.asarray(normal, float), (len(t), 1))  # c is held in every direction: any ray will do
+    fit = centroidal_fit(body, q, regular_dt(t), spec, rays, (normal, 0.0), held)
+    return fit.carried(settings.physics_force_balance_sigma_n, settings.physics_moment_sigma_nm)
 
 
 def _take(spec: ContactSpec, frames: np.ndarray) -> ContactSpec:
@@ -164,10 +191,12 @@ def main() -> None:
     parser.add_argument("--clips", nargs="*", default=["gym_bouldering", "cypher", "moonboard_bluebird"])
     parser.add_argument("--bodyfit", type=json.loads, default={}, help="BodyFitConfig fields to override, JSON")
     parser.add_argument("--dynamics", type=json.loads, default={}, help="DynamicsConfig fields to override, JSON")
+    parser.add_argument("--contacts", choices=("stage", "labels"), default="stage",
+                        help="labels: the hand labels as the contacts (an oracle; module docstring)")  # fmt: skip
     args = parser.parse_args()
     settings, dyn = BodyFitConfig(**args.bodyfit), DynamicsConfig(**args.dynamics)
     for name in args.clips:
-        print(breakdown(name, args.work, settings, dyn), flush=True)
+        print(breakdown(name, args.work, settings, dyn, args.contacts), flush=True)
 
 
 if __name__ == "__main__":

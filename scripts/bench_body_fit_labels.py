@@ -16,12 +16,19 @@ hand labels (``fixtures/labels/<clip>_intervals.csv``, made by eye, ``fixtures/l
 
 It measures how far the body fit and the observed dynamics get with the right contacts (issue #16
 against the contacts' issue #15); it uses the labels, so its numbers are not the pipeline's.
+``bench_body_fit.py --contacts labels`` and ``bench_body_fit_support.py --contacts labels`` use it; run
+alone it writes one clip's labelled artefact, to look at:
+
+    .venv/bin/python scripts/bench_body_fit_labels.py gym_bouldering --out DIR [--work DIR] [--holds-from stage]
 """
 
 from __future__ import annotations
 
+import argparse
 import csv
 import shutil
+import sys
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -35,7 +42,8 @@ from pipeline.contacts._stage import map_limbs
 from pipeline.pose2d import load_pose2d
 from pipeline.wall import load_wall
 
-LABELS = Path(__file__).resolve().parents[1] / "fixtures" / "labels"
+ROOT = Path(__file__).resolve().parents[1]
+LABELS = ROOT / "fixtures" / "labels"
 
 __all__ = ["LABELS", "has_labels", "labelled_contacts"]
 
@@ -146,3 +154,24 @@ def labelled_contacts(name: str, arts: dict[str, Artefact], out: Path, config: C
     if holds_from != "stage":
         np.savez(out / "contacts.npz", **(arrays | {"hold_per_frame": hold_per_frame, "holds": holds}))
     return Artefact("contacts", f"{arts['contacts'].key}-labels", out)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("clip", help="a clip with hand labels: gym_bouldering, cypher or moonboard_bluebird")
+    parser.add_argument("--out", type=Path, required=True, help="folder to write the labelled contacts artefact to")
+    parser.add_argument("--work", type=Path, default=Path(tempfile.gettempdir()) / "climbtime_bench_body_fit")
+    parser.add_argument("--holds-from", choices=("labels", "limbs", "stage", "labels+stage"), default="labels")
+    args = parser.parse_args()
+    if not has_labels(args.clip):
+        parser.error(f"{args.clip}: no {LABELS}/{args.clip}_intervals.csv")
+    sys.path.insert(0, str(ROOT / "scripts"))
+    from bench_body_fit import clip_config, upstream
+
+    config, clip, _ = clip_config(args.clip)
+    arts = upstream(clip, config, args.work / args.clip)
+    print(labelled_contacts(args.clip, arts, args.out, config.contacts, args.holds_from).path)
+
+
+if __name__ == "__main__":
+    main()

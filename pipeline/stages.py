@@ -36,7 +36,7 @@ STAGES: tuple[StageSpec, ...] = (
     StageSpec("pose2d", inputs=("video",), sections=("pose2d",), version="3", run=_kernel("pose2d")),
     # the wall reads the pose (a fronto-parallel wall's scale only) after scanning the video: it runs beside pose2d
     StageSpec(
-        "wall", inputs=("video", "pose2d"), sections=("wall", "climber"), version="7", run=_kernel("wall", ("pose2d",))
+        "wall", inputs=("video", "pose2d"), sections=("wall", "climber"), version="8", run=_kernel("wall", ("pose2d",))
     ),
     # the shipped contact model is part of the stage's code: refitting it recomputes contacts
     StageSpec(

@@ -129,5 +129,5 @@ def smooth_homographies(
     wall_H = np.full_like(initial_wall_H, np.nan)
     wall_H[frames] = inverse / inverse[:, 2:3, 2:3]
     info = problem.diagnostics(fit, x0)
-    info["seconds"] = round(time.perf_counter() - start, 4)
+    info["wall_s"] = round(time.perf_counter() - start, 4)  # a time, left out when runs are compared
     return Smoothed(True, wall_H, info)

@@ -176,3 +176,13 @@ def test_segments_without_references_stay_unmapped(truth):
     _, graph = _solve(split, refs)
     assert graph.mapped[:20].all() and not graph.mapped[20:].any() and np.isnan(graph.wall_H_image[20:]).all()
     assert graph.smoothing["method"] == "pose_graph" and graph.smoothing["frames"] == 20
+
+
+def test_the_smoothing_record_holds_its_time_where_compared_runs_leave_it_out(truth):
+    """Two equal runs must have equal data files: the solve's wall time sits under a volatile key."""
+    from pipeline.batch._compare import _VOLATILE, _without_volatile
+
+    first = _solve(_track(truth), _references(truth, np.random.default_rng(1), 0.5))[1].smoothing
+    second = _solve(_track(truth), _references(truth, np.random.default_rng(1), 0.5))[1].smoothing
+    assert "wall_s" in first and "wall_s" in _VOLATILE and "seconds" not in first
+    assert _without_volatile(first) == _without_volatile(second)

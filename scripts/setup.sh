@@ -56,4 +56,9 @@ if [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
   .venv/bin/python -m pip install -q --no-deps -e .
   echo "$want" > "$stamp"
 fi
+# An editable install leaves the project's own modules uncompiled, and where PYTHONDONTWRITEBYTECODE
+# is set (many container images, this CI) every process compiled them again: 0.3 s of every start
+# (`climbtime`, each batch's fork server). Up-to-date files are skipped; a changed one is compiled
+# in memory until the next setup.
+.venv/bin/python -m compileall -q -j 0 pipeline >/dev/null
 echo "setup: ready (.venv/bin/climbtime)"

@@ -9,7 +9,7 @@ each into its own run folder. The clips are the demo clip (``pipeline/demo``, re
 files, so distinct cache keys (no clip can reuse another's artefacts, whatever cache is shared: the
 batches here use none), and the same frames, so the same work and the same data. ``--scene NAME``:
 the clip of ``fixtures/scenes/NAME`` instead (``pan_tall``: 342 frames, 13.7 s, a panning camera),
-with the wall of its truth (``score_contacts.scene_wall_config``) and its climber, the demo's run
+with the wall and climber of its truth (``bench_body_fit.clip_config``), the demo's run
 config. The cluster's start is a fixed cost of the batch, the same for 1 and 2 workers, so the
 ratio with it counted falls as the clips get longer: ``(start + n c2 / 2) / (start + n c1)`` for
 n clips of c1 seconds alone on 1 worker and c2 on each of 2. First one single-process
@@ -82,21 +82,21 @@ def distinct_clips(count: int, folder: Path, source: Path = DEMO / "clip.mp4") -
 
 
 def scene_inputs(name: str, folder: Path) -> tuple[Path, dict[str, Path]]:
-    """A synthetic scene's clip, and its wall.yaml and climber.yaml (from its truth) with the demo's run config."""
+    """A synthetic scene's clip, and its wall.yaml and climber.yaml (``bench_body_fit.clip_config``:
+    from its truth) with the demo's run config."""
     import yaml
 
     sys.path.insert(0, str(ROOT / "scripts"))
-    from score_contacts import scene_wall_config
+    from bench_body_fit import clip_config
 
-    scene = ROOT / "fixtures" / "scenes" / name
-    if not (scene / "truth.json").is_file():
-        raise SystemExit(f"bench_batch: --scene {name}: no rendered scene at {scene} (scripts/render_fixtures.py)")
+    if not (ROOT / "fixtures" / "scenes" / name / "truth.json").is_file():
+        raise SystemExit(f"bench_batch: --scene {name}: no such rendered scene (scripts/render_fixtures.py)")
+    config, clip, _ = clip_config(name)
     folder.mkdir(parents=True, exist_ok=True)
-    wall = scene_wall_config(scene).model_dump(mode="json", exclude_defaults=True)
-    climber = json.loads((scene / "truth.json").read_text())["climber"]
+    wall = config.wall.model_dump(mode="json", exclude_defaults=True)
     (folder / "wall.yaml").write_text(yaml.safe_dump(wall, sort_keys=False))
-    (folder / "climber.yaml").write_text(yaml.safe_dump({k: climber[k] for k in ("mass_kg", "height_m", "sex")}))
-    return scene / "clip.mp4", {**DEMO_INPUTS, "wall": folder / "wall.yaml", "climber": folder / "climber.yaml"}
+    (folder / "climber.yaml").write_text(yaml.safe_dump(config.climber.model_dump(mode="json", exclude_none=True)))
+    return clip, {**DEMO_INPUTS, "wall": folder / "wall.yaml", "climber": folder / "climber.yaml"}
 
 
 def _cpu_s() -> float:

@@ -37,7 +37,7 @@ from pipeline.cache import Artefact
 from pipeline.contacts import ContactsConfig
 from pipeline.contacts._hooks import contact_kinds, hips_px
 from pipeline.contacts._intervals import Interval
-from pipeline.contacts._labels import LIMBS, UNSCORED_HOLDS
+from pipeline.contacts._labels import LIMBS, UNSCORED_HOLDS, read_interval_rows
 from pipeline.contacts._stage import map_limbs
 from pipeline.pose2d import load_pose2d
 from pipeline.wall import load_wall
@@ -55,14 +55,7 @@ def has_labels(name: str) -> bool:
 
 def label_rows(name: str, n_frames: int) -> list[dict]:
     """The labelled touches of clip ``name``: ``limb`` (index), ``hold`` (str), ``first``, ``last`` (frames)."""
-    rows = []
-    with open(LABELS / f"{name}_intervals.csv", newline="") as f:
-        for line, r in enumerate(csv.DictReader(f), start=2):
-            first, last = int(r["first_frame"]), int(r["last_frame"])
-            if r["limb"] not in LIMBS or not 0 <= first <= last < n_frames:
-                raise ValueError(f"{name}_intervals.csv:{line}: bad row {r}")
-            rows.append({"limb": LIMBS.index(r["limb"]), "hold": r["hold"].strip(), "first": first, "last": last})
-    return rows
+    return read_interval_rows(LABELS / f"{name}_intervals.csv", n_frames)
 
 
 def hold_positions(name: str, wall, pose, config: ContactsConfig) -> dict[str, np.ndarray]:

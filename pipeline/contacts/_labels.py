@@ -13,21 +13,22 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["UNSCORED_HOLDS", "read_interval_labels"]
+__all__ = ["UNSCORED_HOLDS", "read_interval_labels", "read_interval_rows"]
 
 UNSCORED_HOLDS = ("floor", "unknown")
 LIMBS = ("RF", "LF", "RH", "LH")
 
 
-def read_interval_labels(path: Path, n_frames: int) -> np.ndarray:
-    """States (N, 4) int of the labelled clip: 1 on a hold, 0 off, −1 unscored (floor, unknown).
+def read_interval_rows(path: Path, n_frames: int) -> list[dict]:
+    """The labelled intervals of a clip, checked: per row ``limb`` (index into ``LIMBS``), ``hold``
+    (its id, ``floor`` or ``unknown``), ``first``, ``last`` (frames, inclusive).
 
     Raises
     ------
     ValueError
         A row names an unknown limb, runs backwards or outside the clip, or overlaps another.
     """
-    states = np.zeros((n_frames, 4), int)
+    rows = []
     covered = np.zeros((n_frames, 4), bool)
     with open(path, newline="") as f:
         for line, row in enumerate(csv.DictReader(f), start=2):
@@ -38,5 +39,19 @@ def read_interval_labels(path: Path, n_frames: int) -> np.ndarray:
             if covered[first : last + 1, j].any():
                 raise ValueError(f"{path}:{line}: {limb} frames {first}..{last} overlap an earlier row")
             covered[first : last + 1, j] = True
-            states[first : last + 1, j] = -1 if row["hold"].strip() in UNSCORED_HOLDS else 1
+            rows.append({"limb": j, "hold": row["hold"].strip(), "first": first, "last": last})
+    return rows
+
+
+def read_interval_labels(path: Path, n_frames: int) -> np.ndarray:
+    """States (N, 4) int of the labelled clip: 1 on a hold, 0 off, −1 unscored (floor, unknown).
+
+    Raises
+    ------
+    ValueError
+        As :func:`read_interval_rows`.
+    """
+    states = np.zeros((n_frames, 4), int)
+    for r in read_interval_rows(path, n_frames):
+        states[r["first"] : r["last"] + 1, r["limb"]] = -1 if r["hold"] in UNSCORED_HOLDS else 1
     return states

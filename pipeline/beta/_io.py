@@ -11,6 +11,7 @@ import yaml
 from pipeline.beta._compare import SequenceCost
 from pipeline.beta._find import BetaFound
 from pipeline.beta._physics import route_of
+from pipeline.beta._state import BetaState
 from pipeline.route import Route
 
 __all__ = ["load_beta_route", "write_beta"]
@@ -44,7 +45,7 @@ def write_beta(route: Route, found: BetaFound, top: tuple[str, str], out: Path) 
     data["contact_sets"] = [_set(cs) for cs in data["contact_sets"]]
     (out / "beta.yaml").write_text(yaml.safe_dump(data, sort_keys=False))
     summary = {
-        "format": "climbtime.beta/2",
+        "format": "climbtime.beta/3",
         "route": route.name,
         "search": {
             "clock": "CPU seconds of the search's process (the budget too), but wall_s",
@@ -89,6 +90,12 @@ def _finite(x: float) -> float | None:
     return x if x < float("inf") else None  # None: a move out of reach
 
 
+def _flight(state: BetaState) -> list[float] | None:
+    """The CoM hint (x, y, z, m) of the flight a dyno reaches ``state`` by (its ``via``), else None."""
+    hints = [s.com for s in state.via if s.n_contacts == 0 and s.com is not None]
+    return [float(x) for x in hints[-1]] if hints else None
+
+
 def _seq(seq: SequenceCost, top: tuple[str, str]) -> dict:
     whole, to_top = seq.whole, seq.to_top
     n_top = seq.moves_to(top)
@@ -96,6 +103,7 @@ def _seq(seq: SequenceCost, top: tuple[str, str]) -> dict:
         "sets": [s.describe() for s in seq.states],
         "holds": [list(s.holds) for s in seq.states],
         "hooks": [list(s.hooks) for s in seq.states],
+        "flights": [_flight(s) for s in seq.states],
         "sum_of_move_costs": _finite(seq.total_cost),
         "moves_to_top": n_top,
         "sum_of_move_costs_to_top": None if n_top is None else _finite(seq.cost_of(n_top)),

@@ -23,7 +23,7 @@ from pipeline.keyposes import KeyposesConfig
 __all__ = ["BETA_STAGE", "VERSION", "beta_stage", "run_stage", "stages_with_beta"]
 
 #: Bump when what the stage computes for the same inputs and settings changes.
-VERSION = "3"
+VERSION = "4"
 BETA_STAGE = "beta"
 
 

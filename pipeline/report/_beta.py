@@ -17,7 +17,7 @@ from plotly.subplots import make_subplots
 
 from pipeline.cache import Artefact
 from pipeline.report._dyno import add_dyno_flight, dyno_moves, dyno_text, flight_points
-from pipeline.report._moves import LIMBS, hold_label
+from pipeline.report._moves import LIMBS, hold_label, hold_or_off
 from pipeline.report._plots import LIMB_COLOURS, LIMB_NAMES, _layout
 
 __all__ = ["BETA_PLOT_ID", "BetaView", "beta_html", "move_changes", "plot_beta_map", "write_beta_files"]
@@ -51,11 +51,8 @@ class BetaView:
         return dyno_moves(self.summary, which)
 
     def flights(self, which: str) -> dict[int, tuple[float, float]]:
-        """Per dyno of ``which`` (its move index), the (x, y) of its flight's CoM hint: from ``beta.yaml``,
-        which is the route of the beta found only."""
-        if which != "found":
-            return {}
-        return flight_points(self.route_yaml, self.summary["found"]["holds"], self.dynos("found"))
+        """Per dyno of ``which`` (its move index), the (x, y) of its flight's CoM hint (``beta.json``)."""
+        return flight_points(self.summary, which)
 
     def differs(self) -> list[bool]:
         """Per move index (the longer sequence's), whether the two betas' moves differ there; the moves of
@@ -87,11 +84,10 @@ def move_changes(holds: Holds, hooks: Sequence[Sequence[str]]) -> list[tuple[Cha
 def _change_text(change: tuple[Change, ...], names: Mapping[str, str], dyno: bool = False) -> str:
     if dyno:
         return dyno_text(change, names)
-
-    def at(h: str | None) -> str:
-        return "off" if h is None else hold_label(h, names)
-
-    parts = [f"{limb} {at(a)} → {at(b)}{' (hook)' if hooked else ''}" for limb, a, b, hooked in change]
+    parts = [
+        f"{limb} {hold_or_off(a, names)} → {hold_or_off(b, names)}{' (hook)' if hooked else ''}"
+        for limb, a, b, hooked in change
+    ]
     return ", ".join(parts) or "hooks only"
 
 

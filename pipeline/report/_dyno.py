@@ -4,8 +4,7 @@ one's flight, its text in the move table and its flight on the hold map.
 A dyno of the beta search (``pipeline.beta._dyno``) is one move through a crouch and a flight: all
 four limbs leave, both hands catch. ``beta.json`` keeps the launch and the catch of it as two
 consecutive sets and marks the move in its label (``pipeline.beta._compare.move_label``:
-``dyno: ...``); ``beta.yaml``, the route of the beta found, has the crouch and the flight between them,
-the flight with its CoM hint."""
+``dyno: ...``), and per set the CoM hint of the flight it was reached by (``flights``)."""
 
 from __future__ import annotations
 
@@ -14,9 +13,8 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 import plotly.graph_objects as go
-import yaml
 
-from pipeline.report._moves import LIMBS, hold_label
+from pipeline.report._moves import hold_or_off
 
 __all__ = ["DYNO_COLOUR", "DYNO_MARK", "add_dyno_flight", "dyno_moves", "dyno_text", "flight_points"]
 
@@ -35,40 +33,23 @@ def dyno_moves(summary: Mapping, which: str) -> list[bool]:
     return [k < len(labels) and labels[k].startswith(DYNO_MARK) for k in range(n_moves)]
 
 
-def flight_points(route_yaml: str, holds: Sequence[Sequence[str | None]], dynos: Sequence[bool]) -> dict[int, Point]:
-    """Per dyno (its move index), the (x, y) of its flight's CoM hint in ``route_yaml`` (``beta.yaml``,
-    the route of ``holds``: a dyno's crouch and flight stand between its launch and its catch there).
-    A dyno whose flight is not found there is left out (the map then draws its flight without it)."""
-    try:
-        route_sets = yaml.safe_load(route_yaml)["contact_sets"]
-        sets = [(*(cs.get(limb) for limb in LIMBS), cs.get("com")) for cs in route_sets]
-    except (yaml.YAMLError, KeyError, TypeError, AttributeError):
-        return {}
-    out: dict[int, Point] = {}
-    at = 0  # index in ``sets`` of the set the k-th move starts from
-    for k, dyno in enumerate(dynos):
-        catch = tuple(holds[k + 1])
-        end = next((j for j in range(at + 1, len(sets)) if sets[j][:4] == catch), None)
-        if end is None or (not dyno and end != at + 1):
-            return out  # beta.yaml is not the route of these sets
-        flights = [s[4] for s in sets[at + 1 : end] if not any(s[:4]) and s[4] is not None]
-        if dyno and flights:
-            out[k] = (float(flights[0][0]), float(flights[0][1]))
-        at = end
-    return out
+def flight_points(summary: Mapping, which: str) -> dict[int, Point]:
+    """Per dyno of ``which`` (its move index), the (x, y) of its flight's CoM hint: ``beta.json``'s
+    ``flights`` of the set the dyno reaches. A dyno without one is left out (the map then draws its
+    flight without it)."""
+    flights, dynos = summary[which]["flights"], dyno_moves(summary, which)
+    return {k: (float(flights[k + 1][0]), float(flights[k + 1][1])) for k, dyno in enumerate(dynos)
+            if dyno and flights[k + 1] is not None}  # fmt: skip
 
 
 def dyno_text(change: Sequence[Change], names: Mapping[str, str]) -> str:
     """A dyno as the move table names it: the catch's hand holds (and where from), then the feet."""
-
-    def at(h: str | None) -> str:
-        return "off" if h is None else hold_label(h, names)
-
     hands = [c for c in change if c[0] in HANDS]
     feet = [c for c in change if c[0] not in HANDS]
-    text = "dyno: catch " + ", ".join(f"{limb} {at(b)}" for limb, _, b, _ in hands)
-    text += f" (from {', '.join(at(a) for _, a, _, _ in hands)})" if hands else ""
-    return text + ("; feet " + ", ".join(f"{limb} {at(a)} → {at(b)}" for limb, a, b, _ in feet) if feet else "")
+    text = "dyno: catch " + ", ".join(f"{limb} {hold_or_off(b, names)}" for limb, _, b, _ in hands)
+    text += f" (from {', '.join(hold_or_off(a, names) for _, a, _, _ in hands)})" if hands else ""
+    moved = (f"{limb} {hold_or_off(a, names)} → {hold_or_off(b, names)}" for limb, a, b, _ in feet)
+    return text + ("; feet " + ", ".join(moved) if feet else "")
 
 
 def _centre(holds: Mapping[str, np.ndarray], contact_set: Sequence[str | None]) -> np.ndarray | None:

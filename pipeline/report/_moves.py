@@ -94,6 +94,11 @@ def hold_label(hold: str, names: Mapping[str, str]) -> str:
     return names.get(hold) or f"#{hold}"
 
 
+def hold_or_off(hold: str | None, names: Mapping[str, str]) -> str:
+    """Where a limb is, as the move table says it: its hold's label, or ``off``."""
+    return "off" if hold is None else hold_label(hold, names)
+
+
 def _placement(limb: str, hold: str | None, names: Mapping[str, str]) -> str:
     return f"{limb} off" if hold is None else f"{limb} → {hold_label(hold, names)}"
 

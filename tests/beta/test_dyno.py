@@ -93,6 +93,9 @@ def test_the_cli_on_the_dyno_finds_a_flight_no_dearer_than_the_fixtures_up_to_th
     sets = yaml.safe_load((tmp_path / "beta.yaml").read_text())["contact_sets"]
     flights = [cs for cs in sets if all(cs[limb] is None for limb in ("RF", "LF", "RH", "LH"))]
     assert flights and all(len(cs["com"]) == 3 for cs in flights)
+    dyno_sets = [k for k, row in enumerate(summary["moves"]) if (row["found_move"] or "").startswith("dyno: ")]
+    hints = [found["flights"][k + 1] for k in dyno_sets]  # the set each dyno reaches, its flight's CoM hint
+    assert hints == [cs["com"] for cs in flights] and found["flights"][0] is None
     load_route(tmp_path / "beta.yaml")  # a valid route, as climbtime optimize reads it
 
 

@@ -11,12 +11,13 @@ import pytest
 from pipeline.report._beta import BetaView, beta_html, move_changes, plot_beta_map
 
 
-def _seq(holds, hooks=None, cost=1.0e5, T=1.0):
+def _seq(holds, hooks=None, cost=1.0e5, T=1.0, flights=None):
     n = len(holds) - 1
     return {
         "sets": [str(h) for h in holds],
         "holds": holds,
         "hooks": hooks or [[] for _ in holds],
+        "flights": flights or [None for _ in holds],
         "sum_of_move_costs": cost * n,
         "moves_to_top": n,
         "sum_of_move_costs_to_top": cost * n,
@@ -124,7 +125,7 @@ def dyno_view() -> BetaView:
         "top": ["top", "top"],
         "search": {"moves_priced": 33, "cpu_s": 13.4},
         "candidates": [{}, {}],
-        "found": _seq([start, catch], cost=3.03e5),
+        "found": _seq([start, catch], cost=3.03e5, flights=[None, [0.02, 1.60, 0.52]]),
         "given": _seq(given, cost=4.54e5),
         "part_at_move": 1,
         "moves": rows,
@@ -151,14 +152,15 @@ def test_the_hold_map_draws_a_dyno_as_one_flight_from_the_launch_to_the_catch(dy
     arc = np.column_stack([flight[0].x, flight[0].y])
     np.testing.assert_allclose(arc[0], launch)
     np.testing.assert_allclose(arc[-1], catch)
-    np.testing.assert_allclose(arc[len(arc) // 2], [0.02, 1.60])  # through the flight's CoM hint (beta.yaml)
+    np.testing.assert_allclose(arc[len(arc) // 2], [0.02, 1.60])  # through the flight's CoM hint (beta.json)
     marks = [t for t in fig.data if t.xaxis == "x2" and t.mode == "markers+text" and t.legendgroup != "holds"]
     assert [t.text for t in marks] == [("1 dyno",)]  # one mark for the move, no number per limb
     assert "dyno" in fig.layout.title.text
 
 
-def test_a_dyno_without_its_flight_in_the_yaml_is_still_drawn_as_one(dyno_view):
-    bare = BetaView(dyno_view.summary, "name: x\n")  # no contact sets: no flight point
+def test_a_dyno_without_its_flight_is_still_drawn_as_one(dyno_view):
+    found = dyno_view.summary["found"] | {"flights": [None, None]}
+    bare = BetaView(dyno_view.summary | {"found": found}, DYNO_YAML)  # beta.json gives no flight point
     assert bare.flights("found") == {}
     fig = plot_beta_map(DYNO_HOLDS, bare)
     flight = [t for t in fig.data if t.legendgroup == "dyno" and t.mode == "lines"]

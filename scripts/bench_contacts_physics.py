@@ -13,7 +13,8 @@ file, as ``bench_body_fit.clip_config`` sets it up), and per synthetic scene (th
    the evidence. The control for circularity, ``no_pins``: the same fit with ``pin_sigma_m`` 1000 m
    (the stage's contacts then only seed the first frames' keypose). An oracle, ``label_pins`` (real
    clips, AUC only): the fit pinned as the HAND LABELS say (``bench_body_fit_labels.labelled_contacts``),
-   to tell whether a better motion would make better evidence; it uses the labels.
+   to tell whether a better motion would make better evidence; it uses the labels. ``truth``
+   (synthetic scenes, AUC only): the renderer's own motion (``truth.npz`` ``q``), no fit at all.
 2. **The forces**, the dynamics kernel (``pipeline.dynamics``: its finite differences, terms, QP and
    default weighting, the foot cones and the stage's heel hooks) on that motion. Per frame and limb, the
    norm of the limb's contact force over body weight, ``force/...``:
@@ -64,6 +65,10 @@ file, as ``bench_body_fit.clip_config`` sets it up), and per synthetic scene (th
    limbs (``feet``, ``hands``, ``all``) and the stage's state (``all``, ``stage_off``, ``stage_on``), the
    probability that a limb-frame of the climb proper the labels have on gets a larger force than one
    they have off (Mann-Whitney U / (n_on n_off); 0.5: no evidence; None: a side is empty).
+
+``unsupported_pick`` (parameter free): the frames of the climb proper that the dynamics calls
+unsupported with the stage's contacts (``force/stage`` summed over the limbs above the dynamics' 0.05
+body weights), and whether the labels have the limb carrying most of that force on, off or unknown.
 
 ``load_1min`` is ``os.getloadavg()[0]`` at the end.
 """
@@ -137,6 +142,9 @@ def clip_evidence(name: str, work: Path) -> dict[str, np.ndarray]:
             run_bodyfit(settings, config.dynamics, inputs=fit_arts, out=Path(tmp) / "bodyfit")
             t, q = read_trajectory(Path(tmp) / "bodyfit" / "trajectory.npz", build_body_model(config.climber).nq)
         out |= {f"{fit}/{k}": v for k, v in motion_evidence(t, q, config, arts, contacts).items()}
+    if scene is not None:  # the renderer's own motion: what the physics says without the fit's errors
+        truth = np.load(scene / "truth.npz")
+        out |= {f"truth/{k}": v for k, v in motion_evidence(truth["t"], truth["q"], config, arts, contacts).items()}
     return out
 
 
@@ -301,6 +309,18 @@ def auc(ev: dict, fit: str) -> dict:
     return out
 
 
+def unsupported_pick(ev: dict, fit: str, tol_bw: float = 0.05) -> dict:
+    """The frames of the climb proper the dynamics calls unsupported with the stage's contacts (more
+    than ``tol_bw``, the dynamics' ``unsupported_tol_bw``, at limbs the stage has off), and how the
+    labels have the limb carrying most of that force: on (the "contacts" class), off, unknown."""
+    force, climb = np.nan_to_num(ev[f"{fit}/force/stage"]), ev[f"{fit}/climb"]
+    frames = np.flatnonzero(climb & (force.sum(axis=1) > tol_bw))
+    picked = ev["labels"][frames, force[frames].argmax(axis=1)]
+    return {"frames": len(frames), "share": round(len(frames) / int(climb.sum()), 4),
+            "label_on": int((picked == 1).sum()), "label_off": int((picked == 0).sum()),
+            "label_unknown": int((picked == -1).sum())}  # fmt: skip
+
+
 def held_out(evidence: dict[str, dict], fit: str) -> dict[str, dict]:
     """Per rule and clip: the parameters fitted on the other clips and the held-out decision's scores;
     ``selected``: the rule too chosen on the other clips (the best training objective of all rules)."""
@@ -344,10 +364,19 @@ def main() -> None:
         with np.load(saved) as z:
             evidence[name] = {k: z[k] for k in z.files}
     real = {name: evidence[name] for name in args.clips}
-    result: dict = {"clips": args.clips, "scenes": args.scenes, "cpu_s": cpu, "stage": {}, "auc": {}, "fits": {}}
+    result: dict = {
+        "clips": args.clips,
+        "scenes": args.scenes,
+        "cpu_s": cpu,
+        "stage": {},
+        "auc": {},
+        "unsupported_pick": {},
+        "fits": {},
+    }
     for name, ev in evidence.items():
         result["stage"][name] = scores(ev, "pins", ev["stage_on"])
-        result["auc"][name] = {fit: auc(ev, fit) for fit in (*FITS, "label_pins") if f"{fit}/climb" in ev}
+        result["auc"][name] = {fit: auc(ev, fit) for fit in (*FITS, "label_pins", "truth") if f"{fit}/climb" in ev}
+        result["unsupported_pick"][name] = {fit: unsupported_pick(ev, fit) for fit in FITS}
     for fit in FITS:
         result["fits"][fit] = held_out(real, fit)
     result["load_1min"] = os.getloadavg()[0]

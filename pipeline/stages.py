@@ -56,7 +56,7 @@ STAGES: tuple[StageSpec, ...] = (
         "bodyfit",
         inputs=("pose2d", "wall", "contacts", "keyposes"),
         sections=("bodyfit", "dynamics"),
-        version="5",
+        version="6",
         run=_kernel("bodyfit"),
         # only the physics re-fit (off by default) reads the dynamics' contact model
         key_sections=lambda sections: ("bodyfit", "dynamics") if sections["bodyfit"].physics else ("bodyfit",),

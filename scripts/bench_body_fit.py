@@ -4,6 +4,8 @@ the observed dynamics on real clips. Prints JSON.
     .venv/bin/python scripts/bench_body_fit.py [--work DIR] [--clips static_vertical pan_tall gym_bouldering ...]
         [--bodyfit '{"pin_sigma_m": 0.02}'] [--dynamics '{"foot_mu": 1.0}']   # settings other than the defaults, JSON
         [--contacts labels [--label-pins labels|limbs|stage|labels+stage]]   # an oracle: the HAND LABELS
+        [--fronto-parallel]   # synthetic scenes through the wall's fronto-parallel fallback, not their references
+        [--climber-height-px H]   # a fronto-parallel wall's scale given (wall.yaml's climber_height_px)
 
 Each clip runs video -> wall -> pose2d -> contacts -> keyposes through the stage framework (cached in
 ``--work``); then the body fit is timed alone (a fresh output folder) and the dynamics kernel runs on
@@ -15,9 +17,13 @@ its motion. Per clip:
   every frame), ``contact_error_cm`` (median distance of a limb the truth has in contact from its
   truth contact point);
 - every clip: ``reprojection_px`` and ``reprojection_rel`` (median landmark error over fitted frames,
-  px and over the torso length in px), ``pin_error_cm`` (median), ``status_counts``, ``physics`` (the
-  physics re-fit's summary from ``bodyfit.json``: how far its centroidal fit moved the centre of mass,
-  median and p90, m; null with ``--bodyfit '{"physics": false}'``);
+  px and over the torso length in px), ``reprojection_rel_by_landmark`` (the same per BlazePose
+  landmark: which ones the fit does not follow), ``pin_error_cm`` (median), ``status_counts``,
+  ``physics`` (the physics re-fit's summary from ``bodyfit.json``: how far its centroidal fit moved
+  the centre of mass, median and p90, m; null with ``--bodyfit '{"physics": false}'``),
+  ``com_off_wall_m`` (median over fitted frames of the fitted centre of mass's distance out of the
+  wall plane; synthetic scenes also ``truth_com_off_wall_m``, the truth body's) and, on a
+  fronto-parallel wall, ``wall_px_per_m`` (the scale the wall stage took from the 2D pose);
 - the observed dynamics over the climb proper: ``unsupported_share`` (frames whose contacts cannot
   carry the motion), ``peak_force_bw`` (largest total contact force over body weight), and the same
   over the quiet frames only (``peak_force_bw_quiet``: centre-of-mass acceleration <= 2 m/s², i.e.
@@ -31,6 +37,13 @@ known; ``--label-pins`` other pins, for how much the pins alone matter). It says
 and the observed dynamics get with the right contacts. Clips
 without labels (the synthetic ones) keep the contacts stage's; each result says which it used
 (``contacts``).
+
+``--fronto-parallel`` maps the synthetic scenes as a clip without references (``wall.yaml`` type
+``fronto_parallel``, its scale from the 2D pose, as ``gym_bouldering`` and ``cypher`` are): how far
+that fallback's depth is off where the truth is known (``com_off_wall_m`` against the truth's; the
+MPJPE then also holds the fallback's frame error). ``--climber-height-px`` gives such a wall its scale
+instead (``wall.yaml``'s ``fronto_parallel.climber_height_px``: how the depth of the wall behind the
+body changes what the fit and the dynamics find).
 """
 
 from __future__ import annotations
@@ -52,15 +65,17 @@ sys.path.insert(0, str(ROOT / "scripts"))
 from bench_body_fit_labels import has_labels, labelled_contacts  # noqa: E402
 from score_contacts import CLIPS, SCENES, WALLS, scene_wall_config  # noqa: E402
 
-from pipeline.body import ClimberConfig, body_data, build_body_model, com  # noqa: E402
+from pipeline.body import POSE_LANDMARK_NAMES, ClimberConfig, body_data, build_body_model, com  # noqa: E402
 from pipeline.bodyfit import BodyFitConfig, load_bodyfit  # noqa: E402
 from pipeline.bodyfit import run_stage as run_bodyfit  # noqa: E402
+from pipeline.bodyfit._stage import BodyFitArtefact  # noqa: E402
 from pipeline.cache import Artefact  # noqa: E402
 from pipeline.config import PipelineConfig, load_pipeline_config  # noqa: E402
 from pipeline.dynamics import DynamicsConfig  # noqa: E402
 from pipeline.dynamics._stage import run_files  # noqa: E402
 from pipeline.runner import create_run_folder, run_stages  # noqa: E402
-from pipeline.wall import load_wall  # noqa: E402
+from pipeline.wall import WallConfig, load_wall  # noqa: E402
+from pipeline.wall._geometry import wall_normal  # noqa: E402
 
 UPSTREAM = {"video", "wall", "pose2d", "contacts", "keyposes"}
 #: Frames whose centre-of-mass acceleration is at most this are "quiet" (outside dynamic moves), m/s².
@@ -115,6 +130,31 @@ def dynamics_scores(out: Path, contacts: Artefact, climber: ClimberConfig, wall_
     }
 
 
+def landmark_errors(fit: BodyFitArtefact) -> dict[str, float]:
+    """Per fitted BlazePose landmark, its median reprojection error over the fitted frames, over the
+    clip's torso length in px (the fit's ``reprojection_rel`` is the median of these per frame)."""
+    ok = fit.fitted
+    torso = np.nanmedian(fit.quality["reprojection_px"][ok] / fit.quality["reprojection_rel"][ok])
+    error = np.nanmedian(fit.quality["landmark_error_px"][ok], axis=0) / torso
+    return {POSE_LANDMARK_NAMES[int(i)]: round(float(e), 4) for i, e in zip(fit.landmark_index, error, strict=True)}
+
+
+def wall_depth(fit: BodyFitArtefact, wall: Artefact, climber: ClimberConfig, scene: Path | None) -> dict:
+    """How far out of the wall the fit puts the centre of mass (median over fitted frames, m), the
+    truth body's on a synthetic scene, and a fronto-parallel wall's scale (px/m) from the 2D pose."""
+    body, model = build_body_model(climber), load_wall(wall)
+    c = com(body, body_data(body), fit.q[fit.fitted])
+    out = {"com_off_wall_m": round(float(np.median((c - model.point) @ model.normal)), 3)}
+    scale = json.loads(wall.file("wall.json").read_text()).get("scale")
+    if scale:
+        out["wall_px_per_m"] = round(float(scale["px_per_m"]), 1)
+    if scene is not None:
+        meta = json.loads((scene / "truth.json").read_text())
+        truth = np.load(scene / "truth.npz")["com_W"] @ wall_normal(meta["wall"].get("tilt_deg", 0.0))
+        out["truth_com_off_wall_m"] = round(float(np.median(truth)), 3)
+    return out
+
+
 def bench(name: str, work: Path, config: PipelineConfig, clip: Path, scene: Path | None,
           contacts: str = "stage", label_pins: str = "labels") -> dict:  # fmt: skip
     """One clip's numbers (module docstring); ``config.dynamics`` is the observed dynamics' setting;
@@ -141,9 +181,11 @@ def bench(name: str, work: Path, config: PipelineConfig, clip: Path, scene: Path
             "status_counts": summary["status_counts"], "camera_approximate": summary["camera"]["approximate"],
             "reprojection_px": round(float(np.nanmedian(fit.quality["reprojection_px"][ok])), 2),
             "reprojection_rel": round(float(np.nanmedian(fit.quality["reprojection_rel"][ok])), 4),
+            "reprojection_rel_by_landmark": landmark_errors(fit),
             "pin_error_cm": round(100 * float(np.nanmedian(fit.quality["pin_error_m"])), 2),
             "physics": summary["physics"],
         }  # fmt: skip
+        result |= wall_depth(fit, arts["wall"], config.climber, scene)
         if scene is not None:
             result |= truth_scores(scene, fit.q, config.climber)
         result |= dynamics_scores(out, arts["contacts"], config.climber, load_wall(arts["wall"]).normal,
@@ -151,12 +193,17 @@ def bench(name: str, work: Path, config: PipelineConfig, clip: Path, scene: Path
     return result
 
 
-def clip_config(name: str) -> tuple[PipelineConfig, Path, Path | None]:
+def clip_config(name: str, fronto_parallel: bool = False) -> tuple[PipelineConfig, Path, Path | None]:
+    """A clip's configuration, video and truth folder (None: a real clip); ``fronto_parallel``: a
+    synthetic scene mapped as a clip without references (the wall's fallback)."""
     if (SCENES / name / "truth.npz").is_file():
         scene = SCENES / name
         meta = json.loads((scene / "truth.json").read_text())
         climber = ClimberConfig(**{k: meta["climber"][k] for k in ("mass_kg", "height_m", "sex")})
-        return PipelineConfig(wall=scene_wall_config(scene), climber=climber), scene / "clip.mp4", scene
+        wall = scene_wall_config(scene)
+        if fronto_parallel:
+            wall = WallConfig(type="fronto_parallel", tracking=wall.tracking)
+        return PipelineConfig(wall=wall, climber=climber), scene / "clip.mp4", scene
     return load_pipeline_config(wall=WALLS.get(name)), CLIPS / f"{name}.mp4", None
 
 
@@ -172,16 +219,26 @@ def main() -> None:
                              "pipeline; module docstring)")  # fmt: skip
     parser.add_argument("--label-pins", choices=("labels", "limbs", "stage", "labels+stage"), default="labels",
                         help="with --contacts labels, where the pins come from (bench_body_fit_labels.py)")  # fmt: skip
+    parser.add_argument("--fronto-parallel", action="store_true",
+                        help="synthetic scenes by the wall's fronto-parallel fallback (module docstring)")  # fmt: skip
+    parser.add_argument("--climber-height-px", type=float, default=None,
+                        help="fronto-parallel walls: their scale, the climber's standing height in px")  # fmt: skip
     args = parser.parse_args()
     settings, dynamics = BodyFitConfig(**args.bodyfit), DynamicsConfig(**args.dynamics)
+    work = args.work / "fronto_parallel" if args.fronto_parallel else args.work  # its own cached front ends
+    if args.climber_height_px is not None:
+        work = work / f"climber_height_px_{args.climber_height_px:g}"
     results = {}
     for name in args.clips:
-        config, clip, scene = clip_config(name)
+        config, clip, scene = clip_config(name, args.fronto_parallel)
         config = config.model_copy(update={"bodyfit": settings, "dynamics": dynamics})
+        if args.climber_height_px is not None and config.wall.type == "fronto_parallel":
+            scale = config.wall.fronto_parallel.model_copy(update={"climber_height_px": args.climber_height_px})
+            config = config.model_copy(update={"wall": config.wall.model_copy(update={"fronto_parallel": scale})})
         if not clip.is_file():
             results[name] = {"skipped": f"{clip} not found"}
             continue
-        results[name] = bench(name, args.work, config, clip, scene, args.contacts, args.label_pins)
+        results[name] = bench(name, work, config, clip, scene, args.contacts, args.label_pins)
     fitted = [r for r in results.values() if "frames" in r]
     total_frames = sum(r["frames"] for r in fitted)
     total_s = sum(r["wall_s"] for r in fitted)

@@ -12,6 +12,7 @@ Files written:
   ``camera_t_world`` (N, 3) the camera the fit saw each frame through (NaN: none);
   ``landmark_index`` (M,) the BlazePose landmarks fitted, ``landmark_offsets_m`` (M, 3) where the
   pose model marks each on this climber, from its body-model point in its body's frame (m);
+  ``landmark_error_px`` (N, M) each fitted landmark's reprojection error, px (NaN: not seen);
 - ``trajectory.npz`` — the observed motion for the dynamics stage: ``t``, ``q`` over the climb
   proper (the keyposes' first contact set's start to the last one's end), resampled to a regular
   step (the video's median frame step), and ``observed`` (bool, both frames around it of status 0);
@@ -119,8 +120,10 @@ def run_stage(bodyfit: BodyFitConfig, dynamics: DynamicsConfig | None = None, *,
 @dataclass(frozen=True)
 class BodyFitArtefact:
     """A ``bodyfit`` artefact's arrays: per video frame ``t``, ``q``, ``status``, the cameras ``K``,
-    ``R``, ``t_cam`` and the quality arrays (``quality``: name -> (N,)); the observed motion for the
-    dynamics, ``motion_t``, ``motion_q``, ``motion_observed`` (regular steps, the climb proper)."""
+    ``R``, ``t_cam`` and the quality arrays (``quality``: name -> (N,), and ``landmark_error_px`` (N, M)
+    per fitted landmark, ``landmark_index`` (M,) which BlazePose landmarks those are); the observed
+    motion for the dynamics, ``motion_t``, ``motion_q``, ``motion_observed`` (regular steps, the climb
+    proper)."""
 
     t: np.ndarray
     q: np.ndarray
@@ -132,6 +135,7 @@ class BodyFitArtefact:
     motion_t: np.ndarray
     motion_q: np.ndarray
     motion_observed: np.ndarray
+    landmark_index: np.ndarray
 
     @property
     def fitted(self) -> np.ndarray:
@@ -139,7 +143,14 @@ class BodyFitArtefact:
         return self.status == 0
 
 
-_QUALITY = ("landmarks_seen", "reprojection_px", "reprojection_rel", "pin_error_m", "penetration_m")
+_QUALITY = (
+    "landmarks_seen",
+    "reprojection_px",
+    "reprojection_rel",
+    "pin_error_m",
+    "penetration_m",
+    "landmark_error_px",
+)
 
 
 def load_bodyfit(artefact: Artefact) -> BodyFitArtefact:
@@ -150,7 +161,7 @@ def load_bodyfit(artefact: Artefact) -> BodyFitArtefact:
         motion = {k: z[k] for k in ("t", "q", "observed")}
     return BodyFitArtefact(
         fit["t"], fit["q"], fit["status"], fit["camera_K"], fit["camera_R_world"], fit["camera_t_world"],
-        {k: fit[k] for k in _QUALITY}, motion["t"], motion["q"], motion["observed"],
+        {k: fit[k] for k in _QUALITY}, motion["t"], motion["q"], motion["observed"], fit["landmark_index"],
     )  # fmt: skip
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -14,6 +15,7 @@ from bodyfit_helpers import truth_evidence
 from pipeline.body import ClimberConfig, build_body_model, default_pose
 from pipeline.bodyfit import BodyFitConfig, fit_body, make_fit_model
 from pipeline.bodyfit._evidence import frame_evidence
+from pipeline.bodyfit._quality import fit_quality
 from pipeline.bodyfit._resample import regular_motion
 from pipeline.wall._camera import wall_cameras
 
@@ -187,3 +189,17 @@ def test_sfm_cameras_are_the_registered_poses():
     assert np.allclose(cams.K[0], K, atol=1e-9)
     x = (z["landmarks_W"][2] @ z["camera_R_world"][2].T + z["camera_t_world"][2]) @ K.T  # the pinhole, no radial
     assert np.allclose(cams.project(2, z["landmarks_W"][2]), x[:, :2] / x[:, 2:3], atol=1e-6)
+
+
+def test_the_quality_names_the_landmark_the_fit_does_not_follow():
+    config = BodyFitConfig()
+    fm, _, _, q_true, evidence, _ = _truth_evidence("static_vertical", slice(0, 5), 0.0, config)
+    moved = 3  # one landmark's pixels moved 12 px in every frame, the others where the truth projects them
+    evidence = [replace(ev, px=ev.px + np.where(np.arange(fm.n_landmarks)[:, None] == moved, 12.0, 0.0))
+                for ev in evidence]  # fmt: skip
+    quality = fit_quality(fm, q_true, evidence, torso_px=60.0)
+    error = quality["landmark_error_px"]
+    assert error.shape == (5, fm.n_landmarks)
+    np.testing.assert_allclose(error[:, moved], 12.0 * np.sqrt(2), rtol=1e-6)
+    assert np.nanmax(np.delete(error, moved, axis=1)) < 1e-6
+    np.testing.assert_allclose(quality["reprojection_px"], np.nanmedian(error, axis=1))

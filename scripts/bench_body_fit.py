@@ -21,7 +21,9 @@ its motion. Per clip:
 - the observed dynamics over the climb proper: ``unsupported_share`` (frames whose contacts cannot
   carry the motion), ``peak_force_bw`` (largest total contact force over body weight), and the same
   over the quiet frames only (``peak_force_bw_quiet``: centre-of-mass acceleration <= 2 m/s², i.e.
-  outside dynamic moves), ``max_residual``.
+  outside dynamic moves), ``max_residual``; ``tau_ratio_median`` / ``tau_ratio_p95``: per frame the
+  largest joint torque the dynamics stage's QP chose over its table 3.1 bound (``torque_bounds``),
+  median and p95 over the climb proper.
 
 ``--contacts labels`` is an oracle measurement, not the pipeline: it replaces the contacts stage's
 output, for the body fit (its pins, the physics re-fit's availabilities) and for the dynamics, by
@@ -57,7 +59,7 @@ from pipeline.bodyfit import BodyFitConfig, load_bodyfit  # noqa: E402
 from pipeline.bodyfit import run_stage as run_bodyfit  # noqa: E402
 from pipeline.cache import Artefact  # noqa: E402
 from pipeline.config import PipelineConfig, load_pipeline_config  # noqa: E402
-from pipeline.dynamics import DynamicsConfig  # noqa: E402
+from pipeline.dynamics import DynamicsConfig, torque_bounds  # noqa: E402
 from pipeline.dynamics._stage import run_files  # noqa: E402
 from pipeline.runner import create_run_folder, run_stages  # noqa: E402
 from pipeline.wall import load_wall  # noqa: E402
@@ -106,12 +108,16 @@ def dynamics_scores(out: Path, contacts: Artefact, climber: ClimberConfig, wall_
     accel = np.zeros(len(c))
     accel[1:-1] = np.linalg.norm(c[2:] - 2 * c[1:-1] + c[:-2], axis=1) / dt**2
     quiet = accel <= QUIET_ACCEL
+    # the torques the dynamics stage's own QP chose: per frame the largest |tau| over its table 3.1 bound
+    ratio = np.max(np.abs(z["tau"]) / torque_bounds(body, settings.torque_limits), axis=1)
     return {
         "unsupported_share": round(float((z["status"] == 2).mean()), 4),
         "peak_force_bw": round(float(force.max()), 2),
         "peak_force_bw_quiet": round(float(force[quiet].max()), 2) if quiet.any() else None,
         "quiet_share": round(float(quiet.mean()), 3),
         "max_residual": summary["max_residual"],
+        "tau_ratio_median": round(float(np.nanmedian(ratio)), 2),
+        "tau_ratio_p95": round(float(np.nanpercentile(ratio, 95)), 2),
     }
 
 

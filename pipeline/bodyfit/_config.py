@@ -211,6 +211,20 @@ class BodyFitConfig(StrictModel):
         "4.12 / 3.97 cm; re-fit at 1.5 cm: 0.67 / 0.76, 4.13 / 3.98; 1.1 cm: 0.47 / 0.60, 4.13 / 4.00; 0.75 cm: "
         "0.32 / 0.43, 4.14 / 4.02.",
     )
+    physics_torques: bool = Field(
+        False,
+        description="The re-fit also asks each frame it gives a momentum rate (physics_momentum) for small joint "
+        "torques: with the centroidal fit's limb forces applied at the contact points, the actuated rows of the "
+        "inverse dynamics RNEA(q, v, a, f_ext), each over its joint's table 3.1 bound (the dynamics stage's "
+        "torque_bounds, its torque_limits column) and physics_torque_sigma (_torques.py). Measured (README, step 6): "
+        "PLACEHOLDER.",
+    )
+    physics_torque_sigma: float = Field(
+        1.0,
+        gt=0.0,
+        description="Sigma of the re-fit's joint torques, in units of each joint's table 3.1 bound: a torque at "
+        "the bound costs one sigma (physics_torques). PLACEHOLDER.",
+    )
     physics_rounds: int = Field(
         1, ge=1, le=5, description="Centroidal fit and re-fit, this many times (each from the last re-fit)."
     )

@@ -20,6 +20,7 @@ from pipeline.dynamics import (
     configured_contacts,
     hook_frames,
     read_intervals,
+    torque_bounds,
 )
 from pipeline.wall._camera import WallCameras
 
@@ -73,10 +74,13 @@ def physics_refit(fm: FitModel, t: np.ndarray, q: np.ndarray, evidence: list[Fra
         as_fitted = centroidal_fit(body, q_reg, dt, contacts, rays, (wall_normal, wall_offset), held)
         need = _dilated(~as_fitted.carried(cfg.physics_force_balance_sigma_n, cfg.physics_moment_sigma_nm))
         refit, changed = list(evidence), np.zeros(len(t), bool)
+        scale = 1.0 / (torque_bounds(body, dynamics.torque_limits) * cfg.physics_torque_sigma)
         for k, c, j in zip(frames, target, nearest, strict=True):
             if need[j]:  # a frame the limbs in contact carry as fitted stays as it is
                 rate = cf.rate[j] if cfg.physics_momentum and carried[j] else None
-                refit[k] = replace(evidence[k], com_target=c, momentum_rate=rate)
+                forces = cf.f[j] if cfg.physics_torques and rate is not None else None
+                refit[k] = replace(evidence[k], com_target=c, momentum_rate=rate, contact_forces=forces,
+                                   torque_scale=scale)  # fmt: skip
                 changed[k] = True
         q = fit_body(fm, t, refit, q_start, q_init=q, only=changed).q
         c_kin = np.stack([np.interp(t[frames], t_reg, cf.c_kin[:, a]) for a in range(3)], axis=1)

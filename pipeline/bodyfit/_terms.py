@@ -143,6 +143,9 @@ class FrameEvidence:
     com_target : (3,) m W, where the physics re-fit draws the body's centre of mass (None: nowhere).
     momentum_rate : (6,) the centroidal momentum rate (N, then N m about the centre of mass, W) the
     contact forces of the physics re-fit give this frame, which its motion must have (None: free).
+    contact_forces : (4, 3) N W, the physics re-fit's force on each limb (RF, LF, RH, LH), with which
+    the frame's motion is asked for small joint torques (``_torques.py``; None: no torque term);
+    torque_scale (nv - 6,) 1/(N m): each actuated row's 1 / (torque bound x sigma).
     """
 
     px: np.ndarray
@@ -157,6 +160,8 @@ class FrameEvidence:
     offset: float
     com_target: np.ndarray | None = None
     momentum_rate: np.ndarray | None = None
+    contact_forces: np.ndarray | None = None
+    torque_scale: np.ndarray | None = None
 
 
 def _soft_l1(r2: np.ndarray, scale: float) -> np.ndarray:

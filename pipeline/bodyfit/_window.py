@@ -17,6 +17,7 @@ import pinocchio as pin
 from scipy.linalg import solveh_banded
 
 from pipeline.bodyfit._terms import FitModel, FrameEvidence, frame_terms
+from pipeline.bodyfit._torques import torque_rows
 
 __all__ = ["WindowFit", "fit_window"]
 
@@ -84,11 +85,19 @@ class _Problem:
             s = self.acc_scale[:, None] / mean
             stencil = {i - 1: -d0_a / dt0, i: d1_b / dt1 - d0_b / dt0, i + 1: d1_c / dt1}  # d(a mean)/dq
             blocks = {j - nf: s * B for j, B in stencil.items() if j >= nf}  # fixed frames are constants
-            rate = self.ev[i - nf].momentum_rate if i >= nf else None
-            if rate is not None:  # the physics re-fit: the motion the contact forces give
-                r_m, rows = self._momentum(qb, d0 / dt0, (d1 / dt1 - d0 / dt0) / mean, rate)
+            ev = self.ev[i - nf] if i >= nf else None
+            v, a = d0 / dt0, (d1 / dt1 - d0 / dt0) / mean
+            if ev is not None and ev.momentum_rate is not None:  # the physics re-fit: the motion the forces give
+                r_m, rows = self._momentum(qb, v, a, ev.momentum_rate)
                 r = np.concatenate([r, r_m])
                 blocks = {j - nf: np.vstack([blocks[j - nf], rows @ B / mean]) for j, B in stencil.items() if j >= nf}
+            if ev is not None and ev.contact_forces is not None:  # ... and the joint torques they leave
+                r_t, dq, dv, da = torque_rows(model, self.data, qb, v, a, fm.contact_frames, ev.contact_forces,
+                                              ev.torque_scale)  # fmt: skip
+                chain = {i - 1: dv @ d0_a / dt0, i: dq + dv @ d0_b / dt0, i + 1: 0.0}  # q and v of the centre
+                r = np.concatenate([r, r_t])
+                blocks = {j - nf: np.vstack([blocks[j - nf], da @ B / mean + chain[j]])
+                          for j, B in stencil.items() if j >= nf}  # fmt: skip
             for k1, B1 in blocks.items():
                 g[k1 * nv : (k1 + 1) * nv] += B1.T @ r
                 for k2, B2 in blocks.items():

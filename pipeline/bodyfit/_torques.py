@@ -1,0 +1,60 @@
+"""The joint torques a frame's motion needs under given contact forces: a term of the physics re-fit.
+
+With the centroidal fit's force ``f_i`` (W, N) on each limb applied at its contact point as an
+external force, the actuated rows of the inverse dynamics ``tau = RNEA(q, v, a, f_ext)[6:]`` are the
+torques the limbs in contact would have to give for the body to move as fitted; the dynamics stage
+computes the same torques (``tau = h_tau - J_tau^T f``, ``pipeline.dynamics``). Each row is divided by
+its joint's table 3.1 bound (``pipeline.dynamics.torque_bounds``) and a sigma, so the re-fit prefers
+poses whose motion the limbs in contact can carry within the limits, rather than leave the dynamics'
+QP to put force on a free limb instead (README, step 6).
+
+Jacobians w.r.t. tangent steps of q, v and a: pinocchio's ``computeRNEADerivatives`` with the
+external forces, which holds each force fixed in its joint's local frame; a force fixed in the wall
+frame at a point fixed on the body differs from that by the term ``-J_p^T [f]x J_w`` (the force
+does not turn with the body; J_p the point's linear and J_w its joint's angular Jacobian, W).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+import pinocchio as pin
+
+__all__ = ["torque_rows"]
+
+_LWA = pin.LOCAL_WORLD_ALIGNED
+
+
+def _skew(r: np.ndarray) -> np.ndarray:
+    return np.array([[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]])
+
+
+def torque_rows(model: pin.Model, data: pin.Data, q: np.ndarray, v: np.ndarray, a: np.ndarray,
+                frames: Sequence[int], forces: np.ndarray,
+                scale: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
+    """The scaled actuated torques ``scale * RNEA(q, v, a, f_ext)[6:]`` (nv - 6,) with the forces
+    ``forces`` (C, 3) (W, N) on the body at the frames ``frames`` (C,) of ``model``, and their
+    Jacobians (nv - 6, nv) w.r.t. a tangent step of q, and w.r.t. v and a.
+
+    ``scale`` (nv - 6,) is 1 / (torque bound x sigma) per joint axis.
+    """
+    pin.computeJointJacobians(model, data, q)
+    pin.updateFramePlacements(model, data)
+    fext = pin.StdVec_Force()
+    for _ in range(model.njoints):
+        fext.append(pin.Force.Zero())
+    correction = np.zeros((model.nv, model.nv))
+    for frame, f in zip(frames, np.asarray(forces, float), strict=True):
+        if not np.any(f):
+            continue
+        joint = model.frames[frame].parentJoint
+        p = data.oMf[frame].translation
+        fext[joint] += data.oMi[joint].actInv(pin.Force(f, np.cross(p, f)))
+        J_p = pin.getFrameJacobian(model, data, frame, _LWA)[:3]
+        J_w = pin.getJointJacobian(model, data, joint, pin.WORLD)[3:]
+        correction -= J_p.T @ _skew(f) @ J_w
+    tau = pin.rnea(model, data, q, v, a, fext)[6:]
+    dq, dv, da = pin.computeRNEADerivatives(model, data, q, v, a, fext)  # da: the (symmetric) mass matrix
+    s = scale[:, None]
+    return scale * tau, s * (dq[6:] + correction[6:]), s * dv[6:], s * da[6:]

@@ -1,0 +1,131 @@
+"""The physics re-fit's joint-torque term (``pipeline.bodyfit._torques``): values, exact Jacobians, effect."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pinocchio as pin
+
+from pipeline.body import ClimberConfig, build_body_model, default_pose
+from pipeline.bodyfit import BodyFitConfig, make_fit_model
+from pipeline.bodyfit._terms import FrameEvidence
+from pipeline.bodyfit._torques import torque_rows
+from pipeline.bodyfit._window import _Problem, fit_window
+from pipeline.dynamics import dynamics_terms, torque_bounds
+
+DT = 1.0 / 30.0
+
+
+def _numeric(fn, x: np.ndarray, step) -> np.ndarray:
+    eps = 1e-6
+    return np.array([(fn(step(x, eps * e)) - fn(step(x, -eps * e))) / (2 * eps) for e in np.eye(len(x))]).T
+
+
+def test_the_torques_are_the_dynamics_stages_and_their_jacobians_are_exact():
+    body = build_body_model(ClimberConfig())
+    model, data, rng = body.model, body.model.createData(), np.random.default_rng(7)
+    q = pin.integrate(model, default_pose(body), rng.normal(0.0, 0.3, model.nv))
+    v, a = rng.normal(0.0, 1.0, model.nv), rng.normal(0.0, 2.0, model.nv)
+    forces = rng.normal(0.0, 200.0, (4, 3))
+    scale = 1.0 / torque_bounds(body, "mcgill")
+    frames = body.contact_frame_ids
+    r, dq, dv, da = torque_rows(model, data, q, v, a, frames, forces, scale)
+    terms = dynamics_terms(body, model.createData(), q[None], v[None], a[None])  # tau = h_tau - J_tau^T f
+    tau = terms.h_tau[0] - np.einsum("iab,ia->b", terms.J[0], forces)[6:]
+    np.testing.assert_allclose(r, scale * tau, atol=1e-9)
+
+    def rows(qq, vv, aa):
+        return torque_rows(model, model.createData(), qq, vv, aa, frames, forces, scale)[0]
+
+    numeric_q = _numeric(lambda d: rows(pin.integrate(model, q, d), v, a), np.zeros(model.nv), lambda x, s: x + s)
+    numeric_v = _numeric(lambda x: rows(q, x, a), v, lambda x, s: x + s)
+    numeric_a = _numeric(lambda x: rows(q, v, x), a, lambda x, s: x + s)
+    for analytic, numeric in ((dq, numeric_q), (dv, numeric_v), (da, numeric_a)):
+        assert np.abs(analytic - numeric).max() < 1e-6 * np.abs(numeric).max()
+    # without the wall-frame correction (each force turning with its joint) the q Jacobian is wrong
+    uncorrected = dq - _turning(body, q, forces, scale)
+    assert np.abs(uncorrected - numeric_q).max() > 1e3 * np.abs(dq - numeric_q).max()
+
+
+def _turning(body, q: np.ndarray, forces: np.ndarray, scale: np.ndarray) -> np.ndarray:
+    """The part of the q Jacobian that holds each force fixed in the wall frame (``_torques``' correction)."""
+    model, data = body.model, body.model.createData()
+    pin.computeJointJacobians(model, data, q)
+    pin.updateFramePlacements(model, data)
+    out = np.zeros((model.nv, model.nv))
+    for frame, f in zip(body.contact_frame_ids, forces, strict=True):
+        joint = model.frames[frame].parentJoint
+        J_p = pin.getFrameJacobian(model, data, frame, pin.LOCAL_WORLD_ALIGNED)[:3]
+        J_w = pin.getJointJacobian(model, data, joint, pin.WORLD)[3:]
+        out -= J_p.T @ pin.skew(f) @ J_w
+    return scale[:, None] * out[6:]
+
+
+def _evidence(fm, q: np.ndarray, weight: float) -> list[FrameEvidence]:
+    """Every landmark of ``q`` (W, nq) seen from 4 m in front of the wall at ``weight`` / px."""
+    K = np.array([[800.0, 0.0, 320.0], [0.0, 800.0, 240.0], [0.0, 0.0, 1.0]])
+    R, t = np.diag([1.0, -1.0, -1.0]), np.array([0.0, 1.0, 4.0])  # looking at the wall (z out of it)
+    data, out = fm.model.createData(), []
+    for qk in q:
+        pin.framesForwardKinematics(fm.model, data, qk)
+        P = np.array([data.oMf[f].translation for f in fm.landmark_frames]) @ R.T + t
+        px = P[:, :2] / P[:, 2:3] * 800.0 + K[:2, 2]
+        m, n_depth = fm.n_landmarks, len(fm.depth_pairs)
+        out.append(FrameEvidence(px, np.full(m, weight), np.full((4, 3), np.nan), np.zeros(n_depth),
+                                 np.zeros(n_depth), K, R, t, np.array([0.0, 0.0, 1.0]), -1.0))  # fmt: skip
+    return out
+
+
+def _hang(body, w: int) -> tuple[np.ndarray, np.ndarray]:
+    """A still body (W, nq), 0.4 m out from the wall, and forces (4, 3): the hands carry its weight."""
+    q0 = default_pose(body)
+    q0[:3] = [0.0, 1.0, 0.4]
+    forces = np.zeros((4, 3))
+    forces[2:, 1] = 0.5 * body.mass * 9.81
+    return np.repeat(q0[None], w, axis=0), forces
+
+
+def test_the_windows_gradient_with_the_torque_rows_is_exact():
+    body = build_body_model(ClimberConfig())
+    fm = make_fit_model(body, BodyFitConfig())
+    q, forces = _hang(body, 5)
+    rng = np.random.default_rng(2)
+    q = np.array([pin.integrate(fm.model, qk, rng.normal(0.0, 0.05, fm.model.nv)) for qk in q])
+    scale = 1.0 / torque_bounds(body, "mcgill")
+    ev = [replace(e, contact_forces=forces, torque_scale=scale) for e in _evidence(fm, q, 0.0)]  # no landmarks
+    problem = _Problem(fm, ev, q[:0], DT * np.arange(len(q)))
+    _, _, g = problem.evaluate(q)
+    nv = fm.model.nv
+
+    def cost(step: np.ndarray) -> float:
+        moved = np.array([pin.integrate(fm.model, qk, dk) for qk, dk in zip(q, step.reshape(-1, nv), strict=True)])
+        return problem.evaluate(moved)[0]
+
+    numeric = _numeric(cost, np.zeros(len(q) * nv), lambda x, s: x + s)
+    assert np.abs(numeric - g).max() < 1e-4 * np.abs(g).max()
+
+
+def test_the_torque_term_lowers_the_torques_the_forces_leave():
+    body = build_body_model(ClimberConfig())
+    config = BodyFitConfig()
+    fm = make_fit_model(body, config)
+    q, forces = _hang(body, 8)  # the default pose's arms hang down: the hands' pull costs large torques
+    bounds = torque_bounds(body, "mcgill")
+    plain = _evidence(fm, q, 1.0 / (config.landmark_sigma * 100.0))  # a torso of ~100 px
+    times = DT * np.arange(len(q))
+
+    def torques(qq: np.ndarray) -> np.ndarray:
+        """(W,) the sum of squares of the torques over their bounds, the motion held still."""
+        data, zero = fm.model.createData(), np.zeros(fm.model.nv)
+        rows = [torque_rows(fm.model, data, qk, zero, zero, fm.contact_frames, forces, 1.0 / bounds)[0] for qk in qq]
+        return (np.array(rows) ** 2).sum(1)
+
+    seen = torques(fit_window(fm, plain, q, q[:0], times).q)
+    assert np.median(seen) > 3.0  # the pose as seen needs torques beyond the bounds
+    fitted = []
+    for sigma in (1.0, 0.3):
+        ev = [replace(e, contact_forces=forces, torque_scale=1.0 / (sigma * bounds)) for e in plain]
+        fitted.append(torques(fit_window(fm, ev, q, q[:0], times).q))
+    assert np.all(fitted[0] < 0.85 * seen)
+    assert np.all(fitted[1] < 0.7 * fitted[0])  # a tighter sigma trades more of the image for torques

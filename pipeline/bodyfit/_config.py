@@ -7,6 +7,8 @@ pan_tall; real clips: reprojection and the observed dynamics), its numbers in th
 
 from __future__ import annotations
 
+from typing import Literal
+
 from pydantic import Field
 
 from pipeline.config._base import StrictModel
@@ -224,6 +226,34 @@ class BodyFitConfig(StrictModel):
         gt=0.0,
         description="Sigma of the re-fit's joint torques, in units of each joint's table 3.1 bound: a torque at "
         "the bound costs one sigma (physics_torques). PLACEHOLDER.",
+    )
+    physics_torque_weighting: Literal["bounds", "dynamics"] = Field(
+        "bounds",
+        description="How the re-fit weighs each joint torque (physics_torques): 'bounds' over its table 3.1 bound "
+        "and physics_torque_sigma; 'dynamics' as the dynamics stage's QP does (its torque_weighting; an "
+        "anatomical one's first pass), relative to the QP's weight of a free limb's force (eq. 3.8, 10^4), over "
+        "physics_torque_force_sigma_n. PLACEHOLDER.",
+    )
+    physics_torque_force_sigma_n: float = Field(
+        34.0,
+        gt=0.0,
+        description="With physics_torque_weighting 'dynamics': the force at a free limb whose cost in the "
+        "dynamics' QP a frame's torques may have at one sigma, N (34 N: the dynamics' unsupported tolerance, 0.05 "
+        "body weights of 70 kg). PLACEHOLDER.",
+    )
+    physics_torque_root: bool = Field(
+        False,
+        description="With physics_torques, the torque term's frames also get the 6 root rows of the same inverse "
+        "dynamics (the wrench the forces leave unbalanced, over physics_force_balance_sigma_n and "
+        "physics_moment_sigma_nm, exact Jacobian) instead of the momentum-rate rows (whose Jacobian leaves out the "
+        "velocity and pose terms). PLACEHOLDER.",
+    )
+    physics_torque_frames: Literal["refit", "carried"] = Field(
+        "refit",
+        description="Where the torque term applies (physics_torques): 'refit' the re-fitted frames the centroidal "
+        "fit carries (those the limbs in contact cannot carry as fitted, and their neighbours); 'carried' every "
+        "frame the centroidal fit carries, so also frames whose balance is met as fitted (these then get the "
+        "centre-of-mass and momentum terms too). PLACEHOLDER.",
     )
     physics_rounds: int = Field(
         1, ge=1, le=5, description="Centroidal fit and re-fit, this many times (each from the last re-fit)."

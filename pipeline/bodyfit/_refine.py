@@ -9,7 +9,8 @@ from pathlib import Path
 
 import numpy as np
 
-from pipeline.body import body_data, com
+from pipeline.body import BodyModel, body_data, com
+from pipeline.bodyfit._config import BodyFitConfig
 from pipeline.bodyfit._fit import fit_body
 from pipeline.bodyfit._physics import centroidal_fit
 from pipeline.bodyfit._resample import regular_motion
@@ -17,25 +18,30 @@ from pipeline.bodyfit._terms import FitModel, FrameEvidence
 from pipeline.dynamics import (
     DynamicsConfig,
     analysis_availability,
+    availability_to_weight,
     configured_contacts,
     hook_frames,
     read_intervals,
     torque_bounds,
+    torque_weights,
 )
 from pipeline.wall._camera import WallCameras
 
-__all__ = ["PhysicsRefit", "physics_refit"]
+__all__ = ["PhysicsRefit", "physics_refit", "torque_scale"]
 
 
 @dataclass(frozen=True)
 class PhysicsRefit:
     """q (N, nq) the re-fitted poses; com_shift_m (N,) how far the first centroidal fit moved each
     frame's centre of mass from the kinematic fit's (NaN outside the climb proper); iterations of
-    the centroidal fits, all rounds."""
+    the centroidal fits, all rounds; refit_frames, torque_frames: the video frames given the re-fit's
+    terms, and of those the joint-torque term (``physics_torques``), in the last round."""
 
     q: np.ndarray
     com_shift_m: np.ndarray
     iterations: int
+    refit_frames: int = 0
+    torque_frames: int = 0
 
 
 def camera_rays(cameras: WallCameras, t_frames: np.ndarray, t: np.ndarray, points: np.ndarray) -> np.ndarray:
@@ -57,7 +63,7 @@ def physics_refit(fm: FitModel, t: np.ndarray, q: np.ndarray, evidence: list[Fra
     body = fm.body
     frames = np.arange(len(t))[climb]
     shift = np.full(len(t), np.nan)
-    iterations = 0
+    iterations, torque_frames = 0, 0
     for _ in range(fm.config.physics_rounds):  # each round from the last one's poses: its contact points, dL/dt
         t_reg, q_reg, _ = regular_motion(body, t[climb], q[climb], fitted[climb])
         dt = float(t_reg[1] - t_reg[0])
@@ -73,20 +79,44 @@ def physics_refit(fm: FitModel, t: np.ndarray, q: np.ndarray, evidence: list[Fra
                                       "physics_robust_scale": 1e6})  # fmt: skip
         as_fitted = centroidal_fit(body, q_reg, dt, contacts, rays, (wall_normal, wall_offset), held)
         need = _dilated(~as_fitted.carried(cfg.physics_force_balance_sigma_n, cfg.physics_moment_sigma_nm))
-        refit, changed = list(evidence), np.zeros(len(t), bool)
-        scale = 1.0 / (torque_bounds(body, dynamics.torque_limits) * cfg.physics_torque_sigma)
+        refit, changed, torque_frames = list(evidence), np.zeros(len(t), bool), 0
+        scale = torque_scale(body, cfg, dynamics)
+        if cfg.physics_torques and cfg.physics_torque_frames == "carried":  # the torques of balanced frames too
+            need = need | carried
         for k, c, j in zip(frames, target, nearest, strict=True):
             if need[j]:  # a frame the limbs in contact carry as fitted stays as it is
                 rate = cf.rate[j] if cfg.physics_momentum and carried[j] else None
                 forces = cf.f[j] if cfg.physics_torques and rate is not None else None
+                if forces is not None and cfg.physics_torque_root:  # the root rows take the momentum rows' place
+                    rate = None
                 refit[k] = replace(evidence[k], com_target=c, momentum_rate=rate, contact_forces=forces,
                                    torque_scale=scale)  # fmt: skip
                 changed[k] = True
+                torque_frames += forces is not None
         q = fit_body(fm, t, refit, q_start, q_init=q, only=changed).q
         c_kin = np.stack([np.interp(t[frames], t_reg, cf.c_kin[:, a]) for a in range(3)], axis=1)
         shift[frames] = np.linalg.norm(target - c_kin, axis=1) if not iterations else shift[frames]
         iterations += cf.iterations
-    return PhysicsRefit(q, shift, iterations)
+    return PhysicsRefit(q, shift, iterations, int(changed.sum()), torque_frames)
+
+
+def torque_scale(body: BodyModel, config: BodyFitConfig, dynamics: DynamicsConfig) -> np.ndarray:
+    """(nv - 6,) 1/(N m): what the re-fit's joint-torque rows multiply each torque by (``physics_torque_weighting``):
+    1 / (table 3.1 bound x ``physics_torque_sigma``), or the dynamics QP's own torque weight over its weight of a
+    free limb's force (eq. 3.8 at availability 0), so that a residual of 1 costs what
+    ``physics_torque_force_sigma_n`` at a free limb costs the QP; with ``physics_torque_root`` the 6 root
+    rows first, over the balance sigmas (``physics_force_balance_sigma_n``, ``physics_moment_sigma_nm``)."""
+    if config.physics_torque_weighting == "bounds":
+        scale = 1.0 / (torque_bounds(body, dynamics.torque_limits) * config.physics_torque_sigma)
+    else:
+        scheme = dynamics.torque_weighting if dynamics.torque_weighting in ("uniform", "limb") else "linear"
+        w_tau = torque_weights(body, scheme, source=dynamics.torque_limits, ankles=dynamics.ankle_weights,
+                               normalise=dynamics.normalise_torque_weights)  # fmt: skip
+        scale = np.sqrt(w_tau / availability_to_weight(0.0)) / config.physics_torque_force_sigma_n
+    if not config.physics_torque_root:
+        return scale
+    root = np.r_[np.full(3, config.physics_force_balance_sigma_n), np.full(3, config.physics_moment_sigma_nm)]
+    return np.r_[1.0 / root, scale]
 
 
 def _dilated(frames: np.ndarray) -> np.ndarray:

@@ -17,7 +17,8 @@ Files written:
   step (the video's median frame step), and ``observed`` (bool, both frames around it of status 0);
 - ``bodyfit.json`` — summary: frames, statuses, median and p90 errors, camera flags, solver effort,
   and ``physics`` (null when off): how far the physics re-fit's centroidal fit moved the centre of
-  mass (median, p90, m) and its iterations.
+  mass (median, p90, m), its iterations, and how many video frames got the re-fit's terms
+  (``refit_frames``) and of those its joint-torque term (``torque_frames``).
 """
 
 from __future__ import annotations
@@ -110,7 +111,8 @@ def run_stage(bodyfit: BodyFitConfig, dynamics: DynamicsConfig | None = None, *,
         "landmark_offset_m_max": round(float(np.linalg.norm(offsets, axis=1).max()), 4),
         "physics": None if physics is None else {
             "com_shift_m_median": _stat(physics.com_shift_m, 50), "com_shift_m_p90": _stat(physics.com_shift_m, 90),
-            "centroidal_iterations": physics.iterations},
+            "centroidal_iterations": physics.iterations, "refit_frames": physics.refit_frames,
+            "torque_frames": physics.torque_frames},
         "solver_evaluations": int(sum(fit.nfev)), "wall_s": round(time.perf_counter() - t0, 3),
     }  # fmt: skip
     (out / "bodyfit.json").write_text(json.dumps(summary, indent=1) + "\n")

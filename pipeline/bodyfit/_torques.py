@@ -37,7 +37,8 @@ def torque_rows(model: pin.Model, data: pin.Data, q: np.ndarray, v: np.ndarray, 
     ``forces`` (C, 3) (W, N) on the body at the frames ``frames`` (C,) of ``model``, and their
     Jacobians (nv - 6, nv) w.r.t. a tangent step of q, and w.r.t. v and a.
 
-    ``scale`` (nv - 6,) is 1 / (torque bound x sigma) per joint axis.
+    ``scale`` (nv - 6,) is 1 / (torque bound x sigma) per joint axis; with nv entries the 6 root rows
+    come first (the wrench the forces leave unbalanced, in the root joint's frame: N, N m about its origin).
     """
     pin.computeJointJacobians(model, data, q)
     pin.updateFramePlacements(model, data)
@@ -54,7 +55,7 @@ def torque_rows(model: pin.Model, data: pin.Data, q: np.ndarray, v: np.ndarray, 
         J_p = pin.getFrameJacobian(model, data, frame, _LWA)[:3]
         J_w = pin.getJointJacobian(model, data, joint, pin.WORLD)[3:]
         correction -= J_p.T @ _skew(f) @ J_w
-    tau = pin.rnea(model, data, q, v, a, fext)[6:]
+    tau = pin.rnea(model, data, q, v, a, fext)
     dq, dv, da = pin.computeRNEADerivatives(model, data, q, v, a, fext)  # da: the (symmetric) mass matrix
-    s = scale[:, None]
-    return scale * tau, s * (dq[6:] + correction[6:]), s * dv[6:], s * da[6:]
+    rows, s = slice(model.nv - len(scale), None), scale[:, None]
+    return scale * tau[rows], s * (dq + correction)[rows], s * dv[rows], s * da[rows]

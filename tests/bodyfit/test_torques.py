@@ -9,10 +9,11 @@ import pinocchio as pin
 
 from pipeline.body import ClimberConfig, build_body_model, default_pose
 from pipeline.bodyfit import BodyFitConfig, make_fit_model
+from pipeline.bodyfit._refine import torque_scale
 from pipeline.bodyfit._terms import FrameEvidence
 from pipeline.bodyfit._torques import torque_rows
 from pipeline.bodyfit._window import _Problem, fit_window
-from pipeline.dynamics import dynamics_terms, torque_bounds
+from pipeline.dynamics import DynamicsConfig, dynamics_terms, torque_bounds, torque_weights
 
 DT = 1.0 / 30.0
 
@@ -32,8 +33,17 @@ def test_the_torques_are_the_dynamics_stages_and_their_jacobians_are_exact():
     frames = body.contact_frame_ids
     r, dq, dv, da = torque_rows(model, data, q, v, a, frames, forces, scale)
     terms = dynamics_terms(body, model.createData(), q[None], v[None], a[None])  # tau = h_tau - J_tau^T f
-    tau = terms.h_tau[0] - np.einsum("iab,ia->b", terms.J[0], forces)[6:]
-    np.testing.assert_allclose(r, scale * tau, atol=1e-9)
+    generalised = terms.h[0] - np.einsum("iab,ia->b", terms.J[0], forces)
+    np.testing.assert_allclose(r, scale * generalised[6:], atol=1e-9)
+    with_root = np.r_[np.full(6, 0.1), scale]  # the root rows too: the wrench the forces leave, root frame
+    r_root, dq_root = torque_rows(model, data, q, v, a, frames, forces, with_root)[:2]
+    np.testing.assert_allclose(r_root, with_root * generalised, atol=1e-9)
+
+    def root_rows(d: np.ndarray) -> np.ndarray:
+        return torque_rows(model, model.createData(), pin.integrate(model, q, d), v, a, frames, forces, with_root)[0]
+
+    root_numeric = _numeric(root_rows, np.zeros(model.nv), lambda x, s: x + s)
+    assert np.abs(dq_root - root_numeric).max() < 1e-6 * np.abs(root_numeric).max()
 
     def rows(qq, vv, aa):
         return torque_rows(model, model.createData(), qq, vv, aa, frames, forces, scale)[0]
@@ -129,3 +139,16 @@ def test_the_torque_term_lowers_the_torques_the_forces_leave():
         fitted.append(torques(fit_window(fm, ev, q, q[:0], times).q))
     assert np.all(fitted[0] < 0.85 * seen)
     assert np.all(fitted[1] < 0.7 * fitted[0])  # a tighter sigma trades more of the image for torques
+
+
+def test_the_dynamics_weighting_costs_torques_as_the_dynamics_qp_does():
+    body = build_body_model(ClimberConfig())
+    dynamics = DynamicsConfig()
+    config = BodyFitConfig(physics_torque_weighting="dynamics", physics_torque_force_sigma_n=20.0)
+    tau = np.random.default_rng(4).normal(0.0, 50.0, body.nv - 6)
+    w_tau = torque_weights(body, dynamics.torque_weighting, source=dynamics.torque_limits)
+    # one sigma of the residual costs the QP what 20 N at a free limb (weight 10^4, eq. 3.8) costs it
+    np.testing.assert_allclose(((torque_scale(body, config, dynamics) * tau) ** 2).sum(),
+                               (w_tau * tau**2).sum() / (1e4 * 20.0**2))  # fmt: skip
+    bounds = torque_scale(body, BodyFitConfig(physics_torque_sigma=2.0), dynamics)
+    np.testing.assert_allclose(bounds, 0.5 / torque_bounds(body, dynamics.torque_limits))

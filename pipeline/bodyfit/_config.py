@@ -218,42 +218,51 @@ class BodyFitConfig(StrictModel):
         description="The re-fit also asks each frame it gives a momentum rate (physics_momentum) for small joint "
         "torques: with the centroidal fit's limb forces applied at the contact points, the actuated rows of the "
         "inverse dynamics RNEA(q, v, a, f_ext), each over its joint's table 3.1 bound (the dynamics stage's "
-        "torque_bounds, its torque_limits column) and physics_torque_sigma (_torques.py). Measured (README, step 6): "
-        "PLACEHOLDER.",
+        "torque_bounds, its torque_limits column) and physics_torque_sigma (_torques.py). Off: it moves the "
+        "unsupported share by at most 2.7 points either way at sigma 1-3 (labels as contacts, gym / cypher / "
+        "MoonBoard 19.3 / 17.4 / 7.9 -> 17.6 / 15.0 / 8.6 % at 1; contacts stage's 24.2 / 65.9 / 20.0 -> 24.2 / "
+        "67.2 / 20.0 %, cypher's reprojection 4.31 -> 5.02 % of the torso; README, 'Joint torques in the re-fit').",
     )
     physics_torque_sigma: float = Field(
         1.0,
         gt=0.0,
         description="Sigma of the re-fit's joint torques, in units of each joint's table 3.1 bound: a torque at "
-        "the bound costs one sigma (physics_torques). PLACEHOLDER.",
+        "the bound costs one sigma (physics_torques). Labels as contacts, unsupported gym / cypher / MoonBoard and "
+        "reprojection: 3: 19.3 / 16.7 / 7.9 %, 3.22 / 4.10 / 2.10 %; 1: 17.6 / 15.0 / 8.6 %, 3.24 / 4.15 / 2.12 %; "
+        "0.3: 16.8 / 18.4 / 9.9 %, 3.44 / 4.44 / 2.26 % (the re-fit without the term: 19.3 / 17.4 / 7.9 %, "
+        "3.22 / 4.09 / 2.10 %). 1 is the middle of these, not a tuned optimum.",
     )
     physics_torque_weighting: Literal["bounds", "dynamics"] = Field(
         "bounds",
         description="How the re-fit weighs each joint torque (physics_torques): 'bounds' over its table 3.1 bound "
         "and physics_torque_sigma; 'dynamics' as the dynamics stage's QP does (its torque_weighting; an "
         "anatomical one's first pass), relative to the QP's weight of a free limb's force (eq. 3.8, 10^4), over "
-        "physics_torque_force_sigma_n. PLACEHOLDER.",
+        "physics_torque_force_sigma_n. Labels as contacts at 34 N: unsupported 18.9 / 16.0 / 7.9 % (gym / "
+        "cypher / MoonBoard) against 17.6 / 15.0 / 8.6 % with 'bounds' at sigma 1.",
     )
     physics_torque_force_sigma_n: float = Field(
         34.0,
         gt=0.0,
         description="With physics_torque_weighting 'dynamics': the force at a free limb whose cost in the "
         "dynamics' QP a frame's torques may have at one sigma, N (34 N: the dynamics' unsupported tolerance, 0.05 "
-        "body weights of 70 kg). PLACEHOLDER.",
+        "body weights of 70 kg). 10 N: labels 18.4 / 17.4 / 8.2 %, gym's reprojection 3.36 % of the torso.",
     )
     physics_torque_root: bool = Field(
         False,
         description="With physics_torques, the torque term's frames also get the 6 root rows of the same inverse "
         "dynamics (the wrench the forces leave unbalanced, over physics_force_balance_sigma_n and "
         "physics_moment_sigma_nm, exact Jacobian) instead of the momentum-rate rows (whose Jacobian leaves out the "
-        "velocity and pose terms). PLACEHOLDER.",
+        "velocity-dependent part). Labels as contacts, sigma 1: unsupported 16.4 / 16.4 / 7.7 % (gym / cypher / "
+        "MoonBoard); the root rows alone (physics_torque_sigma 1e6) 16.4 / 16.0 / 7.3 % at the same "
+        "reprojection, but with the contacts stage's contacts 26.2 / 63.5 / 20.1 % (24.2 / 65.9 / 20.0 % without).",
     )
     physics_torque_frames: Literal["refit", "carried"] = Field(
         "refit",
         description="Where the torque term applies (physics_torques): 'refit' the re-fitted frames the centroidal "
         "fit carries (those the limbs in contact cannot carry as fitted, and their neighbours); 'carried' every "
         "frame the centroidal fit carries, so also frames whose balance is met as fitted (these then get the "
-        "centre-of-mass and momentum terms too). PLACEHOLDER.",
+        "centre-of-mass and momentum terms too). Labels, sigma 1: 19.3 / 14.7 / 9.1 % (gym / cypher / MoonBoard); "
+        "contacts stage 25.4 / 64.8 / 17.8 %, cypher's reprojection 5.22 % of the torso.",
     )
     physics_rounds: int = Field(
         1, ge=1, le=5, description="Centroidal fit and re-fit, this many times (each from the last re-fit)."

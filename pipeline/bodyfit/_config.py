@@ -247,22 +247,25 @@ class BodyFitConfig(StrictModel):
         "dynamics' QP a frame's torques may have at one sigma, N (34 N: the dynamics' unsupported tolerance, 0.05 "
         "body weights of 70 kg). 10 N: labels 18.4 / 17.4 / 8.2 %, gym's reprojection 3.36 % of the torso.",
     )
-    physics_torque_root: bool = Field(
+    physics_root_rows: bool = Field(
         False,
-        description="With physics_torques, the torque term's frames also get the 6 root rows of the same inverse "
-        "dynamics (the wrench the forces leave unbalanced, over physics_force_balance_sigma_n and "
-        "physics_moment_sigma_nm, exact Jacobian) instead of the momentum-rate rows (whose Jacobian leaves out the "
-        "velocity-dependent part). Labels as contacts, sigma 1: unsupported 16.4 / 16.4 / 7.7 % (gym / cypher / "
-        "MoonBoard); the root rows alone (physics_torque_sigma 1e6) 16.4 / 16.0 / 7.3 % at the same "
-        "reprojection, but with the contacts stage's contacts 26.2 / 63.5 / 20.1 % (24.2 / 65.9 / 20.0 % without).",
+        description="The re-fit asks the frames it gives a momentum rate for the 6 root rows of the inverse dynamics "
+        "RNEA(q, v, a, f_ext) with the centroidal fit's limb forces instead (the wrench the forces leave "
+        "unbalanced, over physics_force_balance_sigma_n and physics_moment_sigma_nm; exact Jacobian, where the "
+        "momentum rows' leaves out the velocity-dependent part; _torques.py). Off: with the labels as contacts it "
+        "lowers the unsupported share on all three real clips at the same reprojection (gym / cypher / MoonBoard "
+        "19.3 / 17.4 / 7.9 -> 16.4 / 16.0 / 7.3 %), with the contacts stage's it does not (24.2 / 65.9 / 20.0 -> "
+        "26.2 / 63.5 / 20.1 %; README, 'Joint torques in the re-fit'). With physics_torques at sigma 1: "
+        "labels 16.4 / 16.4 / 7.7 %.",
     )
     physics_torque_frames: Literal["refit", "carried"] = Field(
         "refit",
-        description="Where the torque term applies (physics_torques): 'refit' the re-fitted frames the centroidal "
-        "fit carries (those the limbs in contact cannot carry as fitted, and their neighbours); 'carried' every "
-        "frame the centroidal fit carries, so also frames whose balance is met as fitted (these then get the "
-        "centre-of-mass and momentum terms too). Labels, sigma 1: 19.3 / 14.7 / 9.1 % (gym / cypher / MoonBoard); "
-        "contacts stage 25.4 / 64.8 / 17.8 %, cypher's reprojection 5.22 % of the torso.",
+        description="Where the inverse-dynamics rows apply (physics_torques, physics_root_rows): 'refit' the "
+        "re-fitted frames the centroidal fit carries (those the limbs in contact cannot carry as fitted, and their "
+        "neighbours); 'carried' every frame the centroidal fit carries, so also frames whose balance is met as "
+        "fitted (these then get the centre-of-mass and momentum terms too). Torques at sigma 1, labels: 19.3 / "
+        "14.7 / 9.1 % (gym / cypher / MoonBoard); contacts stage 25.4 / 64.8 / 17.8 %, cypher's reprojection "
+        "5.22 % of the torso.",
     )
     physics_rounds: int = Field(
         1, ge=1, le=5, description="Centroidal fit and re-fit, this many times (each from the last re-fit)."

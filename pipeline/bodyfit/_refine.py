@@ -35,7 +35,8 @@ class PhysicsRefit:
     """q (N, nq) the re-fitted poses; com_shift_m (N,) how far the first centroidal fit moved each
     frame's centre of mass from the kinematic fit's (NaN outside the climb proper); iterations of
     the centroidal fits, all rounds; refit_frames, torque_frames: the video frames given the re-fit's
-    terms, and of those the joint-torque term (``physics_torques``), in the last round."""
+    terms, and of those the inverse-dynamics rows (``physics_torques``, ``physics_root_rows``), in the last
+    round."""
 
     q: np.ndarray
     com_shift_m: np.ndarray
@@ -81,13 +82,14 @@ def physics_refit(fm: FitModel, t: np.ndarray, q: np.ndarray, evidence: list[Fra
         need = _dilated(~as_fitted.carried(cfg.physics_force_balance_sigma_n, cfg.physics_moment_sigma_nm))
         refit, changed, torque_frames = list(evidence), np.zeros(len(t), bool), 0
         scale = torque_scale(body, cfg, dynamics)
-        if cfg.physics_torques and cfg.physics_torque_frames == "carried":  # the torques of balanced frames too
+        inverse = cfg.physics_torques or cfg.physics_root_rows  # rows of the inverse dynamics with the forces
+        if inverse and cfg.physics_torque_frames == "carried":  # the torques of balanced frames too
             need = need | carried
         for k, c, j in zip(frames, target, nearest, strict=True):
             if need[j]:  # a frame the limbs in contact carry as fitted stays as it is
                 rate = cf.rate[j] if cfg.physics_momentum and carried[j] else None
-                forces = cf.f[j] if cfg.physics_torques and rate is not None else None
-                if forces is not None and cfg.physics_torque_root:  # the root rows take the momentum rows' place
+                forces = cf.f[j] if inverse and rate is not None else None
+                if forces is not None and cfg.physics_root_rows:  # the root rows take the momentum rows' place
                     rate = None
                 refit[k] = replace(evidence[k], com_target=c, momentum_rate=rate, contact_forces=forces,
                                    torque_scale=scale)  # fmt: skip
@@ -101,22 +103,25 @@ def physics_refit(fm: FitModel, t: np.ndarray, q: np.ndarray, evidence: list[Fra
 
 
 def torque_scale(body: BodyModel, config: BodyFitConfig, dynamics: DynamicsConfig) -> np.ndarray:
-    """(nv - 6,) 1/(N m): what the re-fit's joint-torque rows multiply each torque by (``physics_torque_weighting``):
-    1 / (table 3.1 bound x ``physics_torque_sigma``), or the dynamics QP's own torque weight over its weight of a
-    free limb's force (eq. 3.8 at availability 0), so that a residual of 1 costs what
-    ``physics_torque_force_sigma_n`` at a free limb costs the QP; with ``physics_torque_root`` the 6 root
-    rows first, over the balance sigmas (``physics_force_balance_sigma_n``, ``physics_moment_sigma_nm``)."""
-    if config.physics_torque_weighting == "bounds":
-        scale = 1.0 / (torque_bounds(body, dynamics.torque_limits) * config.physics_torque_sigma)
-    else:
-        scheme = dynamics.torque_weighting if dynamics.torque_weighting in ("uniform", "limb") else "linear"
-        w_tau = torque_weights(body, scheme, source=dynamics.torque_limits, ankles=dynamics.ankle_weights,
-                               normalise=dynamics.normalise_torque_weights)  # fmt: skip
-        scale = np.sqrt(w_tau / availability_to_weight(0.0)) / config.physics_torque_force_sigma_n
-    if not config.physics_torque_root:
+    """(nv,) what the re-fit's inverse-dynamics rows multiply each generalised force by, 0 where a row is
+    left out: the 6 root rows (``physics_root_rows``) over the balance sigmas (``physics_force_balance_sigma_n``,
+    ``physics_moment_sigma_nm``); the joint torques (``physics_torques``) by ``physics_torque_weighting``:
+    1 / (table 3.1 bound x ``physics_torque_sigma``), or the dynamics QP's own torque weight over its weight
+    of a free limb's force (eq. 3.8 at availability 0), so that a residual of 1 costs what
+    ``physics_torque_force_sigma_n`` at a free limb costs the QP."""
+    scale = np.zeros(body.nv)
+    if config.physics_root_rows:
+        scale[:6] = 1.0 / np.repeat([config.physics_force_balance_sigma_n, config.physics_moment_sigma_nm], 3)
+    if not config.physics_torques:
         return scale
-    root = np.r_[np.full(3, config.physics_force_balance_sigma_n), np.full(3, config.physics_moment_sigma_nm)]
-    return np.r_[1.0 / root, scale]
+    if config.physics_torque_weighting == "bounds":
+        scale[6:] = 1.0 / (torque_bounds(body, dynamics.torque_limits) * config.physics_torque_sigma)
+        return scale
+    scheme = dynamics.torque_weighting if dynamics.torque_weighting in ("uniform", "limb") else "linear"
+    w_tau = torque_weights(body, scheme, source=dynamics.torque_limits, ankles=dynamics.ankle_weights,
+                           normalise=dynamics.normalise_torque_weights)  # fmt: skip
+    scale[6:] = np.sqrt(w_tau / availability_to_weight(0.0)) / config.physics_torque_force_sigma_n
+    return scale
 
 
 def _dilated(frames: np.ndarray) -> np.ndarray:

@@ -1,4 +1,4 @@
-"""The joint torques a frame's motion needs under given contact forces: a term of the physics re-fit.
+"""The joint torques (and root wrench) a frame's motion needs under given contact forces: re-fit terms.
 
 With the centroidal fit's force ``f_i`` (W, N) on each limb applied at its contact point as an
 external force, the actuated rows of the inverse dynamics ``tau = RNEA(q, v, a, f_ext)[6:]`` are the
@@ -33,12 +33,12 @@ def _skew(r: np.ndarray) -> np.ndarray:
 def torque_rows(model: pin.Model, data: pin.Data, q: np.ndarray, v: np.ndarray, a: np.ndarray,
                 frames: Sequence[int], forces: np.ndarray,
                 scale: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
-    """The scaled actuated torques ``scale * RNEA(q, v, a, f_ext)[6:]`` (nv - 6,) with the forces
-    ``forces`` (C, 3) (W, N) on the body at the frames ``frames`` (C,) of ``model``, and their
-    Jacobians (nv - 6, nv) w.r.t. a tangent step of q, and w.r.t. v and a.
+    """The scaled generalised forces ``scale * RNEA(q, v, a, f_ext)`` with the forces ``forces`` (C, 3)
+    (W, N) on the body at the frames ``frames`` (C,) of ``model``, in the rows where ``scale`` (nv,) is
+    not 0 (R,), and their Jacobians (R, nv) w.r.t. a tangent step of q, and w.r.t. v and a.
 
-    ``scale`` (nv - 6,) is 1 / (torque bound x sigma) per joint axis; with nv entries the 6 root rows
-    come first (the wrench the forces leave unbalanced, in the root joint's frame: N, N m about its origin).
+    The 6 root rows are the wrench the forces leave unbalanced (in the root joint's frame: N, then N m
+    about its origin), the others the joint torques; ``scale`` is e.g. 1 / (torque bound x sigma).
     """
     pin.computeJointJacobians(model, data, q)
     pin.updateFramePlacements(model, data)
@@ -57,5 +57,6 @@ def torque_rows(model: pin.Model, data: pin.Data, q: np.ndarray, v: np.ndarray, 
         correction -= J_p.T @ _skew(f) @ J_w
     tau = pin.rnea(model, data, q, v, a, fext)
     dq, dv, da = pin.computeRNEADerivatives(model, data, q, v, a, fext)  # da: the (symmetric) mass matrix
-    rows, s = slice(model.nv - len(scale), None), scale[:, None]
-    return scale * tau[rows], s * (dq + correction)[rows], s * dv[rows], s * da[rows]
+    rows = np.flatnonzero(scale)
+    s = scale[rows, None]
+    return scale[rows] * tau[rows], s * (dq + correction)[rows], s * dv[rows], s * da[rows]

@@ -29,13 +29,13 @@ def test_the_torques_are_the_dynamics_stages_and_their_jacobians_are_exact():
     q = pin.integrate(model, default_pose(body), rng.normal(0.0, 0.3, model.nv))
     v, a = rng.normal(0.0, 1.0, model.nv), rng.normal(0.0, 2.0, model.nv)
     forces = rng.normal(0.0, 200.0, (4, 3))
-    scale = 1.0 / torque_bounds(body, "mcgill")
+    scale = np.r_[np.zeros(6), 1.0 / torque_bounds(body, "mcgill")]  # the joint torques' rows only
     frames = body.contact_frame_ids
     r, dq, dv, da = torque_rows(model, data, q, v, a, frames, forces, scale)
     terms = dynamics_terms(body, model.createData(), q[None], v[None], a[None])  # tau = h_tau - J_tau^T f
     generalised = terms.h[0] - np.einsum("iab,ia->b", terms.J[0], forces)
-    np.testing.assert_allclose(r, scale * generalised[6:], atol=1e-9)
-    with_root = np.r_[np.full(6, 0.1), scale]  # the root rows too: the wrench the forces leave, root frame
+    np.testing.assert_allclose(r, scale[6:] * generalised[6:], atol=1e-9)
+    with_root = np.r_[np.full(6, 0.1), scale[6:]]  # the root rows too: the wrench the forces leave, root frame
     r_root, dq_root = torque_rows(model, data, q, v, a, frames, forces, with_root)[:2]
     np.testing.assert_allclose(r_root, with_root * generalised, atol=1e-9)
 
@@ -69,7 +69,7 @@ def _turning(body, q: np.ndarray, forces: np.ndarray, scale: np.ndarray) -> np.n
         J_p = pin.getFrameJacobian(model, data, frame, pin.LOCAL_WORLD_ALIGNED)[:3]
         J_w = pin.getJointJacobian(model, data, joint, pin.WORLD)[3:]
         out -= J_p.T @ pin.skew(f) @ J_w
-    return scale[:, None] * out[6:]
+    return scale[6:, None] * out[6:]
 
 
 def _evidence(fm, q: np.ndarray, weight: float) -> list[FrameEvidence]:
@@ -102,7 +102,7 @@ def test_the_windows_gradient_with_the_torque_rows_is_exact():
     q, forces = _hang(body, 5)
     rng = np.random.default_rng(2)
     q = np.array([pin.integrate(fm.model, qk, rng.normal(0.0, 0.05, fm.model.nv)) for qk in q])
-    scale = 1.0 / torque_bounds(body, "mcgill")
+    scale = np.r_[np.full(6, 0.05), 1.0 / torque_bounds(body, "mcgill")]  # root rows and torques
     ev = [replace(e, contact_forces=forces, torque_scale=scale) for e in _evidence(fm, q, 0.0)]  # no landmarks
     problem = _Problem(fm, ev, q[:0], DT * np.arange(len(q)))
     _, _, g = problem.evaluate(q)
@@ -121,7 +121,7 @@ def test_the_torque_term_lowers_the_torques_the_forces_leave():
     config = BodyFitConfig()
     fm = make_fit_model(body, config)
     q, forces = _hang(body, 8)  # the default pose's arms hang down: the hands' pull costs large torques
-    bounds = torque_bounds(body, "mcgill")
+    bounds = np.r_[np.full(6, np.inf), torque_bounds(body, "mcgill")]  # joint torques only
     plain = _evidence(fm, q, 1.0 / (config.landmark_sigma * 100.0))  # a torso of ~100 px
     times = DT * np.arange(len(q))
 
@@ -148,7 +148,13 @@ def test_the_dynamics_weighting_costs_torques_as_the_dynamics_qp_does():
     tau = np.random.default_rng(4).normal(0.0, 50.0, body.nv - 6)
     w_tau = torque_weights(body, dynamics.torque_weighting, source=dynamics.torque_limits)
     # one sigma of the residual costs the QP what 20 N at a free limb (weight 10^4, eq. 3.8) costs it
-    np.testing.assert_allclose(((torque_scale(body, config, dynamics) * tau) ** 2).sum(),
-                               (w_tau * tau**2).sum() / (1e4 * 20.0**2))  # fmt: skip
-    bounds = torque_scale(body, BodyFitConfig(physics_torque_sigma=2.0), dynamics)
-    np.testing.assert_allclose(bounds, 0.5 / torque_bounds(body, dynamics.torque_limits))
+    scale = torque_scale(body, config.model_copy(update={"physics_torques": True}), dynamics)
+    np.testing.assert_array_equal(scale[:6], 0.0)  # no root rows unless asked for
+    np.testing.assert_allclose(((scale[6:] * tau) ** 2).sum(), (w_tau * tau**2).sum() / (1e4 * 20.0**2))
+    both = BodyFitConfig(physics_torques=True, physics_root_rows=True, physics_torque_sigma=2.0)
+    bounds = torque_scale(body, both, dynamics)
+    np.testing.assert_allclose(bounds[6:], 0.5 / torque_bounds(body, dynamics.torque_limits))
+    np.testing.assert_allclose(bounds[:6], 1.0 / np.repeat([both.physics_force_balance_sigma_n,
+                                                            both.physics_moment_sigma_nm], 3))  # fmt: skip
+    root_only = torque_scale(body, BodyFitConfig(physics_root_rows=True), dynamics)
+    assert (root_only[:6] > 0).all() and (root_only[6:] == 0).all()

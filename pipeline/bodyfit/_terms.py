@@ -144,8 +144,9 @@ class FrameEvidence:
     momentum_rate : (6,) the centroidal momentum rate (N, then N m about the centre of mass, W) the
     contact forces of the physics re-fit give this frame, which its motion must have (None: free).
     contact_forces : (4, 3) N W, the physics re-fit's force on each limb (RF, LF, RH, LH), with which
-    the frame's motion is asked for small joint torques (``_torques.py``; None: no torque term);
-    torque_scale (nv - 6,) 1/(N m): each actuated row's 1 / (torque bound x sigma).
+    the frame's motion is asked for small joint torques and/or a balanced root (``_torques.py``; None:
+    neither); torque_scale (nv,): what each generalised force's row is multiplied by, 0: left out
+    (``_refine.torque_scale``).
     """
 
     px: np.ndarray

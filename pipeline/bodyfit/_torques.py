@@ -6,7 +6,9 @@ torques the limbs in contact would have to give for the body to move as fitted; 
 computes the same torques (``tau = h_tau - J_tau^T f``, ``pipeline.dynamics``). Each row is divided by
 its joint's table 3.1 bound (``pipeline.dynamics.torque_bounds``) and a sigma, so the re-fit prefers
 poses whose motion the limbs in contact can carry within the limits, rather than leave the dynamics'
-QP to put force on a free limb instead (README, step 6).
+QP to put force on a free limb instead (README, step 6). The 6 root rows of the same inverse dynamics
+are the wrench the forces leave unbalanced (``physics_root_rows``: the momentum rows' balance with an
+exact Jacobian); a row whose scale is 0 is left out.
 
 Jacobians w.r.t. tangent steps of q, v and a: pinocchio's ``computeRNEADerivatives`` with the
 external forces, which holds each force fixed in its joint's local frame; a force fixed in the wall

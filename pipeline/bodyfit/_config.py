@@ -258,6 +258,21 @@ class BodyFitConfig(StrictModel):
         "26.2 / 63.5 / 20.1 %; README, 'Joint torques in the re-fit'). With physics_torques at sigma 1: "
         "labels 16.4 / 16.4 / 7.7 %.",
     )
+    physics_torque_forces: Literal["centroidal", "free"] = Field(
+        "centroidal",
+        description="The forces of the torque term (physics_torques): 'centroidal' the centroidal fit's, held; "
+        "'free' the limbs' forces unknowns of the fit itself on every frame of the climb proper, costed as the "
+        "dynamics' QP costs them (each limb's eq. 3.8 weight relative to a free limb's, over "
+        "physics_torque_force_sigma_n; the feet's cones, physics_cone_sigma_n), with the root rows "
+        "(physics_root_rows) in place of the momentum rows: with physics_torque_weighting 'dynamics' the fit then "
+        "minimises the QP's own cost beside the image (12 more unknowns per frame, still banded). MEASURE.",
+    )
+    physics_root_sigma_factor: float = Field(
+        1.0,
+        gt=0.0,
+        description="The root rows' sigmas (physics_root_rows) as this multiple of the balance sigmas "
+        "(physics_force_balance_sigma_n, physics_moment_sigma_nm, which the centroidal fit keeps). MEASURE.",
+    )
     physics_torque_frames: Literal["refit", "carried"] = Field(
         "refit",
         description="Where the inverse-dynamics rows apply (physics_torques, physics_root_rows): 'refit' the "

@@ -15,7 +15,9 @@ from pipeline.bodyfit._fit import fit_body
 from pipeline.bodyfit._physics import centroidal_fit
 from pipeline.bodyfit._resample import regular_motion
 from pipeline.bodyfit._terms import FitModel, FrameEvidence
+from pipeline.bodyfit._torques import ForceModel
 from pipeline.dynamics import (
+    ContactSpec,
     DynamicsConfig,
     analysis_availability,
     availability_to_weight,
@@ -81,12 +83,21 @@ def physics_refit(fm: FitModel, t: np.ndarray, q: np.ndarray, evidence: list[Fra
         as_fitted = centroidal_fit(body, q_reg, dt, contacts, rays, (wall_normal, wall_offset), held)
         need = _dilated(~as_fitted.carried(cfg.physics_force_balance_sigma_n, cfg.physics_moment_sigma_nm))
         refit, changed, torque_frames = list(evidence), np.zeros(len(t), bool), 0
+        free = cfg.physics_torques and cfg.physics_torque_forces == "free"
+        if free:  # the forces unknowns of the fit, costed as the QP costs them, on every frame, the root balanced
+            cfg = cfg.model_copy(update={"physics_root_rows": True})
+            models = force_models(contacts, dynamics, cfg)
         scale = torque_scale(body, cfg, dynamics)
         inverse = cfg.physics_torques or cfg.physics_root_rows  # rows of the inverse dynamics with the forces
         if inverse and cfg.physics_torque_frames == "carried":  # the torques of balanced frames too
             need = need | carried
         for k, c, j in zip(frames, target, nearest, strict=True):
-            if need[j]:  # a frame the limbs in contact carry as fitted stays as it is
+            if free:
+                refit[k] = replace(evidence[k], com_target=c, contact_forces=cf.f[j], torque_scale=scale,
+                                   force_model=models[j])  # fmt: skip
+                changed[k] = True
+                torque_frames += 1
+            elif need[j]:  # a frame the limbs in contact carry as fitted stays as it is
                 rate = cf.rate[j] if cfg.physics_momentum and carried[j] else None
                 forces = cf.f[j] if inverse and rate is not None else None
                 if forces is not None and cfg.physics_root_rows:  # the root rows take the momentum rows' place
@@ -102,16 +113,28 @@ def physics_refit(fm: FitModel, t: np.ndarray, q: np.ndarray, evidence: list[Fra
     return PhysicsRefit(q, shift, iterations, int(changed.sum()), torque_frames)
 
 
+def force_models(contacts: ContactSpec, dynamics: DynamicsConfig, config: BodyFitConfig) -> list[ForceModel]:
+    """Per regular frame, the limbs' forces costed as the dynamics' QP costs them (``physics_torque_forces``
+    'free'): each limb's eq. 3.8 weight relative to a free limb's (10^4) over ``physics_torque_force_sigma_n``,
+    so that a residual of 1 costs what that force at a free limb costs the QP; the feet's cones."""
+    n = len(contacts.weights)
+    weight = np.sqrt(contacts.weights / availability_to_weight(0.0)) / config.physics_torque_force_sigma_n
+    facets = np.zeros((n, 4, contacts.n_facets, 3))
+    facets[:, np.flatnonzero(contacts.unilateral)] = contacts.cone_rows(n)
+    return [ForceModel(weight[k], facets[k], config.physics_cone_sigma_n) for k in range(n)]
+
+
 def torque_scale(body: BodyModel, config: BodyFitConfig, dynamics: DynamicsConfig) -> np.ndarray:
     """(nv,) what the re-fit's inverse-dynamics rows multiply each generalised force by, 0 where a row is
     left out: the 6 root rows (``physics_root_rows``) over the balance sigmas (``physics_force_balance_sigma_n``,
-    ``physics_moment_sigma_nm``); the joint torques (``physics_torques``) by ``physics_torque_weighting``:
-    1 / (table 3.1 bound x ``physics_torque_sigma``), or the dynamics QP's own torque weight over its weight
-    of a free limb's force (eq. 3.8 at availability 0), so that a residual of 1 costs what
-    ``physics_torque_force_sigma_n`` at a free limb costs the QP."""
+    ``physics_moment_sigma_nm``) times ``physics_root_sigma_factor``; the joint torques (``physics_torques``)
+    by ``physics_torque_weighting``: 1 / (table 3.1 bound x ``physics_torque_sigma``), or the dynamics QP's
+    own torque weight over its weight of a free limb's force (eq. 3.8 at availability 0), so that a residual
+    of 1 costs what ``physics_torque_force_sigma_n`` at a free limb costs the QP."""
     scale = np.zeros(body.nv)
     if config.physics_root_rows:
-        scale[:6] = 1.0 / np.repeat([config.physics_force_balance_sigma_n, config.physics_moment_sigma_nm], 3)
+        sigma = np.repeat([config.physics_force_balance_sigma_n, config.physics_moment_sigma_nm], 3)
+        scale[:6] = 1.0 / (config.physics_root_sigma_factor * sigma)
     if not config.physics_torques:
         return scale
     if config.physics_torque_weighting == "bounds":

@@ -33,6 +33,7 @@ from pipeline.body import (
     with_contact_points,
 )
 from pipeline.bodyfit._config import BodyFitConfig
+from pipeline.bodyfit._torques import ForceModel
 
 __all__ = ["FitModel", "FrameEvidence", "frame_terms", "make_fit_model", "point_jacobians", "point_positions"]
 
@@ -146,7 +147,8 @@ class FrameEvidence:
     contact_forces : (4, 3) N W, the physics re-fit's force on each limb (RF, LF, RH, LH), with which
     the frame's motion is asked for small joint torques and/or a balanced root (``_torques.py``; None:
     neither); torque_scale (nv,): what each generalised force's row is multiplied by, 0: left out
-    (``_refine.torque_scale``).
+    (``_refine.torque_scale``). force_model: the limbs' forces are unknowns of the fit, costed so
+    (``_torques.ForceModel``), from ``contact_forces``; None: held at ``contact_forces``.
     """
 
     px: np.ndarray
@@ -163,6 +165,7 @@ class FrameEvidence:
     momentum_rate: np.ndarray | None = None
     contact_forces: np.ndarray | None = None
     torque_scale: np.ndarray | None = None
+    force_model: ForceModel | None = None
 
 
 def _soft_l1(r2: np.ndarray, scale: float) -> np.ndarray:

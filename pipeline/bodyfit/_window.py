@@ -17,7 +17,7 @@ import pinocchio as pin
 from scipy.linalg import solveh_banded
 
 from pipeline.bodyfit._terms import FitModel, FrameEvidence, frame_terms
-from pipeline.bodyfit._torques import torque_rows
+from pipeline.bodyfit._torques import force_rows, torque_rows
 
 __all__ = ["WindowFit", "fit_window"]
 
@@ -45,27 +45,40 @@ class _Problem:
         self.centres = [i for i in range(1, nf + w - 1) if i + 1 >= nf]
         self.dt = dt
         self.acc_scale = 1.0 / fm.accel_sigma
-        n = w * nv  # JᵀJ's lower band storage gathered from the dense matrix (flat index n*n: a zero)
-        i, j = np.arange(3 * nv)[:, None] + np.arange(n)[None, :], np.broadcast_to(np.arange(n), (3 * nv, n))
+        # the limbs' forces as unknowns too (12 per frame after its nv) where a frame has a force model
+        self.free_forces = any(e.force_model is not None for e in evidence)
+        nb = self.nb = nv + 12 if self.free_forces else nv
+        n = w * nb  # JᵀJ's lower band storage gathered from the dense matrix (flat index n*n: a zero)
+        i, j = np.arange(3 * nb)[:, None] + np.arange(n)[None, :], np.broadcast_to(np.arange(n), (3 * nb, n))
         self.band_index = np.where(i < n, i * n + j, n * n)
 
-    def evaluate(self, q: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
-        """Cost, and the normal equations of the window's poses q (W, nq): ``JᵀJ`` in LAPACK's lower
-        band storage (3 nv, W nv) and ``Jᵀr`` (W nv,), the Jacobian taken w.r.t. tangent steps at
-        each frame's pose.
+    def _padded(self, B: np.ndarray) -> np.ndarray:
+        """A Jacobian block w.r.t. a frame's pose (R, nv) as one w.r.t. its whole block (R, nb)."""
+        return B if self.nb == self.nv else np.hstack([B, np.zeros((len(B), self.nb - self.nv))])
+
+    def evaluate(self, q: np.ndarray, forces: np.ndarray | None = None) -> tuple[float, np.ndarray, np.ndarray]:
+        """Cost, and the normal equations of the window's poses q (W, nq) (and, with force models, its
+        limbs' forces (W, 4, 3)): ``JᵀJ`` in LAPACK's lower band storage (3 nb, W nb) and ``Jᵀr``
+        (W nb,), the Jacobian taken w.r.t. tangent steps at each frame's pose (then its forces).
 
         Assembled block by block: a frame's own rows touch only its block, an acceleration row only
         its three frames', so ``JᵀJ`` is banded (two blocks either side) and is never formed densely.
         """
-        fm, model, nv, nf, w = self.fm, self.fm.model, self.nv, self.nf, self.w
-        dense = np.zeros(w * nv * w * nv + 1)
-        A = dense[:-1].reshape(w, nv, w, nv)  # A[k1, :, k2, :] is block (k1, k2); only k1 >= k2 is filled
-        g = np.zeros(w * nv)
+        fm, model, nv, nf, w, nb = self.fm, self.fm.model, self.nv, self.nf, self.w, self.nb
+        dense = np.zeros(w * nb * w * nb + 1)
+        A = dense[:-1].reshape(w, nb, w, nb)  # A[k1, :, k2, :] is block (k1, k2); only k1 >= k2 is filled
+        g = np.zeros(w * nb)
         cost = 0.0
         for k in range(self.w):
             r, J = frame_terms(fm, self.data, q[k], self.ev[k])
+            J = self._padded(J)
+            if self.free_forces:  # the forces' own cost (a frame without a force model keeps them at 0)
+                model_k = self.ev[k].force_model
+                r_f, J_f = force_rows(model_k, forces[k]) if model_k else (forces[k].ravel(), np.eye(12))
+                r = np.concatenate([r, r_f])
+                J = np.vstack([J, np.hstack([np.zeros((len(J_f), nv)), J_f])])
             A[k, :, k, :] += J.T @ J
-            g[k * nv : (k + 1) * nv] += J.T @ r
+            g[k * nb : (k + 1) * nb] += J.T @ r
             cost += float(r @ r)
         joined = np.concatenate([self.q_fixed, q]) if nf else q
         last = None  # the previous centre's forward difference and its Jacobians: this centre's backward one
@@ -91,15 +104,19 @@ class _Problem:
                 r_m, rows = self._momentum(qb, v, a, ev.momentum_rate)
                 r = np.concatenate([r, r_m])
                 blocks = {j - nf: np.vstack([blocks[j - nf], rows @ B / mean]) for j, B in stencil.items() if j >= nf}
+            blocks = {k: self._padded(B) for k, B in blocks.items()}
             if ev is not None and ev.contact_forces is not None:  # ... and the joint torques they leave
-                r_t, dq, dv, da = torque_rows(model, self.data, qb, v, a, fm.contact_frames, ev.contact_forces,
-                                              ev.torque_scale)  # fmt: skip
+                free = ev.force_model is not None
+                f_i = forces[i - nf] if free else ev.contact_forces
+                r_t, dq, dv, da, df = torque_rows(model, self.data, qb, v, a, fm.contact_frames, f_i, ev.torque_scale)
                 chain = {i - 1: dv @ d0_a / dt0, i: dq + dv @ d0_b / dt0, i + 1: 0.0}  # q and v of the centre
                 r = np.concatenate([r, r_t])
-                blocks = {j - nf: np.vstack([blocks[j - nf], da @ B / mean + chain[j]])
-                          for j, B in stencil.items() if j >= nf}  # fmt: skip
+                rows_t = {j - nf: self._padded(da @ B / mean + chain[j]) for j, B in stencil.items() if j >= nf}
+                if free:  # the centre's own forces
+                    rows_t[i - nf][:, nv:] = df
+                blocks = {k: np.vstack([B, rows_t[k]]) for k, B in blocks.items()}
             for k1, B1 in blocks.items():
-                g[k1 * nv : (k1 + 1) * nv] += B1.T @ r
+                g[k1 * nb : (k1 + 1) * nb] += B1.T @ r
                 for k2, B2 in blocks.items():
                     if k1 >= k2:
                         A[k1, :, k2, :] += B1.T @ B2
@@ -128,18 +145,22 @@ def fit_window(fm: FitModel, evidence: list[FrameEvidence], q_init: np.ndarray, 
     problem = _Problem(fm, evidence, q_fixed, t)
     model, nv, w = fm.model, problem.nv, problem.w
     q = q_init.copy()
-    cost, band, g = problem.evaluate(q)
+    forces = None  # the limbs' forces where they are unknowns, from the physics re-fit's
+    if problem.free_forces:
+        forces = np.array([e.contact_forces if e.force_model is not None else np.zeros((4, 3)) for e in evidence])
+    cost, band, g = problem.evaluate(q, forces)
     lam, nfev, status = 1e-3, 1, 0
     for _ in range(fm.config.max_nfev):
         damped = band.copy()
         damped[0] += lam * band[0] + 1e-9
-        step = solveh_banded(damped, -g, lower=True).reshape(w, nv)
-        q_try = np.array([pin.integrate(model, qk, dk) for qk, dk in zip(q, step, strict=True)])
-        cost_try, band_try, g_try = problem.evaluate(q_try)
+        step = solveh_banded(damped, -g, lower=True).reshape(w, problem.nb)
+        q_try = np.array([pin.integrate(model, qk, dk) for qk, dk in zip(q, step[:, :nv], strict=True)])
+        f_try = None if forces is None else forces + step[:, nv:].reshape(w, 4, 3)
+        cost_try, band_try, g_try = problem.evaluate(q_try, f_try)
         nfev += 1
         if cost_try < cost:
             done = cost - cost_try < fm.config.rtol * cost
-            q, band, g, cost, lam = q_try, band_try, g_try, cost_try, max(lam / 3.0, 1e-7)
+            q, forces, band, g, cost, lam = q_try, f_try, band_try, g_try, cost_try, max(lam / 3.0, 1e-7)
             if done:
                 status = 1
                 break

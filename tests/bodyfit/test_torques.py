@@ -11,9 +11,9 @@ from pipeline.body import ClimberConfig, build_body_model, default_pose
 from pipeline.bodyfit import BodyFitConfig, make_fit_model
 from pipeline.bodyfit._refine import torque_scale
 from pipeline.bodyfit._terms import FrameEvidence
-from pipeline.bodyfit._torques import torque_rows
+from pipeline.bodyfit._torques import ForceModel, torque_rows
 from pipeline.bodyfit._window import _Problem, fit_window
-from pipeline.dynamics import DynamicsConfig, dynamics_terms, torque_bounds, torque_weights
+from pipeline.dynamics import DynamicsConfig, configured_contacts, dynamics_terms, torque_bounds, torque_weights
 
 DT = 1.0 / 30.0
 
@@ -31,7 +31,7 @@ def test_the_torques_are_the_dynamics_stages_and_their_jacobians_are_exact():
     forces = rng.normal(0.0, 200.0, (4, 3))
     scale = np.r_[np.zeros(6), 1.0 / torque_bounds(body, "mcgill")]  # the joint torques' rows only
     frames = body.contact_frame_ids
-    r, dq, dv, da = torque_rows(model, data, q, v, a, frames, forces, scale)
+    r, dq, dv, da, _ = torque_rows(model, data, q, v, a, frames, forces, scale)
     terms = dynamics_terms(body, model.createData(), q[None], v[None], a[None])  # tau = h_tau - J_tau^T f
     generalised = terms.h[0] - np.einsum("iab,ia->b", terms.J[0], forces)
     np.testing.assert_allclose(r, scale[6:] * generalised[6:], atol=1e-9)
@@ -158,3 +158,29 @@ def test_the_dynamics_weighting_costs_torques_as_the_dynamics_qp_does():
                                                             both.physics_moment_sigma_nm], 3))  # fmt: skip
     root_only = torque_scale(body, BodyFitConfig(physics_root_rows=True), dynamics)
     assert (root_only[:6] > 0).all() and (root_only[6:] == 0).all()
+
+
+def test_the_windows_gradient_with_the_forces_as_unknowns_is_exact():
+    body = build_body_model(ClimberConfig())
+    fm = make_fit_model(body, BodyFitConfig())
+    q, forces = _hang(body, 5)
+    rng = np.random.default_rng(8)
+    q = np.array([pin.integrate(fm.model, qk, rng.normal(0.0, 0.05, fm.model.nv)) for qk in q])
+    f = forces + rng.normal(0.0, 30.0, (len(q), 4, 3))
+    facets = np.zeros((4, 8, 3))
+    facets[:2] = configured_contacts(np.ones((1, 4)), DynamicsConfig()).cone_rows(1)[0]  # the feet's cones
+    model = ForceModel(np.array([1.0, 1.0, 0.01, 0.01]), facets, 1.0)
+    scale = np.r_[np.full(6, 0.05), 1.0 / torque_bounds(body, "mcgill")]
+    ev = [replace(e, contact_forces=forces, torque_scale=scale, force_model=model) for e in _evidence(fm, q, 0.0)]
+    problem = _Problem(fm, ev, q[:0], DT * np.arange(len(q)))
+    _, _, g = problem.evaluate(q, f)
+    nv, nb = fm.model.nv, problem.nb
+    assert nb == nv + 12
+
+    def cost(step: np.ndarray) -> float:
+        step = step.reshape(len(q), nb)
+        moved = np.array([pin.integrate(fm.model, qk, dk) for qk, dk in zip(q, step[:, :nv], strict=True)])
+        return problem.evaluate(moved, f + step[:, nv:].reshape(f.shape))[0]
+
+    numeric = _numeric(cost, np.zeros(len(q) * nb), lambda x, s: x + s)
+    assert np.abs(numeric - g).max() < 1e-4 * np.abs(g).max()

@@ -218,8 +218,9 @@ class BodyFitConfig(StrictModel):
         description="The re-fit also asks each frame it gives a momentum rate (physics_momentum) for small joint "
         "torques: with the centroidal fit's limb forces applied at the contact points, the actuated rows of the "
         "inverse dynamics RNEA(q, v, a, f_ext), each over its joint's table 3.1 bound (the dynamics stage's "
-        "torque_bounds, its torque_limits column) and physics_torque_sigma (_torques.py). Off: it moves the "
-        "unsupported share by at most 2.7 points either way at sigma 1-3 (labels as contacts, gym / cypher / "
+        "torque_bounds, its torque_limits column) and physics_torque_sigma (_torques.py). Off: with the forces "
+        "held (physics_torque_forces 'centroidal') it moves the unsupported share by at most 2.7 points either way "
+        "at sigma 1-3 (labels as contacts, gym / cypher / "
         "MoonBoard 19.3 / 17.4 / 7.9 -> 17.6 / 15.0 / 8.6 % at 1; contacts stage's 24.2 / 65.9 / 20.0 -> 24.2 / "
         "67.2 / 20.0 %, cypher's reprojection 4.31 -> 5.02 % of the torso; README, 'Joint torques in the re-fit').",
     )
@@ -245,7 +246,9 @@ class BodyFitConfig(StrictModel):
         gt=0.0,
         description="With physics_torque_weighting 'dynamics': the force at a free limb whose cost in the "
         "dynamics' QP a frame's torques may have at one sigma, N (34 N: the dynamics' unsupported tolerance, 0.05 "
-        "body weights of 70 kg). 10 N: labels 18.4 / 17.4 / 8.2 %, gym's reprojection 3.36 % of the torso.",
+        "body weights of 70 kg). 10 N: labels 18.4 / 17.4 / 8.2 %, gym's reprojection 3.36 % of the torso. With "
+        "physics_torque_forces 'free' (and physics_root_sigma_factor 0.2), labels: 34 N 20.1 / 17.1 / 11.6 %, 10 N "
+        "7.8 / 11.6 / 8.1 %, 5 N 2.9 / 5.8 / 4.8 %.",
     )
     physics_root_rows: bool = Field(
         False,
@@ -265,13 +268,21 @@ class BodyFitConfig(StrictModel):
         "dynamics' QP costs them (each limb's eq. 3.8 weight relative to a free limb's, over "
         "physics_torque_force_sigma_n; the feet's cones, physics_cone_sigma_n), with the root rows "
         "(physics_root_rows) in place of the momentum rows: with physics_torque_weighting 'dynamics' the fit then "
-        "minimises the QP's own cost beside the image (12 more unknowns per frame, still banded). MEASURE.",
+        "minimises the QP's own cost beside the image (12 more unknowns per frame, still banded). With 5 N and "
+        "physics_root_sigma_factor 0.2: unsupported gym / cypher / MoonBoard 2.9 / 5.8 / 4.8 % with the labels as "
+        "contacts (19.3 / 17.4 / 7.9 % held), 11.1 / 18.4 / 7.8 % with the contacts stage's (24.2 / 65.9 / 20.0 %), "
+        "for reprojection +0.2-0.3 % of the torso (labels) and +0.4-1.3 % (gym 3.51, cypher 5.56 %); synthetic "
+        "MPJPE 4.15 / 3.99 cm (4.16 / 4.00); gym 5.4 -> 7.0 CPU s. Off: not every must-show wins (README, 'The "
+        "forces as unknowns of the fit').",
     )
     physics_root_sigma_factor: float = Field(
         1.0,
         gt=0.0,
         description="The root rows' sigmas (physics_root_rows) as this multiple of the balance sigmas "
-        "(physics_force_balance_sigma_n, physics_moment_sigma_nm, which the centroidal fit keeps). MEASURE.",
+        "(physics_force_balance_sigma_n, physics_moment_sigma_nm, which the centroidal fit keeps). With "
+        "physics_torque_forces 'free' at 10 N: 1 leaves gym / cypher / MoonBoard 21.3 / 13.0 / 10.2 % unsupported "
+        "(labels), 0.2 (4 N, 1 N m) 7.8 / 11.6 / 8.1 %: the dynamics holds the root balance exactly, and slack in "
+        "the fit is force the QP has to put on a free limb.",
     )
     physics_torque_frames: Literal["refit", "carried"] = Field(
         "refit",

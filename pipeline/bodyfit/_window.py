@@ -24,12 +24,14 @@ __all__ = ["WindowFit", "fit_window"]
 
 @dataclass(frozen=True)
 class WindowFit:
-    """q (W, nq) of the window's frames; the solver's cost, evaluations and status."""
+    """q (W, nq) of the window's frames; the solver's cost, evaluations and status; forces (W, 4, 3) the
+    limbs' forces where they were unknowns (``FrameEvidence.force_model``; None without)."""
 
     q: np.ndarray
     cost: float
     nfev: int
     status: int
+    forces: np.ndarray | None = None
 
 
 class _Problem:
@@ -169,4 +171,4 @@ def fit_window(fm: FitModel, evidence: list[FrameEvidence], q_init: np.ndarray, 
             if lam > 1e8:
                 status = 2
                 break
-    return WindowFit(q, cost, nfev, status)
+    return WindowFit(q, cost, nfev, status, forces)

@@ -184,3 +184,25 @@ def test_the_windows_gradient_with_the_forces_as_unknowns_is_exact():
 
     numeric = _numeric(cost, np.zeros(len(q) * nb), lambda x, s: x + s)
     assert np.abs(numeric - g).max() < 1e-4 * np.abs(g).max()
+
+
+def test_with_the_forces_as_unknowns_the_fit_moves_the_load_off_a_free_limb():
+    body = build_body_model(ClimberConfig())
+    config = BodyFitConfig()
+    fm = make_fit_model(body, config)
+    q, _ = _hang(body, 8)
+    on_foot = np.zeros((4, 3))
+    on_foot[0, 1] = body.mass * 9.81  # the whole weight on the right foot, which is off its hold
+    free_foot = ForceModel(np.array([1.0 / 5.0, 1e-4, 1e-4, 1e-4]), np.zeros((4, 8, 3)), 1.0)  # RF free: 5 N a sigma
+    scale = np.r_[np.full(6, 1.0), np.zeros(body.nv - 6)]  # the root balance only, 1 N (N m) a sigma
+    plain = _evidence(fm, q, 1.0 / (config.landmark_sigma * 100.0))
+    ev = [replace(e, contact_forces=on_foot, torque_scale=scale, force_model=free_foot) for e in plain]
+    problem = _Problem(fm, ev, q[:0], DT * np.arange(len(q)))
+    f0 = np.repeat(on_foot[None], len(q), axis=0)
+    cost0 = problem.evaluate(q, f0)[0]
+    longer = replace(fm, config=config.model_copy(update={"max_nfev": 30}))
+    fit = fit_window(longer, ev, q, q[:0], DT * np.arange(len(q)))
+    inner = fit.forces[1:-1]  # the end frames have no second difference, so no root rows
+    assert fit.cost < 0.01 * cost0
+    assert np.all(np.linalg.norm(inner[:, 0], axis=1) < 0.05 * body.mass * 9.81)  # the free foot let go
+    np.testing.assert_allclose(inner[:, 1:, 1].sum(1), body.mass * 9.81, rtol=0.05)  # the limbs on holds carry it

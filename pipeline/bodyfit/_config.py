@@ -7,6 +7,8 @@ pan_tall; real clips: reprojection and the observed dynamics), its numbers in th
 
 from __future__ import annotations
 
+from typing import Literal
+
 from pydantic import Field
 
 from pipeline.config._base import StrictModel
@@ -210,6 +212,86 @@ class BodyFitConfig(StrictModel):
         "holds. Synthetic contact error / MPJPE, static_vertical and pan_tall: without the re-fit 0.64 / 0.72 cm, "
         "4.12 / 3.97 cm; re-fit at 1.5 cm: 0.67 / 0.76, 4.13 / 3.98; 1.1 cm: 0.47 / 0.60, 4.13 / 4.00; 0.75 cm: "
         "0.32 / 0.43, 4.14 / 4.02.",
+    )
+    physics_torques: bool = Field(
+        False,
+        description="The re-fit also asks each frame it gives a momentum rate (physics_momentum) for small joint "
+        "torques: with the centroidal fit's limb forces applied at the contact points, the actuated rows of the "
+        "inverse dynamics RNEA(q, v, a, f_ext), each over its joint's table 3.1 bound (the dynamics stage's "
+        "torque_bounds, its torque_limits column) and physics_torque_sigma (_torques.py). Off: with the forces "
+        "held (physics_torque_forces 'centroidal') it moves the unsupported share by at most 2.7 points either way "
+        "at sigma 1-3 (labels as contacts, gym / cypher / "
+        "MoonBoard 19.3 / 17.4 / 7.9 -> 17.6 / 15.0 / 8.6 % at 1; contacts stage's 24.2 / 65.9 / 20.0 -> 24.2 / "
+        "67.2 / 20.0 %, cypher's reprojection 4.31 -> 5.02 % of the torso; README, 'Joint torques in the re-fit').",
+    )
+    physics_torque_sigma: float = Field(
+        1.0,
+        gt=0.0,
+        description="Sigma of the re-fit's joint torques, in units of each joint's table 3.1 bound: a torque at "
+        "the bound costs one sigma (physics_torques). Labels as contacts, unsupported gym / cypher / MoonBoard and "
+        "reprojection: 3: 19.3 / 16.7 / 7.9 %, 3.22 / 4.10 / 2.10 %; 1: 17.6 / 15.0 / 8.6 %, 3.24 / 4.15 / 2.12 %; "
+        "0.3: 16.8 / 18.4 / 9.9 %, 3.44 / 4.44 / 2.26 % (the re-fit without the term: 19.3 / 17.4 / 7.9 %, "
+        "3.22 / 4.09 / 2.10 %). 1 is the middle of these, not a tuned optimum.",
+    )
+    physics_torque_weighting: Literal["bounds", "dynamics"] = Field(
+        "bounds",
+        description="How the re-fit weighs each joint torque (physics_torques): 'bounds' over its table 3.1 bound "
+        "and physics_torque_sigma; 'dynamics' as the dynamics stage's QP does (its torque_weighting; an "
+        "anatomical one's first pass), relative to the QP's weight of a free limb's force (eq. 3.8, 10^4), over "
+        "physics_torque_force_sigma_n. Labels as contacts at 34 N: unsupported 18.9 / 16.0 / 7.9 % (gym / "
+        "cypher / MoonBoard) against 17.6 / 15.0 / 8.6 % with 'bounds' at sigma 1.",
+    )
+    physics_torque_force_sigma_n: float = Field(
+        34.0,
+        gt=0.0,
+        description="With physics_torque_weighting 'dynamics': the force at a free limb whose cost in the "
+        "dynamics' QP a frame's torques may have at one sigma, N (34 N: the dynamics' unsupported tolerance, 0.05 "
+        "body weights of 70 kg). 10 N: labels 18.4 / 17.4 / 8.2 %, gym's reprojection 3.36 % of the torso. With "
+        "physics_torque_forces 'free' (and physics_root_sigma_factor 0.2), labels: 34 N 20.1 / 17.1 / 11.6 %, 10 N "
+        "7.8 / 11.6 / 8.1 %, 5 N 2.9 / 5.8 / 4.8 %.",
+    )
+    physics_root_rows: bool = Field(
+        False,
+        description="The re-fit asks the frames it gives a momentum rate for the 6 root rows of the inverse dynamics "
+        "RNEA(q, v, a, f_ext) with the centroidal fit's limb forces instead (the wrench the forces leave "
+        "unbalanced, over physics_force_balance_sigma_n and physics_moment_sigma_nm; exact Jacobian, where the "
+        "momentum rows' leaves out the velocity-dependent part; _torques.py). Off: with the labels as contacts it "
+        "lowers the unsupported share on all three real clips at the same reprojection (gym / cypher / MoonBoard "
+        "19.3 / 17.4 / 7.9 -> 16.4 / 16.0 / 7.3 %), with the contacts stage's it does not (24.2 / 65.9 / 20.0 -> "
+        "26.2 / 63.5 / 20.1 %; README, 'Joint torques in the re-fit'). With physics_torques at sigma 1: "
+        "labels 16.4 / 16.4 / 7.7 %.",
+    )
+    physics_torque_forces: Literal["centroidal", "free"] = Field(
+        "centroidal",
+        description="The forces of the torque term (physics_torques): 'centroidal' the centroidal fit's, held; "
+        "'free' the limbs' forces unknowns of the fit itself on every frame of the climb proper, costed as the "
+        "dynamics' QP costs them (each limb's eq. 3.8 weight relative to a free limb's, over "
+        "physics_torque_force_sigma_n; the feet's cones, physics_cone_sigma_n), with the root rows "
+        "(physics_root_rows) in place of the momentum rows: with physics_torque_weighting 'dynamics' the fit then "
+        "minimises the QP's own cost beside the image (12 more unknowns per frame, still banded). With 5 N and "
+        "physics_root_sigma_factor 0.2: unsupported gym / cypher / MoonBoard 2.9 / 5.8 / 4.8 % with the labels as "
+        "contacts (19.3 / 17.4 / 7.9 % held), 11.1 / 18.4 / 7.8 % with the contacts stage's (24.2 / 65.9 / 20.0 %), "
+        "for reprojection +0.2-0.3 % of the torso (labels) and +0.4-1.3 % (gym 3.51, cypher 5.56 %); synthetic "
+        "MPJPE 4.15 / 3.99 cm (4.16 / 4.00); gym 5.4 -> 7.0 CPU s. Off: not every must-show wins (README, 'The "
+        "forces as unknowns of the fit').",
+    )
+    physics_root_sigma_factor: float = Field(
+        1.0,
+        gt=0.0,
+        description="The root rows' sigmas (physics_root_rows) as this multiple of the balance sigmas "
+        "(physics_force_balance_sigma_n, physics_moment_sigma_nm, which the centroidal fit keeps). With "
+        "physics_torque_forces 'free' at 10 N: 1 leaves gym / cypher / MoonBoard 21.3 / 13.0 / 10.2 % unsupported "
+        "(labels), 0.2 (4 N, 1 N m) 7.8 / 11.6 / 8.1 %: the dynamics holds the root balance exactly, and slack in "
+        "the fit is force the QP has to put on a free limb.",
+    )
+    physics_torque_frames: Literal["refit", "carried"] = Field(
+        "refit",
+        description="Where the inverse-dynamics rows apply (physics_torques, physics_root_rows): 'refit' the "
+        "re-fitted frames the centroidal fit carries (those the limbs in contact cannot carry as fitted, and their "
+        "neighbours); 'carried' every frame the centroidal fit carries, so also frames whose balance is met as "
+        "fitted (these then get the centre-of-mass and momentum terms too). Torques at sigma 1, labels: 19.3 / "
+        "14.7 / 9.1 % (gym / cypher / MoonBoard); contacts stage 25.4 / 64.8 / 17.8 %, cypher's reprojection "
+        "5.22 % of the torso.",
     )
     physics_rounds: int = Field(
         1, ge=1, le=5, description="Centroidal fit and re-fit, this many times (each from the last re-fit)."

@@ -96,6 +96,21 @@ def _hang(body, w: int) -> tuple[np.ndarray, np.ndarray]:
     return np.repeat(q0[None], w, axis=0), forces
 
 
+def _assert_exact_gradient(problem: _Problem, q: np.ndarray, f: np.ndarray | None = None) -> None:
+    """The window's gradient at ``q`` (and the forces ``f``, when they are unknowns) against central
+    differences of its cost, the poses stepped on the manifold."""
+    nv, nb = problem.fm.model.nv, problem.nb
+    g = (problem.evaluate(q) if f is None else problem.evaluate(q, f))[2]
+
+    def cost(step: np.ndarray) -> float:
+        step = step.reshape(len(q), nb)
+        moved = np.array([pin.integrate(problem.fm.model, qk, dk) for qk, dk in zip(q, step[:, :nv], strict=True)])
+        return (problem.evaluate(moved) if f is None else problem.evaluate(moved, f + step[:, nv:].reshape(f.shape)))[0]
+
+    numeric = _numeric(cost, np.zeros(len(q) * nb), lambda x, s: x + s)
+    assert np.abs(numeric - g).max() < 1e-4 * np.abs(g).max()
+
+
 def test_the_windows_gradient_with_the_torque_rows_is_exact():
     body = build_body_model(ClimberConfig())
     fm = make_fit_model(body, BodyFitConfig())
@@ -104,16 +119,7 @@ def test_the_windows_gradient_with_the_torque_rows_is_exact():
     q = np.array([pin.integrate(fm.model, qk, rng.normal(0.0, 0.05, fm.model.nv)) for qk in q])
     scale = np.r_[np.full(6, 0.05), 1.0 / torque_bounds(body, "mcgill")]  # root rows and torques
     ev = [replace(e, contact_forces=forces, torque_scale=scale) for e in _evidence(fm, q, 0.0)]  # no landmarks
-    problem = _Problem(fm, ev, q[:0], DT * np.arange(len(q)))
-    _, _, g = problem.evaluate(q)
-    nv = fm.model.nv
-
-    def cost(step: np.ndarray) -> float:
-        moved = np.array([pin.integrate(fm.model, qk, dk) for qk, dk in zip(q, step.reshape(-1, nv), strict=True)])
-        return problem.evaluate(moved)[0]
-
-    numeric = _numeric(cost, np.zeros(len(q) * nv), lambda x, s: x + s)
-    assert np.abs(numeric - g).max() < 1e-4 * np.abs(g).max()
+    _assert_exact_gradient(_Problem(fm, ev, q[:0], DT * np.arange(len(q))), q)
 
 
 def test_the_torque_term_lowers_the_torques_the_forces_leave():
@@ -173,17 +179,8 @@ def test_the_windows_gradient_with_the_forces_as_unknowns_is_exact():
     scale = np.r_[np.full(6, 0.05), 1.0 / torque_bounds(body, "mcgill")]
     ev = [replace(e, contact_forces=forces, torque_scale=scale, force_model=model) for e in _evidence(fm, q, 0.0)]
     problem = _Problem(fm, ev, q[:0], DT * np.arange(len(q)))
-    _, _, g = problem.evaluate(q, f)
-    nv, nb = fm.model.nv, problem.nb
-    assert nb == nv + 12
-
-    def cost(step: np.ndarray) -> float:
-        step = step.reshape(len(q), nb)
-        moved = np.array([pin.integrate(fm.model, qk, dk) for qk, dk in zip(q, step[:, :nv], strict=True)])
-        return problem.evaluate(moved, f + step[:, nv:].reshape(f.shape))[0]
-
-    numeric = _numeric(cost, np.zeros(len(q) * nb), lambda x, s: x + s)
-    assert np.abs(numeric - g).max() < 1e-4 * np.abs(g).max()
+    assert problem.nb == fm.model.nv + 12
+    _assert_exact_gradient(problem, q, f)
 
 
 def test_with_the_forces_as_unknowns_the_fit_moves_the_load_off_a_free_limb():

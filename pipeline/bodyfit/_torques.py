@@ -54,10 +54,6 @@ def force_rows(model: ForceModel, forces: np.ndarray) -> tuple[np.ndarray, np.nd
 _LWA = pin.LOCAL_WORLD_ALIGNED
 
 
-def _skew(r: np.ndarray) -> np.ndarray:
-    return np.array([[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]])
-
-
 def torque_rows(model: pin.Model, data: pin.Data, q: np.ndarray, v: np.ndarray, a: np.ndarray,
                 frames: Sequence[int], forces: np.ndarray,
                 scale: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
@@ -85,7 +81,7 @@ def torque_rows(model: pin.Model, data: pin.Data, q: np.ndarray, v: np.ndarray, 
         p = data.oMf[frame].translation
         fext[joint] += data.oMi[joint].actInv(pin.Force(f, np.cross(p, f)))
         J_w = pin.getJointJacobian(model, data, joint, pin.WORLD)[3:]
-        correction -= J_p.T @ _skew(f) @ J_w
+        correction -= J_p.T @ pin.skew(f) @ J_w
     tau = pin.rnea(model, data, q, v, a, fext)
     dq, dv, da = pin.computeRNEADerivatives(model, data, q, v, a, fext)  # da: the (symmetric) mass matrix
     rows = np.flatnonzero(scale)

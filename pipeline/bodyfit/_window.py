@@ -76,7 +76,7 @@ class _Problem:
             J = self._padded(J)
             if self.free_forces:  # the forces' own cost (a frame without a force model keeps them at 0)
                 model_k = self.ev[k].force_model
-                r_f, J_f = force_rows(model_k, forces[k]) if model_k else (forces[k].ravel(), np.eye(12))
+                r_f, J_f = force_rows(model_k, forces[k]) if model_k is not None else (forces[k].ravel(), np.eye(12))
                 r = np.concatenate([r, r_f])
                 J = np.vstack([J, np.hstack([np.zeros((len(J_f), nv)), J_f])])
             A[k, :, k, :] += J.T @ J

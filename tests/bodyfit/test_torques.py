@@ -111,12 +111,18 @@ def _assert_exact_gradient(problem: _Problem, q: np.ndarray, f: np.ndarray | Non
     assert np.abs(numeric - g).max() < 1e-4 * np.abs(g).max()
 
 
-def test_the_windows_gradient_with_the_torque_rows_is_exact():
+def _moved_hang(seed: int):
+    """A 5-frame hang with every pose moved a little at random: body, fit model, poses, forces, rng."""
     body = build_body_model(ClimberConfig())
     fm = make_fit_model(body, BodyFitConfig())
     q, forces = _hang(body, 5)
-    rng = np.random.default_rng(2)
+    rng = np.random.default_rng(seed)
     q = np.array([pin.integrate(fm.model, qk, rng.normal(0.0, 0.05, fm.model.nv)) for qk in q])
+    return body, fm, q, forces, rng
+
+
+def test_the_windows_gradient_with_the_torque_rows_is_exact():
+    body, fm, q, forces, _ = _moved_hang(2)
     scale = np.r_[np.full(6, 0.05), 1.0 / torque_bounds(body, "mcgill")]  # root rows and torques
     ev = [replace(e, contact_forces=forces, torque_scale=scale) for e in _evidence(fm, q, 0.0)]  # no landmarks
     _assert_exact_gradient(_Problem(fm, ev, q[:0], DT * np.arange(len(q))), q)
@@ -167,11 +173,7 @@ def test_the_dynamics_weighting_costs_torques_as_the_dynamics_qp_does():
 
 
 def test_the_windows_gradient_with_the_forces_as_unknowns_is_exact():
-    body = build_body_model(ClimberConfig())
-    fm = make_fit_model(body, BodyFitConfig())
-    q, forces = _hang(body, 5)
-    rng = np.random.default_rng(8)
-    q = np.array([pin.integrate(fm.model, qk, rng.normal(0.0, 0.05, fm.model.nv)) for qk in q])
+    body, fm, q, forces, rng = _moved_hang(8)
     f = forces + rng.normal(0.0, 30.0, (len(q), 4, 3))
     facets = np.zeros((4, 8, 3))
     facets[:2] = configured_contacts(np.ones((1, 4)), DynamicsConfig()).cone_rows(1)[0]  # the feet's cones
